@@ -1,0 +1,5 @@
+# Only chapters that exist are listed; a missing file fails the strict build.
+format: jb-book
+root: book/intro
+chapters:
+  - file: notebooks/01_discounted_rewards

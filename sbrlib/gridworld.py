@@ -1,0 +1,292 @@
+"""A grid world: the maze of Chapter 1 and the fire map of Chapter 2.
+
+The world is drawn as ASCII, one character a cell:
+
+    'R' the robot's start    'G' the goal    'O' an obstacle    'F' fire    '.' free floor
+
+States are numbered row-major from 0 (state = row * n_cols + col), as in the homework's Table 2.
+Actions are 1 Up, 2 Right, 3 Down, 4 Left.
+
+Dynamics: the robot moves one cell in the chosen direction; a move into the outer wall or into an
+obstacle leaves it where it is. With ``slip`` > 0 the robot slides sideways instead: with
+probability ``slip / 2`` to each side of the intended direction (a sideways move is blocked by walls
+and obstacles like any other).
+
+Rewards are paid for the cell a step ends in: ``goal_reward`` for reaching the goal,
+``fire_reward`` for ending in fire, ``step_reward`` for any other step (bumping a wall included).
+The defaults are the homework's: -1 a step, 0 for the step that reaches the goal, and fire no worse
+than floor until you design it to be.
+
+Episode end: reaching the goal (terminal; its value is 0).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+ACTION_NAMES = {1: "Up", 2: "Right", 3: "Down", 4: "Left"}
+ACTION_ARROWS = {1: "↑", 2: "→", 3: "↓", 4: "←"}
+_MOVES = {1: (-1, 0), 2: (0, 1), 3: (1, 0), 4: (0, -1)}
+_SIDEWAYS = {1: (4, 2), 2: (1, 3), 3: (2, 4), 4: (3, 1)}
+CELL_TYPES = {"R": "start", "G": "goal", "O": "obstacle", "F": "fire", ".": "free"}
+_VALID_ACTIONS = "1 (Up), 2 (Right), 3 (Down), 4 (Left)"
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """One episode: states s_0..s_T (length T+1), actions a_0..a_{T-1} and rewards r_0..r_{T-1}."""
+
+    states: list[int]
+    actions: list[int]
+    rewards: list[float]
+    reached_goal: bool
+
+
+class GridWorld:
+    """A grid world from an ASCII layout; see the module docstring for the specification.
+
+    Args:
+        layout: rows of equal length, as one string with newlines or a list of strings.
+        step_reward: reward for a step that ends on floor (or the start), default -1.
+        goal_reward: reward for the step that reaches the goal, default 0.
+        fire_reward: reward for a step that ends in fire; default ``step_reward``.
+        slip: probability in [0, 1] that a move goes sideways instead (half to each side).
+        seed: seeds the generator that samples slips in :meth:`step`.
+    """
+
+    def __init__(
+        self,
+        layout: str | list[str],
+        *,
+        step_reward: float = -1.0,
+        goal_reward: float = 0.0,
+        fire_reward: float | None = None,
+        slip: float = 0.0,
+        seed: int | None = None,
+    ):
+        rows = _parse_layout(layout)
+        fire_reward = step_reward if fire_reward is None else fire_reward
+        for name, value in (("step_reward", step_reward), ("goal_reward", goal_reward),
+                            ("fire_reward", fire_reward)):
+            if not isinstance(value, int | float) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+        if not isinstance(slip, int | float) or not 0.0 <= slip <= 1.0:
+            raise ValueError(f"slip must be a probability in [0, 1], got {slip!r}")
+
+        self.rows = rows
+        self.n_rows, self.n_cols = len(rows), len(rows[0])
+        self.n_states = self.n_rows * self.n_cols
+        self.cells = "".join(rows)
+        self.start = self.cells.index("R")
+        self.goal = self.cells.index("G")
+        self.step_reward = float(step_reward)
+        self.goal_reward = float(goal_reward)
+        self.fire_reward = float(fire_reward)
+        self.slip = float(slip)
+        self.rng = np.random.default_rng(seed)
+
+    @classmethod
+    def homework_maze(cls, **kwargs) -> GridWorld:
+        """The 4x4 maze of the homework: goal 3, start 4, obstacles 5, 8, 9 and 11."""
+        return cls(["...G", "RO..", "OO.O", "...."], **kwargs)
+
+    def __repr__(self) -> str:
+        return f"GridWorld({self.rows!r}, slip={self.slip})"
+
+    # --- geometry -------------------------------------------------------------------------
+    def position(self, state: int) -> tuple[int, int]:
+        """(row, col) of a state."""
+        return divmod(self._check_state(state), self.n_cols)
+
+    def cell(self, state: int) -> str:
+        """The layout character of a state: one of 'R', 'G', 'O', 'F', '.'."""
+        return self.cells[self._check_state(state)]
+
+    def is_open(self, state: int) -> bool:
+        """True for every state the robot can stand on (not an obstacle)."""
+        return self.cell(state) != "O"
+
+    def as_grid(self, per_state) -> np.ndarray:
+        """Reshape a per-state array of shape (n_states,) to the map's shape (n_rows, n_cols)."""
+        return np.asarray(per_state).reshape(self.n_rows, self.n_cols)
+
+    # --- dynamics -------------------------------------------------------------------------
+    def move(self, state: int, action: int) -> int:
+        """Where the intended move leads, without slipping."""
+        row, col = self.position(state)
+        d_row, d_col = _MOVES[self._check_action(action)]
+        row, col = row + d_row, col + d_col
+        if not (0 <= row < self.n_rows and 0 <= col < self.n_cols):
+            return state
+        target = row * self.n_cols + col
+        return target if self.cells[target] != "O" else state
+
+    def reward(self, next_state: int) -> float:
+        """The reward for a step that ends in ``next_state``."""
+        kind = self.cell(next_state)
+        if kind == "G":
+            return self.goal_reward
+        if kind == "F":
+            return self.fire_reward
+        return self.step_reward
+
+    def transitions(self, state: int, action: int) -> list[tuple[float, int]]:
+        """The outcomes of one step as (probability, next_state) pairs, probabilities summing to 1."""
+        self._check_can_act(state)
+        outcomes: dict[int, float] = {}
+        intended = self.move(state, action)
+        outcomes[intended] = 1.0 - self.slip
+        if self.slip > 0:
+            for side in _SIDEWAYS[action]:
+                landed = self.move(state, side)
+                outcomes[landed] = outcomes.get(landed, 0.0) + self.slip / 2
+        return [(p, s) for s, p in outcomes.items() if p > 0]
+
+    def step(self, state: int, action: int, rng: np.random.Generator | None = None):
+        """One step from ``state``: returns (next_state, reward, done).
+
+        Slips, if any, are sampled from ``rng`` (default: the world's own seeded generator).
+        """
+        outcomes = self.transitions(state, action)
+        if len(outcomes) == 1:
+            next_state = outcomes[0][1]
+        else:
+            rng = self.rng if rng is None else rng
+            probs = [p for p, _ in outcomes]
+            next_state = outcomes[rng.choice(len(outcomes), p=probs)][1]
+        return next_state, self.reward(next_state), next_state == self.goal
+
+    def rollout(self, actions, start: int | None = None) -> Trajectory:
+        """Replay a list of actions from ``start`` (default the 'R' cell), stopping at the goal."""
+        state = self.start if start is None else start
+        states, done_actions, rewards = [state], [], []
+        for action in actions:
+            if state == self.goal:
+                break
+            state, reward, _ = self.step(state, action)
+            states.append(state)
+            done_actions.append(int(action))
+            rewards.append(reward)
+        return Trajectory(states, done_actions, rewards, reached_goal=state == self.goal)
+
+    def random_walk(self, max_steps: int = 100, seed: int | None = None,
+                    start: int | None = None) -> Trajectory:
+        """A walk of uniformly random actions from ``start`` until the goal or ``max_steps``."""
+        rng = np.random.default_rng(seed)
+        state = self.start if start is None else start
+        states, actions, rewards = [state], [], []
+        while state != self.goal and len(actions) < max_steps:
+            action = int(rng.integers(1, 5))
+            state, reward, _ = self.step(state, action, rng)
+            states.append(state)
+            actions.append(action)
+            rewards.append(reward)
+        return Trajectory(states, actions, rewards, reached_goal=state == self.goal)
+
+    # --- planning -------------------------------------------------------------------------
+    def value_iteration(self, gamma: float, tol: float = 1e-10, max_sweeps: int = 100_000):
+        """Optimal state values and a greedy policy for discount ``gamma``.
+
+        Returns:
+            values: float array (n_states,); 0 at the goal, NaN at obstacles.
+            policy: int array (n_states,) of the best action (1-4); 0 at the goal and obstacles.
+                Ties go to the lowest action number.
+
+        Raises:
+            ValueError: gamma outside [0, 1], or no convergence (with gamma = 1 every open state
+                must be able to reach the goal).
+        """
+        gamma = float(gamma)
+        if not 0.0 <= gamma <= 1.0:
+            raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
+        acting = [s for s in range(self.n_states) if self.is_open(s) and s != self.goal]
+        # model[s][a]: the outcomes as (probability, next_state, reward, episode_continues)
+        model = {s: {a: [(p, n, self.reward(n), n != self.goal) for p, n in self.transitions(s, a)]
+                     for a in _MOVES} for s in acting}
+        values = np.zeros(self.n_states)
+        for _ in range(max_sweeps):
+            q = self._q_values(model, values, gamma)
+            new_values = values.copy()
+            for s in acting:
+                new_values[s] = q[s].max()
+            change = np.max(np.abs(new_values - values))
+            values = new_values
+            if change < tol:
+                break
+            if not np.isfinite(change) or np.max(np.abs(values)) > 1e12:
+                break
+        else:
+            change = np.inf
+        if not change < tol:
+            raise ValueError(
+                f"value iteration did not converge for gamma = {gamma}; with gamma = 1 every open "
+                "state must be able to reach the goal")
+        q = self._q_values(model, values, gamma)
+        policy = np.zeros(self.n_states, dtype=int)
+        for s in acting:
+            policy[s] = 1 + int(np.argmax(np.round(q[s], 9)))
+        values[[s for s in range(self.n_states) if not self.is_open(s)]] = np.nan
+        return values, policy
+
+    def follow(self, policy, max_steps: int | None = None) -> list[int]:
+        """The states visited when the robot follows ``policy`` from the start without slipping.
+
+        Stops at the goal, on revisiting a state (the policy loops), or after ``max_steps``
+        (default n_states) steps.
+        """
+        max_steps = self.n_states if max_steps is None else max_steps
+        path = [self.start]
+        while path[-1] != self.goal and len(path) <= max_steps:
+            nxt = self.move(path[-1], int(policy[path[-1]]))
+            if nxt in path:
+                break
+            path.append(nxt)
+        return path
+
+    @staticmethod
+    def _q_values(model, values, gamma):
+        return {s: np.array([sum(p * (r + gamma * values[n] * c) for p, n, r, c in outcomes)
+                             for outcomes in by_action.values()])
+                for s, by_action in model.items()}
+
+    # --- validation -----------------------------------------------------------------------
+    def _check_state(self, state) -> int:
+        if isinstance(state, bool) or not isinstance(state, int | np.integer) \
+                or not 0 <= state < self.n_states:
+            raise ValueError(f"state must be an integer in [0, {self.n_states - 1}], got {state!r}")
+        return int(state)
+
+    @staticmethod
+    def _check_action(action) -> int:
+        if isinstance(action, bool) or not isinstance(action, int | np.integer) \
+                or int(action) not in _MOVES:
+            raise ValueError(f"action must be one of {_VALID_ACTIONS}; got {action!r}")
+        return int(action)
+
+    def _check_can_act(self, state: int) -> None:
+        kind = self.cell(state)
+        if kind == "O":
+            raise ValueError(f"state {state} is an obstacle; the robot cannot stand there")
+        if kind == "G":
+            raise ValueError(f"state {state} is the goal: the episode is over, start a new one")
+
+
+def _parse_layout(layout) -> list[str]:
+    rows = layout.strip().splitlines() if isinstance(layout, str) else list(layout)
+    rows = [row.strip() for row in rows]
+    if not rows or not rows[0]:
+        raise ValueError("layout is empty")
+    if len({len(row) for row in rows}) != 1:
+        raise ValueError(f"layout rows must all have the same length, got {[len(r) for r in rows]}")
+    cells = "".join(rows)
+    unknown = sorted(set(cells) - set(CELL_TYPES))
+    if unknown:
+        raise ValueError(f"unknown layout characters {unknown}; valid are "
+                         + ", ".join(f"'{c}' ({name})" for c, name in CELL_TYPES.items()))
+    for char, name in (("R", "start"), ("G", "goal")):
+        if cells.count(char) != 1:
+            raise ValueError(f"layout needs exactly one '{char}' ({name}), found {cells.count(char)}")
+    return rows
