@@ -1,0 +1,65 @@
+"""Drawing a GridWorld with matplotlib: cells, state numbers, values as colours, policy as arrows."""
+
+from __future__ import annotations
+
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.colors import Normalize
+
+from sbrlib.gridworld import ACTION_ARROWS, GridWorld
+
+CELL_COLOURS = {"O": "#4a4a4a", "G": "#7ccf7c", "F": "#f28c28", "R": "#9ecae1", ".": "#f7f7f7"}
+
+
+def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbers: bool = False,
+                   paths: dict[str, list[int]] | None = None, title: str | None = None,
+                   cmap: str = "viridis"):
+    """Draw ``world`` on ``ax`` (a new figure if None) and return the axes.
+
+    Args:
+        values: optional per-state values, shape (n_states,), shown as cell colours and numbers.
+        policy: optional per-state actions 1-4 (0 for none), shown as arrows.
+        numbers: label each cell with its state number (the homework's Table 2).
+        paths: optional {label: [states...]} drawn as lines through the cell centres.
+    """
+    if ax is None:
+        _, ax = plt.subplots(figsize=(0.9 * world.n_cols + 0.6, 0.9 * world.n_rows + 0.4))
+    norm = None
+    if values is not None:
+        values = np.asarray(values, dtype=float)
+        finite = values[np.isfinite(values)]
+        norm = Normalize(finite.min(), finite.max() if finite.max() > finite.min() else finite.min() + 1)
+        colour_of = plt.get_cmap(cmap)
+    for state in range(world.n_states):
+        row, col = world.position(state)
+        kind = world.cell(state)
+        colour = CELL_COLOURS[kind]
+        if values is not None and np.isfinite(values[state]) and kind != "O":
+            colour = colour_of(norm(values[state]))
+        ax.add_patch(plt.Rectangle((col, row), 1, 1, facecolor=colour, edgecolor="white", lw=2))
+        if kind in "GRF":
+            ax.text(col + 0.12, row + 0.2, kind, ha="left", va="center",
+                    fontsize=11, fontweight="bold", color="black")
+        if numbers and kind != "O":
+            ax.text(col + 0.5, row + 0.5, str(state), ha="center", va="center", fontsize=13)
+        if values is not None and np.isfinite(values[state]):
+            dark = norm(values[state]) < 0.55
+            ax.text(col + 0.5, row + 0.78, f"{values[state]:.2f}", ha="center", va="center",
+                    fontsize=9, color="white" if dark else "black")
+        if policy is not None and policy[state] in ACTION_ARROWS:
+            ax.text(col + 0.5, row + 0.42, ACTION_ARROWS[int(policy[state])], ha="center",
+                    va="center", fontsize=16, color="crimson")
+    for label, states in (paths or {}).items():
+        points = np.array([world.position(s) for s in states], dtype=float) + 0.5
+        (line,) = ax.plot(points[:, 1], points[:, 0], lw=3, alpha=0.8, label=label)
+        ax.plot(points[-1, 1], points[-1, 0], "o", color=line.get_color())
+    if paths:
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    ax.set_xlim(0, world.n_cols)
+    ax.set_ylim(world.n_rows, 0)
+    ax.set_aspect("equal")
+    ax.set_xticks([])
+    ax.set_yticks([])
+    if title:
+        ax.set_title(title)
+    return ax
