@@ -26,7 +26,8 @@ def check_run_rewards(run_rewards) -> None:
             f"{len(run.states) - 1} rewards, you returned {len(got)}")
         assert _close(got, run.rewards), (
             f"for states {run.states} expected rewards {run.rewards}, got {list(got)}. "
-            "Hint: r_t is paid for the step from s_t to s_(t+1): -1, or 0 when s_(t+1) is the goal.")
+            "Hint: r_t is paid for the step from s_t to s_(t+1): -1, or 0 when s_(t+1) "
+            "is the goal.")
     print("✓ run_rewards: one reward per step, 0 only for the step that reaches the goal.")
 
 

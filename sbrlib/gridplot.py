@@ -1,4 +1,4 @@
-"""Drawing a GridWorld with matplotlib: cells, state numbers, values as colours, policy as arrows."""
+"""Drawing a GridWorld with matplotlib: cells, state numbers, values as colours, arrows."""
 
 from __future__ import annotations
 
@@ -28,7 +28,8 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
     if values is not None:
         values = np.asarray(values, dtype=float)
         finite = values[np.isfinite(values)]
-        norm = Normalize(finite.min(), finite.max() if finite.max() > finite.min() else finite.min() + 1)
+        low, high = finite.min(), finite.max()
+        norm = Normalize(low, high if high > low else low + 1)
         colour_of = plt.get_cmap(cmap)
     for state in range(world.n_states):
         row, col = world.position(state)

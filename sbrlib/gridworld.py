@@ -134,7 +134,7 @@ class GridWorld:
         return self.step_reward
 
     def transitions(self, state: int, action: int) -> list[tuple[float, int]]:
-        """The outcomes of one step as (probability, next_state) pairs, probabilities summing to 1."""
+        """The outcomes of one step as (probability, next_state) pairs summing to 1."""
         self._check_can_act(state)
         outcomes: dict[int, float] = {}
         intended = self.move(state, action)
@@ -288,5 +288,6 @@ def _parse_layout(layout) -> list[str]:
                          + ", ".join(f"'{c}' ({name})" for c, name in CELL_TYPES.items()))
     for char, name in (("R", "start"), ("G", "goal")):
         if cells.count(char) != 1:
-            raise ValueError(f"layout needs exactly one '{char}' ({name}), found {cells.count(char)}")
+            raise ValueError(
+                f"layout needs exactly one '{char}' ({name}), found {cells.count(char)}")
     return rows

@@ -1,4 +1,4 @@
-"""The student edition: the same notebooks with solutions replaced by stubs and model answers removed.
+"""The student edition: the notebooks with solutions stubbed and model answers removed.
 
 Authoring conventions this relies on (see the README):
 
