@@ -1,0 +1,71 @@
+"""Net: shapes, log-probabilities, and checkpoints that fail loudly when they do not fit."""
+
+import math
+
+import pytest
+import torch
+
+from sbrlib.networks import Net
+
+
+def test_outputs_are_log_probabilities():
+    torch.manual_seed(0)
+    net = Net(4, 21, hidden_size=16)
+    out = net(torch.randn(5, 4))
+    assert out.shape == (5, 21)
+    torch.testing.assert_close(out.exp().sum(dim=1), torch.ones(5))
+
+
+def test_layer_structure_and_parameter_count():
+    net = Net(4, 21, hidden_size=16, hidden_layers=2)
+    kinds = [type(m).__name__ for m in net.layers]
+    assert kinds == ["Linear", "ReLU", "Linear", "ReLU", "Linear", "LogSoftmax"]
+    # (4*16 + 16) + (16*16 + 16) + (16*21 + 21) worked out by hand
+    assert sum(p.numel() for p in net.parameters()) == 80 + 272 + 357
+
+
+def test_untrained_net_is_near_uniform():
+    # a fresh net's NLL is close to ln(number of actions): the start of every loss curve
+    torch.manual_seed(0)
+    net = Net(4, 21)
+    loss = torch.nn.NLLLoss()(net(torch.randn(256, 4)), torch.randint(0, 21, (256,)))
+    assert abs(loss.item() - math.log(21)) < 0.3
+
+
+def test_save_load_round_trip(tmp_path):
+    torch.manual_seed(0)
+    net = Net(4, 7, hidden_size=8)
+    path = tmp_path / "sub" / "net.pt"
+    net.save(path)
+    other = Net(4, 7, hidden_size=8).load(path)
+    x = torch.randn(3, 4)
+    torch.testing.assert_close(net(x), other(x))
+    rebuilt = Net.from_checkpoint(path)
+    torch.testing.assert_close(net(x), rebuilt(x))
+    assert len(rebuilt.layers) == len(net.layers)
+
+
+def test_missing_checkpoint(tmp_path):
+    with pytest.raises(FileNotFoundError, match="no checkpoint at"):
+        Net(4, 7).load(tmp_path / "nothing.pt")
+
+
+def test_checkpoint_of_another_shape_names_the_layer(tmp_path):
+    Net(4, 7, hidden_size=8).save(tmp_path / "net.pt")
+    with pytest.raises(ValueError, match=r"layers.0.weight has shape \(8, 4\).*\(8, 3\)"):
+        Net(3, 7, hidden_size=8).load(tmp_path / "net.pt")
+    with pytest.raises(ValueError, match="checkpoint has layers"):
+        Net(4, 7, hidden_size=8, hidden_layers=3).load(tmp_path / "net.pt")
+
+
+def test_a_file_that_is_not_a_state_dict(tmp_path):
+    torch.save([1, 2, 3], tmp_path / "list.pt")
+    with pytest.raises(ValueError, match="not a state dict"):
+        Net(4, 7).load(tmp_path / "list.pt")
+
+
+@pytest.mark.parametrize("kwargs", [{"in_size": 0}, {"out_size": 1}, {"hidden_size": 2.5}])
+def test_bad_sizes(kwargs):
+    sizes = {"in_size": 4, "out_size": 7, "hidden_size": 8} | kwargs
+    with pytest.raises(ValueError, match="must be an integer"):
+        Net(**sizes)
