@@ -1,0 +1,331 @@
+"""The self-balancing robot: a pymunk simulation and the homework's ``CartPole`` API.
+
+The robot, seen from the side (x to the right, y up, SI units, gravity 9.81 m/s^2): a wheel of
+radius 4 cm rolls on a flat floor; a chassis (a plank 30 cm wide and 4 cm thick, its centre 9 cm
+above the axle) sits on the axle on a free pivot, so it is an inverted pendulum that falls unless
+the wheel keeps driving under it. A velocity-controlled motor between chassis and wheel, with a
+torque limit, turns the wheel. All numbers live in :class:`RobotParams`.
+
+Action: the desired motor speed, a float, clamped to [-70, 70] motor units. One motor unit is
+10 degrees per second of wheel rotation relative to the chassis (70 units = 700 deg/s = 12.2 rad/s,
+0.49 m/s on the floor). Positive drives the wheel clockwise, so the robot rolls to the right.
+The motor holds that speed as long as its torque limit (0.25 N m) allows.
+
+Observation: ``(left_sensor, right_sensor, motor_encoder)``, no velocities.
+
+- ``left_sensor``, ``right_sensor``: cm, readings of two downward-facing distance sensors at the
+  bottom corners of the chassis (15 cm left and right of its centre), each the distance to the
+  floor along the chassis' own "down" direction. With the axle at height ``h`` = 4 cm, a sensor
+  at signed distance ``s`` (right positive) reads ``h / cos(tilt) + 7 cm - s tan(tilt)``: 11 cm
+  each when level, less at the end nearer the floor, and
+  ``tan(tilt) = (left_sensor - right_sensor) / 30 cm``. Readings are clipped to [0, 50] cm.
+- ``motor_encoder``: degrees, the wheel's angle relative to the chassis, clockwise positive, 0 at
+  reset, as a real encoder counts it (unbounded; 360 per turn).
+
+Tilt: the chassis angle from upright, radians, positive when the robot leans to the right (its
+right end nearer the floor).
+
+Reward: 1 for every step after which the robot has not fallen, 0 for the step on which it falls.
+
+Start state: at rest, upright wheel at x = 0, tilt drawn uniformly from [-5, 5] degrees.
+
+Episode end: the robot has fallen when ``|tilt| > 30 degrees`` (before the chassis can touch the
+floor, which happens near 39 degrees): the episode terminates. Otherwise it is cut off after 800
+control steps (16 s at the 50 Hz control rate). One control step is 4 physics sub-steps of 5 ms.
+
+``harder = True`` makes a harder robot, drawn anew at every reset (everything else as above):
+
+- sensor noise: Gaussian, standard deviation 0.15 cm, independent for each sensor and step;
+- sensor offset: the left sensor is mounted off by a constant drawn from [-0.3, 0.3] cm, so the
+  sensors' difference is not zero when the robot is upright;
+- payload: the chassis mass is scaled by a factor drawn from [0.7, 1.6];
+- pushes: at each step, with probability 1/100, a horizontal shove of 0.1 N s (either direction)
+  hits the top of the chassis.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pymunk
+
+from sbrlib.rendering import FRAME_SKIP, draw_frame, show_gif
+
+
+@dataclass(frozen=True)
+class RobotParams:
+    """Every number of the simulated robot (SI units unless the name says otherwise)."""
+
+    gravity: float = 9.81  # m/s^2
+    wheel_radius: float = 0.04  # m
+    wheel_mass: float = 0.15  # kg (both wheels of the real robot, seen from the side as one)
+    chassis_width: float = 0.30  # m, the distance between the two sensors
+    chassis_height: float = 0.04  # m
+    chassis_lift: float = 0.09  # m, from the axle up to the chassis centre (its centre of mass)
+    chassis_mass: float = 0.6  # kg
+    friction: float = 1.0  # wheel on floor
+    motor_max_torque: float = 0.25  # N m
+    motor_unit_deg_per_s: float = 10.0  # deg/s of wheel speed (relative to chassis) per motor unit
+    max_motor_speed: float = 70.0  # motor units: actions are clamped to [-70, 70]
+    control_dt: float = 0.02  # s, one control step (50 Hz)
+    substeps: int = 4  # physics steps per control step
+    episode_steps: int = 800  # control steps
+    max_tilt_deg: float = 30.0  # beyond this the robot has fallen
+    initial_tilt_deg: float = 5.0  # reset draws the tilt from [-5, 5] degrees
+    sensor_range_cm: float = 50.0  # readings are clipped to [0, 50] cm
+    # harder = True
+    sensor_noise_cm: float = 0.15  # standard deviation
+    sensor_offset_cm: float = 0.3  # the left sensor's offset is drawn from [-0.3, 0.3] cm
+    mass_scale: tuple[float, float] = (0.7, 1.6)  # chassis mass factor drawn from this range
+    push_probability: float = 0.01  # per control step
+    push_impulse: float = 0.1  # N s, horizontal, at the top of the chassis
+
+
+PARAMS = RobotParams()
+
+
+class Robot:
+    """One simulated robot: the shared physics behind :class:`CartPole` and the gymnasium env.
+
+    See the module docstring for the specification. ``reset(rng)`` must come before ``step``;
+    the pymunk space is rebuilt at every reset, so a seeded reset gives a bit-identical episode.
+
+    Args:
+        harder: the harder robot of the module docstring.
+        params: the robot's numbers, default :data:`PARAMS`.
+    """
+
+    def __init__(self, harder: bool = False, params: RobotParams = PARAMS):
+        self.harder = bool(harder)
+        self.params = params
+        self.steps = 0
+        self.fallen = False
+        self._space = None
+
+    # --- episode --------------------------------------------------------------------------
+    def reset(self, rng: np.random.Generator, tilt: float | None = None) -> np.ndarray:
+        """Start an episode at rest; returns the observation, float array (3,).
+
+        Args:
+            rng: draws the start tilt (and, if harder, the robot's variations, noise and pushes).
+            tilt: start tilt in radians instead of a random one (for tests and pictures).
+        """
+        p = self.params
+        if tilt is None:
+            tilt = math.radians(rng.uniform(-p.initial_tilt_deg, p.initial_tilt_deg))
+        elif not math.isfinite(tilt) or abs(tilt) > math.radians(p.max_tilt_deg):
+            raise ValueError(f"tilt must be finite and within +-{p.max_tilt_deg} degrees (in "
+                             f"radians), got {tilt!r}")
+        mass = p.chassis_mass
+        self._offset = 0.0
+        self._noise = None
+        self._pushes = {}
+        if self.harder:
+            mass *= rng.uniform(*p.mass_scale)
+            self._offset = rng.uniform(-p.sensor_offset_cm, p.sensor_offset_cm)
+            self._noise = rng.normal(0.0, p.sensor_noise_cm, size=(p.episode_steps + 1, 2))
+            push_steps = np.flatnonzero(rng.random(p.episode_steps) < p.push_probability)
+            signs = rng.choice([-1.0, 1.0], size=len(push_steps))
+            self._pushes = dict(zip(push_steps.tolist(), (p.push_impulse * signs).tolist(),
+                                    strict=True))
+        self._build_space(tilt, mass)
+        self.steps = 0
+        self.fallen = False
+        self.last_action = 0.0
+        return self.observation()
+
+    def step(self, action) -> tuple[np.ndarray, bool]:
+        """Apply a motor command for one control step; returns (observation, fallen).
+
+        Raises:
+            ValueError: the action is not a finite number (nothing changes).
+            RuntimeError: the episode is over (fallen or 800 steps); call reset() first.
+        """
+        if self._space is None:
+            raise RuntimeError("call reset() before step()")
+        if self.done:
+            raise RuntimeError(f"the episode is over ({self._end_reason()}); call reset() to "
+                               "start a new one")
+        command = check_action(action, self.params.max_motor_speed)
+        p = self.params
+        self.last_action = command
+        self._motor.rate = command * self._rad_per_s_per_unit
+        impulse = self._pushes.get(self.steps)
+        if impulse is not None:
+            top = self._chassis.local_to_world((0.0, p.chassis_height / 2))
+            self._chassis.apply_impulse_at_world_point((impulse, 0.0), top)
+        for _ in range(p.substeps):
+            self._space.step(self._dt)
+        self.steps += 1
+        self.fallen = abs(self._chassis.angle) > self._max_tilt
+        return self.observation(), self.fallen
+
+    @property
+    def done(self) -> bool:
+        """True once the robot has fallen or the episode has run its 800 steps."""
+        return self.fallen or self.steps >= self.params.episode_steps
+
+    @property
+    def truncated(self) -> bool:
+        """True if the episode ended by the step limit, not by a fall."""
+        return not self.fallen and self.steps >= self.params.episode_steps
+
+    def _end_reason(self) -> str:
+        return "the robot fell" if self.fallen else f"{self.params.episode_steps} steps are done"
+
+    # --- state ----------------------------------------------------------------------------
+    def observation(self) -> np.ndarray:
+        """(left_sensor cm, right_sensor cm, motor_encoder deg): a float array of shape (3,)."""
+        left, right = self.sensor_readings()
+        if self._noise is not None:
+            noise = self._noise[self.steps]
+            left += self._offset + noise[0]
+            right += noise[1]
+        top = self.params.sensor_range_cm
+        return np.array([min(max(left, 0.0), top), min(max(right, 0.0), top), self.encoder()])
+
+    def sensor_readings(self) -> tuple[float, float]:
+        """The true (noise-free) distances in cm from the two sensors to the floor."""
+        angle = self._chassis.angle
+        cos, sin = math.cos(angle), math.sin(angle)
+        centre_y = self._chassis.position.y
+        half_w, half_h = self.params.chassis_width / 2, self.params.chassis_height / 2
+        # sensor at chassis-local (-+half_w, -half_h); its height over cos = range along "down"
+        left = (centre_y - half_w * sin - half_h * cos) / cos
+        right = (centre_y + half_w * sin - half_h * cos) / cos
+        return 100.0 * left, 100.0 * right
+
+    def encoder(self) -> float:
+        """Wheel angle relative to the chassis, degrees, clockwise positive."""
+        return math.degrees(self._chassis.angle - self._wheel.angle)
+
+    @property
+    def tilt(self) -> float:
+        """Radians from upright, positive leaning right."""
+        return -self._chassis.angle
+
+    @property
+    def x(self) -> float:
+        """Axle position along the floor, m (0 at reset)."""
+        return self._wheel.position.x
+
+    @property
+    def wheel_angle(self) -> float:
+        """The wheel's absolute angle, radians, clockwise positive (for drawing its spokes)."""
+        return -self._wheel.angle
+
+    # --- physics --------------------------------------------------------------------------
+    def _build_space(self, tilt: float, chassis_mass: float) -> None:
+        p = self.params
+        space = pymunk.Space()
+        space.gravity = (0.0, -p.gravity)
+        space.collision_slop = 1e-4  # the default 0.1 would let the wheel sink 10 cm
+        floor = pymunk.Segment(space.static_body, (-1e4, 0.0), (1e4, 0.0), 0.0)
+        floor.friction = p.friction
+
+        r = p.wheel_radius
+        wheel = pymunk.Body(p.wheel_mass, pymunk.moment_for_circle(p.wheel_mass, 0.0, r))
+        wheel.position = (0.0, r)
+        wheel.angle = -tilt  # the encoder reads 0 at reset
+        tyre = pymunk.Circle(wheel, r)
+        tyre.friction = p.friction
+
+        # The chassis never touches anything before it counts as fallen: it needs no shape.
+        size = (p.chassis_width, p.chassis_height)
+        chassis = pymunk.Body(chassis_mass, pymunk.moment_for_box(chassis_mass, size))
+        chassis.angle = -tilt
+        chassis.position = (p.chassis_lift * math.sin(tilt), r + p.chassis_lift * math.cos(tilt))
+
+        pivot = pymunk.PivotJoint(chassis, wheel, (0.0, r))
+        motor = pymunk.SimpleMotor(chassis, wheel, 0.0)  # chassis.w - wheel.w = rate
+        motor.max_force = p.motor_max_torque
+        space.add(floor, wheel, tyre, chassis, pivot, motor)
+
+        self._space, self._wheel, self._chassis, self._motor = space, wheel, chassis, motor
+        self._dt = p.control_dt / p.substeps
+        self._rad_per_s_per_unit = math.radians(p.motor_unit_deg_per_s)
+        self._max_tilt = math.radians(p.max_tilt_deg)
+
+
+def check_action(action, limit: float = PARAMS.max_motor_speed) -> float:
+    """The action as a float clamped to [-limit, limit]; ValueError if it is not a finite number.
+
+    Accepts a Python or numpy number, or an array holding exactly one.
+    """
+    if type(action) is not float:
+        if isinstance(action, str | bytes) or action is None:
+            raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
+                             f"got {action!r}")
+        try:
+            values = np.asarray(action, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
+                             f"got {action!r}") from None
+        if values.size != 1:
+            raise ValueError(f"the action must be one number, got shape {np.shape(action)}")
+        action = float(values[0])
+    if not math.isfinite(action):
+        raise ValueError(f"the action must be a finite number in [-{limit:g}, {limit:g}], "
+                         f"got {action!r}")
+    return min(max(action, -limit), limit)
+
+
+class CartPole:
+    """The homework's interface to the robot: ``reset() -> observation``,
+    ``step(action) -> (observation, done, reward)``.
+
+    Set ``harder`` before ``reset()`` (it takes effect there). With ``rendering = True`` every
+    second step is drawn into ``frames`` and, when the episode ends, the GIF is shown inline if this
+    runs in a notebook (outside one, use ``sbrlib.show_gif(SBR.frames)`` or ``gif_bytes``).
+
+    Args:
+        harder: the harder robot (see the module docstring).
+        rendering: record frames and show the episode's GIF when it ends.
+        seed: seeds the start tilts (and harder variations) of all following episodes.
+    """
+
+    def __init__(self, harder: bool = False, rendering: bool = False, seed: int | None = None):
+        self.harder = harder
+        self.rendering = rendering
+        self.frames: list[np.ndarray] = []
+        self.robot = Robot(harder)
+        self._rng = np.random.default_rng(seed)
+
+    def reset(self, seed: int | None = None) -> np.ndarray:
+        """Start a new episode; returns (left_sensor cm, right_sensor cm, motor_encoder deg).
+
+        ``seed`` restarts the random generator, so the same seed gives the same episode.
+        """
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        self.robot.harder = bool(self.harder)
+        observation = self.robot.reset(self._rng)
+        self.frames = [draw_frame(self.robot)] if self.rendering else []
+        return observation
+
+    def step(self, action) -> tuple[np.ndarray, bool, float]:
+        """Drive the motor at ``action`` (motor units, clamped to [-70, 70]) for one 20 ms step.
+
+        Returns:
+            observation: float array (3,), as from :meth:`reset`.
+            done: True once the robot has fallen or 800 steps have passed.
+            reward: 1.0 if the robot is still up after this step, else 0.0.
+        """
+        observation, fallen = self.robot.step(action)
+        done = self.robot.done
+        if self.rendering and (self.robot.steps % FRAME_SKIP == 0 or done):
+            self.frames.append(draw_frame(self.robot))
+            if done:
+                _display_inline(self.frames)
+        return observation, done, 0.0 if fallen else 1.0
+
+
+def _display_inline(frames) -> None:
+    """Show the GIF in a running notebook or IPython; do nothing in a plain interpreter."""
+    from IPython import get_ipython
+    from IPython.display import display
+
+    if get_ipython() is not None:
+        display(show_gif(frames))
