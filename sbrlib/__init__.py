@@ -3,7 +3,15 @@
 Every chapter notebook imports it; it holds the reference implementation of what the chapters build.
 """
 
+from sbrlib.env import SelfBalancingRobotEnv
+from sbrlib.env import register as _register_env
 from sbrlib.gridworld import GridWorld, Trajectory
+from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
 from sbrlib.returns import discounted_returns
+from sbrlib.robot import CartPole
 
-__all__ = ["GridWorld", "Trajectory", "discounted_returns"]
+__all__ = [
+    "CartPole", "SelfBalancingRobotEnv", "draw_frame", "gif_bytes", "show_gif", "side_by_side",
+    "GridWorld", "Trajectory", "discounted_returns"]
+
+_register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib
