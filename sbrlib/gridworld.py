@@ -17,7 +17,8 @@ Rewards are paid for the cell a step ends in: ``goal_reward`` for reaching the g
 The defaults are the homework's: -1 a step, 0 for the step that reaches the goal, and fire no worse
 than floor until you design it to be.
 
-Episode end: reaching the goal (terminal; its value is 0).
+Episode end: reaching the goal (terminal; its value is 0). With gamma = 1 the step and fire rewards
+must not be positive: a robot could collect a positive one forever, so no value would be finite.
 """
 
 from __future__ import annotations
@@ -196,12 +197,20 @@ class GridWorld:
                 Ties go to the lowest action number.
 
         Raises:
-            ValueError: gamma outside [0, 1], or no convergence (with gamma = 1 every open state
-                must be able to reach the goal).
+            ValueError: gamma outside [0, 1]; gamma = 1 with a positive step or fire reward; or
+                no convergence (with gamma = 1 every open state must be able to reach the goal).
         """
         gamma = float(gamma)
         if not 0.0 <= gamma <= 1.0:
             raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
+        loop_rewards = {"step_reward": self.step_reward}
+        if "F" in self.cells:
+            loop_rewards["fire_reward"] = self.fire_reward
+        positive = [f"{name} = {value}" for name, value in loop_rewards.items() if value > 0]
+        if gamma == 1.0 and positive:
+            raise ValueError(
+                f"with gamma = 1 the robot could collect {' and '.join(positive)} forever without "
+                "reaching the goal, so no value is finite: use gamma < 1 or rewards <= 0")
         acting = [s for s in range(self.n_states) if self.is_open(s) and s != self.goal]
         # model[s][a]: the outcomes as (probability, next_state, reward, episode_continues)
         model = {s: {a: [(p, n, self.reward(n), n != self.goal) for p, n in self.transitions(s, a)]

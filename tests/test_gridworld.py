@@ -154,3 +154,12 @@ def test_gamma_one_without_a_way_to_the_goal():
         world.value_iteration(1.0)
     with pytest.raises(ValueError, match=r"\[0, 1\]"):
         world.value_iteration(1.5)
+
+
+def test_gamma_one_with_a_positive_step_reward_is_refused_at_once():
+    with pytest.raises(ValueError, match=r"collect step_reward = 0.5 forever"):
+        GridWorld.homework_maze(step_reward=0.5).value_iteration(1.0)
+    # a positive fire reward only matters where there is fire
+    GridWorld.homework_maze(fire_reward=3.0).value_iteration(1.0)
+    with pytest.raises(ValueError, match="fire_reward = 3.0"):
+        GridWorld(["RFG"], fire_reward=3.0).value_iteration(1.0)
