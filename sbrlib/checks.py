@@ -6,6 +6,7 @@ import numpy as np
 
 from sbrlib.gridworld import GridWorld
 from sbrlib.returns import discounted_returns
+from sbrlib.reward_design import fire_map, preferred_path
 
 
 def _close(actual, expected, tol: float = 1e-6) -> bool:
@@ -44,3 +45,50 @@ def check_run_returns(run_returns) -> None:
             f"got {np.round(np.asarray(got, dtype=float), 4).tolist()}. "
             "Hint: work backwards, g_(T-1) = r_(T-1) and g_t = r_t + gamma * g_(t+1).")
     print("✓ run_returns agrees with sbrlib.discounted_returns on 4 episodes.")
+
+
+# --- Chapter 2: reward design ----------------------------------------------------------------
+REWARD_KEYS = ("step_reward", "fire_reward", "goal_reward")
+_DESIGN_GAMMAS, _DESIGN_SLIPS = (0.9, 0.95, 0.99), (0.0, 0.2)
+
+
+def check_fire_free_rewards(my_rewards) -> None:
+    """Check ``my_rewards()``, a dict of step/fire/goal rewards for the fire map.
+
+    For every gamma in 0.9, 0.95, 0.99 and slip 0 or 0.2 the greedy robot must reach the goal
+    without planning a path through fire; the hint names the path the rewards produce.
+    """
+    rewards = my_rewards()
+    assert rewards is not None, "my_rewards returned None: did you forget `return`?"
+    assert isinstance(rewards, dict), (
+        f"my_rewards should return a dict like {{'step_reward': -1, ...}}, "
+        f"got {type(rewards).__name__}")
+    unknown = sorted(set(rewards) - set(REWARD_KEYS))
+    assert not unknown, f"unknown keys {unknown}: the rewards are {', '.join(REWARD_KEYS)}"
+    paths = {slip: set() for slip in _DESIGN_SLIPS}
+    for gamma in _DESIGN_GAMMAS:
+        for slip in _DESIGN_SLIPS:
+            try:
+                world = fire_map(**rewards, slip=slip)
+            except ValueError as error:
+                raise AssertionError(f"GridWorld rejects these rewards: {error}") from None
+            _, policy = world.value_iteration(gamma)
+            path = preferred_path(world, policy)
+            where = f"with gamma = {gamma} and slip = {slip}"
+            if path is None:
+                forever = world.step_reward / (1 - gamma)
+                hint = ("make every step cost something (step_reward < 0)"
+                        if world.step_reward >= 0 else
+                        f"raise goal_reward well above {forever:.3g}: finishing must beat that")
+                raise AssertionError(
+                    f"{where} the robot never reaches the goal: it avoids the fire by never "
+                    f"finishing. That is reward hacking: wandering forever earns "
+                    f"step_reward / (1 - gamma) = {forever:.3g}, which finishing does not beat. "
+                    f"Hint: {hint}.")
+            assert path != "A", (
+                f"{where} the robot takes path A, straight through the fire (fire_reward = "
+                f"{world.fire_reward}, step_reward = {world.step_reward}). Hint: path B is two "
+                "steps longer, so its three fire cells must cost path A more than two extra steps.")
+            paths[slip].add(path)
+    found = "; ".join(f"slip {slip}: path {' or '.join(sorted(p))}" for slip, p in paths.items())
+    print(f"✓ my_rewards: the robot reaches the goal and never plans through fire ({found}).")

@@ -1,10 +1,13 @@
-"""Drawing a GridWorld with matplotlib: cells, state numbers, values as colours, arrows."""
+"""Drawing a GridWorld: matplotlib figures (cells, state numbers, values as colours, arrows, paths)
+and Pillow frames of an episode (uint8 RGB arrays, drawn offscreen, for GIFs).
+"""
 
 from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import Normalize
+from PIL import Image, ImageDraw
 
 from sbrlib.gridworld import ACTION_ARROWS, GridWorld
 
@@ -64,3 +67,43 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
     if title:
         ax.set_title(title)
     return ax
+
+
+def episode_frames(world: GridWorld, states: list[int], cell_px: int = 40) -> list[np.ndarray]:
+    """One frame per visited state: the map, the trail so far and the robot as a blue disc.
+
+    Returns a list of len(states) uint8 arrays (n_rows * cell_px + 20, n_cols * cell_px, 3); the
+    caption strip below the map gives the step number and says when the robot is in fire.
+    """
+    if not 16 <= cell_px <= 200:
+        raise ValueError(f"cell_px must lie in [16, 200], got {cell_px}")
+    width, height = world.n_cols * cell_px, world.n_rows * cell_px
+    background = Image.new("RGB", (width, height + 20), "white")
+    draw = ImageDraw.Draw(background)
+    for state in range(world.n_states):
+        row, col = world.position(state)
+        kind = world.cell(state)
+        box = (col * cell_px, row * cell_px, (col + 1) * cell_px - 2, (row + 1) * cell_px - 2)
+        draw.rectangle(box, fill=CELL_COLOURS[kind])
+        if kind in "GRF":
+            draw.text((box[0] + 4, box[1] + 3), kind, fill="black")
+
+    def centre(state: int) -> tuple[float, float]:
+        row, col = world.position(state)
+        return (col + 0.5) * cell_px - 1, (row + 0.5) * cell_px - 1
+
+    frames = []
+    for t, state in enumerate(states):
+        image = background.copy()
+        draw = ImageDraw.Draw(image)
+        if t > 0:
+            draw.line([centre(s) for s in states[:t + 1]], fill="#6a51a3", width=3)
+        x, y = centre(state)
+        radius = 0.3 * cell_px
+        draw.ellipse((x - radius, y - radius, x + radius, y + radius), fill="#2171b5",
+                     outline="black")
+        caption = f"step {t}" + ("  in fire!" if world.cell(state) == "F" else "") \
+            + ("  goal reached" if state == world.goal else "")
+        draw.text((4, height + 4), caption, fill="black")
+        frames.append(np.asarray(image))
+    return frames
