@@ -5,13 +5,16 @@ Every chapter notebook imports it; it holds the reference implementation of what
 
 from sbrlib.env import SelfBalancingRobotEnv
 from sbrlib.env import register as _register_env
+from sbrlib.evaluation import Episode, evaluate, run_episode
 from sbrlib.gridworld import GridWorld, Trajectory
+from sbrlib.pid import Pid, SpeedMemory
 from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
 from sbrlib.returns import discounted_returns
 from sbrlib.robot import CartPole
 
 __all__ = [
     "CartPole", "SelfBalancingRobotEnv", "draw_frame", "gif_bytes", "show_gif", "side_by_side",
+    "Episode", "evaluate", "run_episode", "Pid", "SpeedMemory",
     "GridWorld", "Trajectory", "discounted_returns"]
 
 _register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib
