@@ -177,10 +177,26 @@ class GridWorld:
                     start: int | None = None) -> Trajectory:
         """A walk of uniformly random actions from ``start`` until the goal or ``max_steps``."""
         rng = np.random.default_rng(seed)
+        return self._episode(lambda state: int(rng.integers(1, 5)), max_steps, rng, start)
+
+    def run_policy(self, policy, max_steps: int = 100, seed: int | None = None,
+                   start: int | None = None) -> Trajectory:
+        """An episode of ``policy`` (actions, shape (n_states,)) until the goal or ``max_steps``.
+
+        Slips are sampled from a generator seeded with ``seed``.
+        """
+        policy = np.asarray(policy)
+        if policy.shape != (self.n_states,):
+            raise ValueError(f"policy must have shape ({self.n_states},), got {policy.shape}")
+        return self._episode(lambda state: int(policy[state]), max_steps,
+                             np.random.default_rng(seed), start)
+
+    def _episode(self, choose, max_steps: int, rng: np.random.Generator,
+                 start: int | None) -> Trajectory:
         state = self.start if start is None else start
         states, actions, rewards = [state], [], []
         while state != self.goal and len(actions) < max_steps:
-            action = int(rng.integers(1, 5))
+            action = choose(state)
             state, reward, _ = self.step(state, action, rng)
             states.append(state)
             actions.append(action)

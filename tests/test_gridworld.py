@@ -163,3 +163,17 @@ def test_gamma_one_with_a_positive_step_reward_is_refused_at_once():
     GridWorld.homework_maze(fire_reward=3.0).value_iteration(1.0)
     with pytest.raises(ValueError, match="fire_reward = 3.0"):
         GridWorld(["RFG"], fire_reward=3.0).value_iteration(1.0)
+
+
+def test_run_policy_follows_the_plan_without_slip_and_is_seeded(maze):
+    _, policy = maze.value_iteration(0.9)
+    run = maze.run_policy(policy)
+    assert run.states == maze.follow(policy) == [4, 0, 1, 2, 3]
+    assert run.rewards == [-1.0, -1.0, -1.0, 0.0] and run.reached_goal
+    slippery = GridWorld.homework_maze(slip=0.4)
+    runs = [slippery.run_policy(policy, max_steps=30, seed=5) for _ in range(2)]
+    assert runs[0] == runs[1]
+    assert len(runs[0].actions) <= 30
+    assert all(a == policy[s] for s, a in zip(runs[0].states, runs[0].actions, strict=False))
+    with pytest.raises(ValueError, match=r"shape \(16,\)"):
+        maze.run_policy(policy[:4])
