@@ -12,6 +12,7 @@ from PIL import Image, ImageDraw
 from sbrlib.gridworld import ACTION_ARROWS, GridWorld
 
 CELL_COLOURS = {"O": "#4a4a4a", "G": "#7ccf7c", "F": "#f28c28", "R": "#9ecae1", ".": "#f7f7f7"}
+PATH_COLOURS = ("#08519c", "#7b3294", "#01665e", "#000000")  # none of them a cell colour
 
 
 def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbers: bool = False,
@@ -41,6 +42,9 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
         if values is not None and np.isfinite(values[state]) and kind != "O":
             colour = colour_of(norm(values[state]))
         ax.add_patch(plt.Rectangle((col, row), 1, 1, facecolor=colour, edgecolor="white", lw=2))
+        if kind == "F" and values is not None:  # the value hides the fire colour: frame it
+            ax.add_patch(plt.Rectangle((col + 0.06, row + 0.06), 0.88, 0.88, fill=False,
+                                       edgecolor=CELL_COLOURS["F"], lw=3))
         if kind in "GRF":
             ax.text(col + 0.12, row + 0.2, kind, ha="left", va="center",
                     fontsize=11, fontweight="bold", color="black")
@@ -53,12 +57,16 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
         if policy is not None and policy[state] in ACTION_ARROWS:
             ax.text(col + 0.5, row + 0.42, ACTION_ARROWS[int(policy[state])], ha="center",
                     va="center", fontsize=16, color="crimson")
-    for label, states in (paths or {}).items():
-        points = np.array([world.position(s) for s in states], dtype=float) + 0.5
-        (line,) = ax.plot(points[:, 1], points[:, 0], lw=3, alpha=0.8, label=label)
-        ax.plot(points[-1, 1], points[-1, 0], "o", color=line.get_color())
+    paths = paths or {}
+    for i, (label, states) in enumerate(paths.items()):
+        offset = 0.5 + 0.08 * (i - (len(paths) - 1) / 2)  # overlapping paths side by side
+        points = np.array([world.position(s) for s in states], dtype=float) + offset
+        colour = PATH_COLOURS[i % len(PATH_COLOURS)]
+        ax.plot(points[:, 1], points[:, 0], lw=3, alpha=0.85, color=colour, label=label)
+        ax.plot(points[-1, 1], points[-1, 0], "o", color=colour)
     if paths:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=min(len(paths), 3),
+                  frameon=False)
     ax.set_xlim(0, world.n_cols)
     ax.set_ylim(world.n_rows, 0)
     ax.set_aspect("equal")
@@ -69,11 +77,13 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
     return ax
 
 
-def episode_frames(world: GridWorld, states: list[int], cell_px: int = 40) -> list[np.ndarray]:
+def episode_frames(world: GridWorld, states: list[int], cell_px: int = 40,
+                   label: str = "") -> list[np.ndarray]:
     """One frame per visited state: the map, the trail so far and the robot as a blue disc.
 
     Returns a list of len(states) uint8 arrays (n_rows * cell_px + 20, n_cols * cell_px, 3); the
-    caption strip below the map gives the step number and says when the robot is in fire.
+    caption strip below the map starts with ``label``, gives the step number and says when the
+    robot is in fire.
     """
     if not 16 <= cell_px <= 200:
         raise ValueError(f"cell_px must lie in [16, 200], got {cell_px}")
@@ -102,8 +112,11 @@ def episode_frames(world: GridWorld, states: list[int], cell_px: int = 40) -> li
         radius = 0.3 * cell_px
         draw.ellipse((x - radius, y - radius, x + radius, y + radius), fill="#2171b5",
                      outline="black")
-        caption = f"step {t}" + ("  in fire!" if world.cell(state) == "F" else "") \
-            + ("  goal reached" if state == world.goal else "")
+        caption = f"{label}  step {t}".strip()
+        if world.cell(state) == "F":
+            caption += "  in fire!"
+        if state == world.goal:
+            caption += "  goal reached"
         draw.text((4, height + 4), caption, fill="black")
         frames.append(np.asarray(image))
     return frames
