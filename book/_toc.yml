@@ -3,3 +3,4 @@ format: jb-book
 root: book/intro
 chapters:
   - file: notebooks/01_discounted_rewards
+  - file: notebooks/02_reward_design

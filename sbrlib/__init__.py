@@ -10,11 +10,12 @@ from sbrlib.gridworld import GridWorld, Trajectory
 from sbrlib.pid import Pid, SpeedMemory
 from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
 from sbrlib.returns import discounted_returns
+from sbrlib.reward_design import fire_map, preferred_path
 from sbrlib.robot import CartPole
 
 __all__ = [
     "CartPole", "SelfBalancingRobotEnv", "draw_frame", "gif_bytes", "show_gif", "side_by_side",
     "Episode", "evaluate", "run_episode", "Pid", "SpeedMemory",
-    "GridWorld", "Trajectory", "discounted_returns"]
+    "GridWorld", "Trajectory", "discounted_returns", "fire_map", "preferred_path"]
 
 _register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib
