@@ -9,7 +9,7 @@ specification is the docstring of :mod:`sbrlib.robot`):
 - reward 1.0 per step the robot is still up; ``terminated`` when it falls (|tilt| > 30 degrees),
   ``truncated`` after 800 steps;
 - ``harder=True``: sensor noise and offset, varied payload, random pushes;
-- ``render_mode="rgb_array"``: ``render()`` returns a (160, 320, 3) uint8 frame.
+- ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
 
     env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", harder=True, render_mode="rgb_array")
 """
@@ -62,7 +62,7 @@ class SelfBalancingRobotEnv(gymnasium.Env):
                 self.robot.truncated, {})
 
     def render(self) -> np.ndarray | None:
-        """The current frame, uint8 array (160, 320, 3), in render_mode "rgb_array"."""
+        """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""
         if self.render_mode != "rgb_array":
             return None
         return draw_frame(self.robot)

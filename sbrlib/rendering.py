@@ -21,15 +21,20 @@ if TYPE_CHECKING:
 
     from sbrlib.robot import Robot
 
-FRAME_WIDTH, FRAME_HEIGHT = 320, 160  # pixels
-PIXELS_PER_METRE = 600
-FLOOR_Y = 140  # pixel row of the floor
+FRAME_WIDTH, FRAME_HEIGHT = 400, 200  # pixels
+PIXELS_PER_METRE = 750
+FLOOR_Y = 175  # pixel row of the floor
 FRAME_SKIP = 2  # control steps per recorded frame: 25 frames per second of robot time
 GIF_FPS = 25  # plays the recorded episode in real time
 
 _SKY, _FLOOR, _TICK = (246, 246, 240), (150, 150, 150), (70, 70, 70)
 _TYRE, _SPOKE, _CHASSIS, _RAY, _TEXT = (40, 40, 40), (210, 210, 210), (45, 95, 170), \
     (220, 40, 40), (0, 0, 0)
+_GAP = (255, 255, 255)  # between side-by-side episodes
+# Frames use only these colours, so a GIF is a lossless 9-colour palette image.
+_PALETTE = Image.new("P", (1, 1))
+_PALETTE.putpalette([c for colour in (_SKY, _FLOOR, _TICK, _TYRE, _SPOKE, _CHASSIS, _RAY, _TEXT,
+                                      _GAP) for c in colour])
 
 
 def draw_frame(robot: Robot, caption: str | None = None) -> np.ndarray:
@@ -40,6 +45,7 @@ def draw_frame(robot: Robot, caption: str | None = None) -> np.ndarray:
     p = robot.params
     image = Image.new("RGB", (FRAME_WIDTH, FRAME_HEIGHT), _SKY)
     draw = ImageDraw.Draw(image)
+    draw.fontmode = "1"  # no anti-aliasing: every pixel is one of a few colours (small GIFs)
     centre_x = FRAME_WIDTH / 2
     s = PIXELS_PER_METRE
 
@@ -94,14 +100,20 @@ def draw_frame(robot: Robot, caption: str | None = None) -> np.ndarray:
 
 
 def gif_bytes(frames, fps: float = GIF_FPS) -> bytes:
-    """Encode frames (a list of uint8 arrays (H, W, 3), all one size) as a looping GIF."""
+    """Encode frames (a list of uint8 arrays (H, W, 3), all one size) as a looping GIF.
+
+    Colours are mapped to the drawing palette (exact for frames from :func:`draw_frame`).
+    """
     frames = list(frames)
     if not frames:
         raise ValueError("need at least one frame to make a GIF")
     if not 0 < fps <= 100:
         raise ValueError(f"fps must lie in (0, 100], got {fps}")
+    indices = np.stack([np.asarray(Image.fromarray(frame).quantize(
+        palette=_PALETTE, dither=Image.Dither.NONE)) for frame in frames])
     buffer = io.BytesIO()
-    iio.imwrite(buffer, np.stack(frames), extension=".gif", duration=1000.0 / fps, loop=0)
+    iio.imwrite(buffer, indices, extension=".gif", mode="P", is_batch=True,
+                palette=bytes(_PALETTE.getpalette()), duration=1000.0 / fps, loop=0)
     return buffer.getvalue()
 
 
@@ -112,10 +124,12 @@ def show_gif(frames, fps: float = GIF_FPS) -> IPythonImage:
     return IPythonImage(data=gif_bytes(frames, fps), format="gif")
 
 
-def side_by_side(left_frames, right_frames, gap: int = 4) -> list[np.ndarray]:
+def side_by_side(left_frames, right_frames, labels: tuple[str, str] | None = None,
+                 gap: int = 4) -> list[np.ndarray]:
     """Two episodes' frames next to each other; the shorter one holds its last frame.
 
-    Returns frames of shape (H, W_left + gap + W_right, 3), as many as the longer episode.
+    ``labels`` are written at the top right of each half. Returns frames of shape
+    (H, W_left + gap + W_right, 3), as many as the longer episode.
     """
     left_frames, right_frames = list(left_frames), list(right_frames)
     if not left_frames or not right_frames:
@@ -123,8 +137,20 @@ def side_by_side(left_frames, right_frames, gap: int = 4) -> list[np.ndarray]:
     height = left_frames[0].shape[0]
     if right_frames[0].shape[0] != height:
         raise ValueError(f"frame heights differ: {height} and {right_frames[0].shape[0]}")
-    spacer = np.full((height, gap, 3), 255, dtype=np.uint8)
+    spacer = np.full((height, gap, 3), _GAP, dtype=np.uint8)
+    if labels is not None:
+        left_frames = [_labelled(frame, labels[0]) for frame in left_frames]
+        right_frames = [_labelled(frame, labels[1]) for frame in right_frames]
     count = max(len(left_frames), len(right_frames))
     return [np.concatenate([left_frames[min(i, len(left_frames) - 1)], spacer,
                             right_frames[min(i, len(right_frames) - 1)]], axis=1)
             for i in range(count)]
+
+
+def _labelled(frame: np.ndarray, label: str) -> np.ndarray:
+    image = Image.fromarray(frame)
+    draw = ImageDraw.Draw(image)
+    draw.fontmode = "1"
+    width = draw.textlength(label)
+    draw.text((image.width - width - 6, 4), label, fill=_TEXT)
+    return np.asarray(image)

@@ -79,6 +79,6 @@ def test_nan_action_raises_and_render_gives_a_frame():
         env.step(np.array([np.nan], dtype=np.float32))
     np.testing.assert_array_equal(before, env.unwrapped.robot.observation())
     frame = env.render()
-    assert frame.shape == (160, 320, 3) and frame.dtype == np.uint8
+    assert frame.shape == (200, 400, 3) and frame.dtype == np.uint8
     with pytest.raises(ValueError, match="render_mode"):
         SelfBalancingRobotEnv(render_mode="human")

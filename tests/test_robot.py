@@ -162,7 +162,7 @@ def test_cartpole_records_every_second_frame_when_rendering():
     for _ in range(6):
         sbr.step(0.0)
     assert len(sbr.frames) == 4
-    assert sbr.frames[0].shape == (160, 320, 3) and sbr.frames[0].dtype == np.uint8
+    assert sbr.frames[0].shape == (200, 400, 3) and sbr.frames[0].dtype == np.uint8
     sbr.rendering = False
     sbr.reset()
     assert sbr.frames == []
