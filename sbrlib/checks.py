@@ -92,3 +92,35 @@ def check_fire_free_rewards(my_rewards) -> None:
             paths[slip].add(path)
     found = "; ".join(f"slip {slip}: path {' or '.join(sorted(p))}" for slip, p in paths.items())
     print(f"✓ my_rewards: the robot reaches the goal and never plans through fire ({found}).")
+
+
+# --- Chapter 3: the PID expert ----------------------------------------------------------------
+def check_pd_law(pd_law) -> None:
+    """Check ``pd_law(observation, speed, kp, kd)`` against ``sbrlib.Pid(kp, 0, kd, 0)``."""
+    from sbrlib.pid import Pid, SpeedMemory
+
+    observations = np.array([[11.5, 10.5, 0.0], [10.8, 11.3, 12.0], [12.0, 10.0, -30.0],
+                             [12.0, 10.0, 5.0]])
+    for kp, kd in ((3.0, 0.2), (1.5, 0.0), (0.0, 0.5)):
+        expert, speed = Pid(kp=kp, ki=0.0, kd=kd, ke=0.0), SpeedMemory()
+        errors = observations[:, 0] - observations[:, 1]
+        for step, observation in enumerate(observations):
+            got = pd_law(observation.copy(), speed, kp, kd)
+            want = expert(observation)
+            assert got is not None, "pd_law returned None: did you forget `return`?"
+            if np.isclose(got, want, atol=1e-9):
+                continue
+            rate = 0.0 if step == 0 else (errors[step] - errors[step - 1]) / speed.dt
+            hint = "Hint: command = kp * error + kd * speed(error), error = left - right."
+            if np.isclose(got, -want, atol=1e-9):
+                hint = ("The sign is flipped: the error is left_sensor - right_sensor, positive "
+                        "when the robot leans right, and a positive command drives it right.")
+            elif np.isclose(got, kp * errors[step], atol=1e-9) and kd != 0 and rate != 0:
+                hint = "The D term is missing: add kd * speed(error)."
+            elif np.isclose(got, kd * rate, atol=1e-9) and kp != 0:
+                hint = "The P term is missing: add kp * error."
+            raise AssertionError(
+                f"with kp = {kp}, kd = {kd}, at step {step} (observation {observation.tolist()}) "
+                f"expected command {want:.4g}, got {got}. {hint} Call speed(error) exactly "
+                "once per step.")
+    print("✓ pd_law: P and D terms match sbrlib's Pid(kp, 0, kd, 0) step by step.")
