@@ -4,3 +4,4 @@ root: book/intro
 chapters:
   - file: notebooks/01_discounted_rewards
   - file: notebooks/02_reward_design
+  - file: notebooks/03_pid_expert
