@@ -2,9 +2,11 @@
 
 A network cannot output "any float"; it scores a fixed list of motor commands and picks one. The
 list must cover the range the expert uses and be fine where the expert spends most of its time.
-Chapter 4 shows the histogram of the PID expert's commands that this set is chosen from: the expert
-mostly makes small corrections near 0 and only now and then pushes hard, so the commands are spaced
-finely around 0 and coarsely towards the limits of [-70, 70].
+Measured over 10 seeded episodes of the PID expert on the normal robot (Chapter 4 shows the
+histogram): the median |command| is 0.15 motor units, 90% are below 0.9, 99% below 2.6, and the
+largest, in the first steps of an episode, reach about 50. The commands span almost three decades,
+so the set is spaced geometrically: 0, and 11 magnitudes from 0.1 to 70 (each 1.93 times the
+last) with both signs, 23 commands in all.
 """
 
 from __future__ import annotations
@@ -13,9 +15,9 @@ import math
 
 import numpy as np
 
-#: 21 motor commands (motor units), symmetric, fine near 0 and coarse near the +-70 limits.
-MOTOR_COMMANDS = np.array([-70.0, -50.0, -35.0, -25.0, -18.0, -12.0, -8.0, -5.0, -3.0, -1.5, 0.0,
-                           1.5, 3.0, 5.0, 8.0, 12.0, 18.0, 25.0, 35.0, 50.0, 70.0])
+#: 23 motor commands (motor units): 0 and +-geomspace(0.1, 70, 11), sorted.
+_MAGNITUDES = np.geomspace(0.1, 70.0, 11)
+MOTOR_COMMANDS = np.concatenate([-_MAGNITUDES[::-1], [0.0], _MAGNITUDES])
 
 
 def nearest_action(actions, desired_action: float) -> int:

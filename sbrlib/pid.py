@@ -78,7 +78,7 @@ class Pid:
 
     def __call__(self, observation) -> float:
         """The motor command for an observation (left_sensor cm, right_sensor cm, encoder deg)."""
-        left, right, encoder = _check_observation(observation)
+        left, right, encoder = check_observation(observation)
         error = left - right
         self.integral += error * self.speed.dt
         command = (self.kp * error + self.ki * self.integral + self.kd * self.speed(error)
@@ -87,7 +87,12 @@ class Pid:
         return min(max(command, -limit), limit)
 
 
-def _check_observation(observation) -> tuple[float, float, float]:
+def check_observation(observation) -> tuple[float, float, float]:
+    """The observation as (left_sensor cm, right_sensor cm, motor_encoder deg) floats.
+
+    Raises:
+        ValueError: not 3 finite numbers.
+    """
     values = np.asarray(observation, dtype=float)
     if values.shape != (3,) or not np.all(np.isfinite(values)):
         raise ValueError("the observation must be 3 finite numbers (left_sensor, right_sensor, "

@@ -9,10 +9,11 @@ from sbrlib.actions import MOTOR_COMMANDS, nearest_action
 
 
 def test_action_set_is_odd_symmetric_sorted_and_spans_the_motor_range():
-    assert 15 <= len(MOTOR_COMMANDS) <= 31 and len(MOTOR_COMMANDS) % 2 == 1
+    assert len(MOTOR_COMMANDS) == 23
+    np.testing.assert_allclose(MOTOR_COMMANDS[12:], [0.1 * 700 ** (k / 10) for k in range(11)])
     assert np.all(np.diff(MOTOR_COMMANDS) > 0)
     np.testing.assert_array_equal(MOTOR_COMMANDS, -MOTOR_COMMANDS[::-1])
-    assert MOTOR_COMMANDS[0] == -70 and MOTOR_COMMANDS[-1] == 70
+    assert MOTOR_COMMANDS[0] == pytest.approx(-70) and MOTOR_COMMANDS[-1] == pytest.approx(70)
     assert MOTOR_COMMANDS[len(MOTOR_COMMANDS) // 2] == 0
 
 

@@ -1,0 +1,177 @@
+"""Imitation learning of the PID expert: behaviour cloning and DAgger.
+
+Both learn a classifier: for each visited state, the features of
+:class:`~sbrlib.policies.Features` and the index of the discrete motor command nearest the
+expert's (:func:`~sbrlib.actions.nearest_action`).
+The network is fitted with NLLLoss and Adam until the epoch's mean loss falls below a threshold.
+
+- **Behaviour cloning** collects states from episodes the *expert* drives.
+- **DAgger** (Ross, Gordon & Bagnell, 2011) then lets the *learner* drive, asks the expert what it
+  would have done in the states the learner visits, adds those pairs to the data and refits. It
+  covers the states the learner really meets, so small mistakes do not compound.
+
+Reproduce the shipped checkpoint: ``python -m sbrlib.imitation`` (writes
+sbrlib/models/imitation.pt).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm.auto import tqdm
+
+from sbrlib.actions import MOTOR_COMMANDS, nearest_action
+from sbrlib.networks import Net
+from sbrlib.pid import Pid
+from sbrlib.policies import CHECKPOINTS, Features, NetworkPolicy
+from sbrlib.robot import Robot
+
+# Hyperparameters of the shipped imitation network, all in one place.
+HIDDEN_SIZE = 32
+HIDDEN_LAYERS = 2
+LEARNING_RATE = 3e-3
+BATCH_SIZE = 256
+LOSS_THRESHOLD = 0.3  # stop fitting once an epoch's mean NLL is below this
+MAX_EPOCHS = 300
+EXPERT_EPISODES = 8  # behaviour-cloning episodes driven by the expert
+DAGGER_ITERATIONS = 3  # rounds of learner-driven episodes labelled by the expert
+DAGGER_EPISODES = 4  # learner-driven episodes per round
+
+
+@dataclass
+class Demonstrations:
+    """Labelled states: features float32 (N, 4) and expert action indices int64 (N,)."""
+
+    features: np.ndarray
+    labels: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.labels)
+
+    def __add__(self, other: Demonstrations) -> Demonstrations:
+        return Demonstrations(np.concatenate([self.features, other.features]),
+                              np.concatenate([self.labels, other.labels]))
+
+
+def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=None,
+            actions=MOTOR_COMMANDS) -> Demonstrations:
+    """Run seeded episodes and label every visited state with the expert's action index.
+
+    The expert drives, unless a ``learner`` policy is given (DAgger): then the learner drives and
+    the expert only labels. Episode ``i`` uses seed ``seed + i``.
+    """
+    robot, features = Robot(harder), Features()
+    rows, labels = [], []
+    for i in range(episodes):
+        observation = robot.reset(np.random.default_rng(seed + i))
+        for policy in (expert, learner, features):
+            if hasattr(policy, "reset"):
+                policy.reset()
+        while not robot.done:
+            rows.append(features(observation))
+            expert_command = expert(observation)
+            labels.append(nearest_action(actions, expert_command))
+            command = expert_command if learner is None else learner(observation)
+            observation, _ = robot.step(command)
+    return Demonstrations(np.array(rows, dtype=np.float32), np.array(labels, dtype=np.int64))
+
+
+def fit(net: Net, data: Demonstrations, lr: float = LEARNING_RATE, batch_size: int = BATCH_SIZE,
+        loss_threshold: float = LOSS_THRESHOLD, max_epochs: int = MAX_EPOCHS, seed: int = 0,
+        log_path=None, progress: bool = False) -> list[float]:
+    """Fit ``net`` to ``data`` with NLLLoss and Adam; returns the mean loss of every epoch.
+
+    Stops after the first epoch whose mean loss is below ``loss_threshold`` (or ``max_epochs``).
+    With ``log_path`` the losses are also written as CSV (epoch, loss), the homework's log.
+    """
+    generator = torch.Generator().manual_seed(seed)
+    x, y = torch.from_numpy(data.features), torch.from_numpy(data.labels)
+    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+    loss_fn = torch.nn.NLLLoss()
+    losses: list[float] = []
+    bar = tqdm(range(max_epochs), desc="fitting", disable=not progress)
+    for _ in bar:
+        order = torch.randperm(len(y), generator=generator)
+        total = 0.0
+        for start in range(0, len(y), batch_size):
+            batch = order[start:start + batch_size]
+            loss = loss_fn(net(x[batch]), y[batch])
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += loss.item() * len(batch)
+        losses.append(total / len(y))
+        bar.set_postfix(loss=f"{losses[-1]:.3f}")
+        if losses[-1] < loss_threshold:
+            break
+    if log_path is not None:
+        _write_log(log_path, losses)
+    return losses
+
+
+def new_net(seed: int = 0) -> Net:
+    """An untrained network of the shipped size, seeded."""
+    torch.manual_seed(seed)
+    return Net(Features.size, len(MOTOR_COMMANDS), HIDDEN_SIZE, HIDDEN_LAYERS)
+
+
+def behaviour_cloning(expert=None, episodes: int = EXPERT_EPISODES, harder: bool = False,
+                      seed: int = 0, progress: bool = False, **fit_kwargs):
+    """Clone ``expert`` (default the course's Pid) from expert-driven episodes.
+
+    Returns (net, data, losses).
+    """
+    expert = Pid() if expert is None else expert
+    data = collect(expert, episodes, harder, seed)
+    net = new_net(seed)
+    losses = fit(net, data, seed=seed, progress=progress, **fit_kwargs)
+    return net, data, losses
+
+
+def dagger(expert=None, iterations: int = DAGGER_ITERATIONS, episodes: int = DAGGER_EPISODES,
+           expert_episodes: int = EXPERT_EPISODES, harder: bool = False, seed: int = 0,
+           progress: bool = False, **fit_kwargs):
+    """Behaviour cloning, then ``iterations`` rounds of DAgger; returns (net, data, losses).
+
+    Round ``k`` runs ``episodes`` learner-driven episodes (seeds distinct from the cloning ones),
+    labels them with the expert, aggregates everything and refits the same network.
+    """
+    expert = Pid() if expert is None else expert
+    net, data, losses = behaviour_cloning(expert, expert_episodes, harder, seed, progress,
+                                          **fit_kwargs)
+    for k in tqdm(range(iterations), desc="DAgger rounds", disable=not progress):
+        learner = NetworkPolicy(net)
+        round_seed = seed + 1000 * (k + 1)
+        data = data + collect(expert, episodes, harder, round_seed, learner=learner)
+        losses += fit(net, data, seed=round_seed, **fit_kwargs)
+    return net, data, losses
+
+
+def _write_log(path, losses) -> None:
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["epoch", "loss"])
+        writer.writerows((epoch, f"{loss:.6f}") for epoch, loss in enumerate(losses, 1))
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="Retrain the shipped imitation network (DAgger).")
+    parser.add_argument("--out", type=Path, default=CHECKPOINTS["imitation"])
+    parser.add_argument("--log", type=Path, default=Path("runs/imitation_loss.csv"))
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+    net, data, losses = dagger(seed=args.seed, progress=True)
+    _write_log(args.log, losses)
+    net.save(args.out)
+    print(f"trained on {len(data)} labelled states, final loss {losses[-1]:.3f}; "
+          f"wrote {args.out} and {args.log}")
+
+
+if __name__ == "__main__":
+    main()
