@@ -3,11 +3,14 @@
 Every chapter notebook imports it; it holds the reference implementation of what the chapters build.
 """
 
+from sbrlib.actions import MOTOR_COMMANDS, nearest_action
 from sbrlib.env import SelfBalancingRobotEnv
 from sbrlib.env import register as _register_env
 from sbrlib.evaluation import Episode, evaluate, run_episode
 from sbrlib.gridworld import GridWorld, Trajectory
+from sbrlib.networks import Net
 from sbrlib.pid import Pid, SpeedMemory
+from sbrlib.policies import NetworkPolicy, load_policy
 from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
 from sbrlib.returns import discounted_returns
 from sbrlib.reward_design import fire_map, preferred_path
@@ -16,6 +19,7 @@ from sbrlib.robot import CartPole
 __all__ = [
     "CartPole", "SelfBalancingRobotEnv", "draw_frame", "gif_bytes", "show_gif", "side_by_side",
     "Episode", "evaluate", "run_episode", "Pid", "SpeedMemory",
-    "GridWorld", "Trajectory", "discounted_returns", "fire_map", "preferred_path"]
+    "GridWorld", "Trajectory", "discounted_returns", "fire_map", "preferred_path",
+    "MOTOR_COMMANDS", "nearest_action", "Net", "NetworkPolicy", "load_policy"]
 
 _register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib
