@@ -66,8 +66,7 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
 def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -> int:
     """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...) the policy balances
     for all 800 steps."""
-    if isinstance(episodes, bool) or not isinstance(episodes, int | np.integer) or episodes < 1:
-        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
+    check_episode_count(episodes)
     robot = Robot(harder)
     balanced = 0
     for i in range(int(episodes)):
@@ -78,6 +77,13 @@ def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -
             observation, fallen = robot.step(policy(observation))
         balanced += not fallen
     return balanced
+
+
+def check_episode_count(episodes) -> int:
+    """``episodes`` as an int; ValueError unless it is a positive integer."""
+    if isinstance(episodes, bool) or not isinstance(episodes, int | np.integer) or episodes < 1:
+        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
+    return int(episodes)
 
 
 def _reset_policy(policy) -> None:

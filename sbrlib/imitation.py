@@ -26,6 +26,7 @@ import torch
 from tqdm.auto import tqdm
 
 from sbrlib.actions import MOTOR_COMMANDS, nearest_action
+from sbrlib.evaluation import check_episode_count
 from sbrlib.networks import Net
 from sbrlib.pid import Pid
 from sbrlib.policies import CHECKPOINTS, Features, NetworkPolicy
@@ -67,7 +68,7 @@ def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=
     """
     robot, features = Robot(harder), Features()
     rows, labels = [], []
-    for i in range(episodes):
+    for i in range(check_episode_count(episodes)):
         observation = robot.reset(np.random.default_rng(seed + i))
         for policy in (expert, learner, features):
             if hasattr(policy, "reset"):

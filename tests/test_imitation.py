@@ -1,0 +1,70 @@
+"""Imitation learning: labels come from the expert, DAgger lets the learner drive, fit converges."""
+
+import csv
+
+import numpy as np
+import pytest
+import torch
+
+from sbrlib.actions import MOTOR_COMMANDS, nearest_action
+from sbrlib.imitation import Demonstrations, collect, fit, new_net
+from sbrlib.pid import Pid
+from sbrlib.policies import Features
+
+
+class Constant:
+    """A policy that always commands the same speed."""
+
+    def __init__(self, command):
+        self.command = command
+
+    def __call__(self, observation):
+        return self.command
+
+
+def test_expert_driven_labels_are_the_experts_nearest_commands():
+    data = collect(Pid(), episodes=1, seed=3)
+    assert len(data) == 800 and data.features.shape == (800, Features.size)
+    # replay by hand: the same seeded episode, labels recomputed from the expert's commands
+    from sbrlib.evaluation import run_episode
+    episode = run_episode(Pid(), seed=3)
+    expected = [nearest_action(MOTOR_COMMANDS, a) for a in episode.actions]
+    np.testing.assert_array_equal(data.labels, expected)
+
+
+def test_dagger_lets_the_learner_drive():
+    # a learner that never moves falls over: the episode is short, but still labelled by the PID
+    data = collect(Pid(), episodes=1, seed=3, learner=Constant(0.0))
+    assert 0 < len(data) < 800
+    expert_only = collect(Pid(), episodes=1, seed=3)
+    assert not np.array_equal(data.features[-5:], expert_only.features[len(data) - 5:len(data)])
+
+
+def test_fit_reaches_the_threshold_on_a_learnable_rule(tmp_path):
+    # labels decided by the sign of the first feature: separable, so the loss falls well below ln 23
+    rng = np.random.default_rng(0)
+    features = rng.normal(size=(512, Features.size)).astype(np.float32)
+    labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
+    net = new_net(seed=0)
+    log = tmp_path / "loss.csv"
+    losses = fit(net, Demonstrations(features, labels), lr=1e-2, loss_threshold=0.1,
+                 max_epochs=200, log_path=log)
+    assert losses[0] > 1.0 and losses[-1] < 0.1
+    with open(log) as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0] == ["epoch", "loss"] and len(rows) == len(losses) + 1
+    predictions = net(torch.from_numpy(features)).argmax(dim=1).numpy()
+    assert np.mean(predictions == labels) > 0.97
+
+
+def test_demonstrations_aggregate():
+    a = Demonstrations(np.zeros((2, 4), np.float32), np.array([1, 2]))
+    b = Demonstrations(np.ones((3, 4), np.float32), np.array([3, 4, 5]))
+    both = a + b
+    assert len(both) == 5 and both.labels.tolist() == [1, 2, 3, 4, 5]
+
+
+@pytest.mark.parametrize("episodes", [0, -1])
+def test_collect_needs_episodes(episodes):
+    with pytest.raises(ValueError, match="episodes must be a positive integer"):
+        collect(Pid(), episodes=episodes)
