@@ -7,7 +7,7 @@ PY     := $(VENV)/bin/python
 READY  := $(VENV)/.ready
 BOOK   := $(VENV)/bin/jupyter-book build . --toc book/_toc.yml --config book/_config.yml
 
-.PHONY: setup book test unit nbval strict-book student student-check lab models clean
+.PHONY: setup book test unit nbval strict-book student student-check lab models benchmarks clean
 
 $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -47,6 +47,14 @@ student-check: student
 
 lab: setup
 	$(VENV)/bin/jupyter lab notebooks
+
+## Retrain the shipped checkpoints in sbrlib/models/ (seeded, reproducible).
+models: setup
+	$(PY) -m sbrlib.imitation
+
+## Print the measured figures (throughput, GIF cost, training time and success rates).
+benchmarks: setup
+	for script in benchmarks/*.py; do echo "== $$script"; $(PY) $$script || exit 1; done
 
 clean:
 	rm -rf _build
