@@ -124,3 +124,160 @@ def check_pd_law(pd_law) -> None:
                 f"expected command {want:.4g}, got {got}. {hint} Call speed(error) exactly "
                 "once per step.")
     print("✓ pd_law: P and D terms match sbrlib's Pid(kp, 0, kd, 0) step by step.")
+
+
+# --- Chapter 4: imitation learning ------------------------------------------------------------
+def _student_net_hint_for_outputs(out, batch: int, out_size: int) -> str | None:
+    """What is wrong with a network's output of shape (batch, out_size), or None."""
+    import torch
+
+    if not torch.all(torch.isfinite(out)):
+        return "the output holds NaN or inf values"
+    row_sums, column_sums = out.exp().sum(dim=-1), out.exp().sum(dim=0)
+    if torch.allclose(row_sums, torch.ones(batch), atol=1e-4):
+        return None
+    if torch.all(out >= 0) and torch.allclose(out.sum(dim=-1), torch.ones(batch), atol=1e-4):
+        return ("your outputs are probabilities (softmax); NLLLoss wants log-probabilities: "
+                "end with torch.log_softmax(x, dim=-1) or nn.LogSoftmax(dim=-1)")
+    if batch > 1 and torch.allclose(column_sums, torch.ones(out_size), atol=1e-4):
+        return ("the log-softmax normalises over the batch (dim=0); normalise over the actions: "
+                "dim=-1")
+    return ("exp(output) should sum to 1 over the actions, it sums to "
+            f"{row_sums[0].item():.3g}: end with a log-softmax (nn.LogSoftmax(dim=-1)) after "
+            "the last Linear layer")
+
+
+def check_student_net(net_class) -> None:
+    """Check a network class ``net_class(in_size, out_size, hidden_size)`` for Chapter 4.
+
+    Tests: it is an ``nn.Module``; inputs (batch, in_size) give outputs (batch, out_size), also for
+    a batch of one; ``exp`` of every output row sums to 1 (log-softmax over the actions); its
+    Linear layers start at in_size, are hidden_size wide and end at out_size; it is not linear
+    (ReLU between the layers); gradients reach the first layer.
+    """
+    import torch
+    from torch import nn
+
+    assert isinstance(net_class, type), (
+        f"pass the class itself (e.g. StudentNet), not {type(net_class).__name__}")
+    for in_size, out_size, hidden_size in ((4, 23, 32), (3, 5, 7)):
+        torch.manual_seed(0)
+        sizes = f"{net_class.__name__}(in_size={in_size}, out_size={out_size}, " \
+                f"hidden_size={hidden_size})"
+        net = net_class(in_size, out_size, hidden_size)
+        assert isinstance(net, nn.Module) and "_modules" in vars(net), (
+            f"{sizes} is not a working torch module; subclass torch.nn.Module and call "
+            "super().__init__() first in __init__")
+        linears = [m for m in net.modules() if isinstance(m, nn.Linear)]
+        assert len(linears) >= 2, (
+            f"{sizes} has {len(linears)} nn.Linear layer(s); it needs at least two (input -> "
+            "hidden, hidden -> output). Hint: create them in __init__ as attributes, e.g. in an "
+            "nn.Sequential, so that PyTorch finds their parameters")
+        assert linears[0].in_features == in_size, (
+            f"{sizes}: the first Linear layer takes {linears[0].in_features} inputs, it should "
+            f"take in_size = {in_size}")
+        assert linears[-1].out_features == out_size, (
+            f"{sizes}: the last Linear layer gives {linears[-1].out_features} outputs, it should "
+            f"give out_size = {out_size} (one score per action)")
+        widths = sorted({m.out_features for m in linears[:-1]} | {m.in_features for m in
+                                                                  linears[1:]})
+        assert widths == [hidden_size], (
+            f"{sizes}: the hidden layers have widths {widths}, they should all be "
+            f"hidden_size = {hidden_size}")
+        for batch in (6, 1):
+            x = torch.randn(batch, in_size)
+            out = net(x)
+            assert isinstance(out, torch.Tensor), (
+                f"forward returned {type(out).__name__}; return the output tensor")
+            assert tuple(out.shape) == (batch, out_size), (
+                f"{sizes}: input of shape ({batch}, {in_size}) gave output of shape "
+                f"{tuple(out.shape)}, expected ({batch}, {out_size})")
+            hint = _student_net_hint_for_outputs(out.detach(), batch, out_size)
+            assert hint is None, f"{sizes}, batch of {batch}: {hint}"
+        try:
+            single = net(torch.randn(in_size))
+        except (IndexError, RuntimeError) as error:
+            raise AssertionError(
+                f"{sizes} fails on one unbatched state of shape ({in_size},): {error}. Hint: "
+                "normalise with dim=-1, not dim=1; a policy calls the network on one state"
+            ) from None
+        assert tuple(single.shape) == (out_size,), (
+            f"{sizes}: one state of shape ({in_size},) gave output of shape "
+            f"{tuple(single.shape)}, expected ({out_size},)")
+        # A network without a nonlinearity has log-probability differences affine in the input.
+        a, b = torch.randn(64, in_size) * 3, torch.randn(64, in_size) * 3
+        with torch.no_grad():
+            centred = [out - out[:, :1] for out in (net((a + b) / 2), net(a), net(b))]
+            gap = (centred[0] - (centred[1] + centred[2]) / 2).abs().max().item()
+        assert gap > 1e-4, (
+            f"{sizes} is a linear function of its input: there is no ReLU between the Linear "
+            "layers, so they collapse into one. Hint: apply torch.relu (or nn.ReLU) after every "
+            "hidden Linear layer, not after the last one")
+        net.zero_grad()
+        net(torch.randn(8, in_size)).sum().backward()
+        grad = linears[0].weight.grad
+        assert grad is not None and grad.abs().sum() > 0, (
+            f"{sizes}: no gradient reaches the first Linear layer; is it used in forward, and "
+            "no .detach() or torch.no_grad() inside forward?")
+        if any(isinstance(m, nn.Tanh | nn.Sigmoid) for m in net.modules()):
+            raise AssertionError("use ReLU for the hidden layers, as the homework does (found "
+                                 "Tanh or Sigmoid)")
+    print(f"✓ {net_class.__name__}: shapes right, exp(output) sums to 1 over the actions, "
+          f"{len(linears)} Linear layers with ReLU in between.")
+
+
+def check_nearest_action(nearest_action) -> None:
+    """Check ``nearest_action(actions, desired_action) -> index`` against sbrlib's.
+
+    On the course's MOTOR_COMMANDS (every command, 2000 spread values, far outside the range),
+    exact ties (the first index wins), unsorted lists with repeats, a one-command list, numpy and
+    list inputs; an empty list and a NaN desired action must raise ValueError.
+    """
+    from sbrlib.actions import MOTOR_COMMANDS
+    from sbrlib.actions import nearest_action as reference
+
+    rng = np.random.default_rng(0)
+    spread = np.sign(rng.standard_normal(2000)) * 10 ** rng.uniform(-3, 2.2, 2000)
+    cases = [(MOTOR_COMMANDS, float(v)) for v in
+             list(MOTOR_COMMANDS) + list(spread) + [0.0, -1e6, 1e6, 70.0, -70.0]]
+    cases += [(list(MOTOR_COMMANDS), 0.05), (list(MOTOR_COMMANDS), -3.3)]
+    cases += [([-2.0, -1.0, 0.0, 1.0, 2.0], d) for d in (0.5, -1.5, 1.5, -0.5, 3.0)]
+    cases += [([3.0, 1.0, 1.0, 3.0], d) for d in (1.0, 2.0, 5.0, -4.0)]
+    cases += [([7.5], 0.0), (np.array([0.0, 10.0, -10.0]), -5.0)]
+    for actions, desired in cases:
+        got = nearest_action(actions, desired)
+        want = reference(actions, desired)
+        shown = np.round(np.asarray(actions, dtype=float), 4).tolist()
+        where = f"nearest_action({shown if len(shown) <= 6 else 'MOTOR_COMMANDS'}, {desired:.6g})"
+        assert got is not None, "nearest_action returned None: did you forget `return`?"
+        assert isinstance(got, int | np.integer) and not isinstance(got, bool), (
+            f"{where} returned {got!r} ({type(got).__name__}); return the index, an int "
+            "(e.g. int(np.argmin(...)))")
+        if got == want:
+            continue
+        actions_array = np.asarray(actions, dtype=float)
+        distances = np.abs(actions_array - desired)
+        hint = "Hint: the index of the smallest |actions[i] - desired_action|."
+        if 0 <= got < len(actions_array) and np.isclose(distances[got], distances[want]):
+            hint = ("That is a tie, and on a tie the first index wins (np.argmin does that); "
+                    "the label must not depend on how the tie is broken by chance.")
+        elif np.isclose(got, actions_array[want]):
+            hint = "You returned the command itself; return its index in the list."
+        raise AssertionError(f"{where}: expected index {want}, got {got}. {hint}")
+    for actions, desired, what in (([], 1.0, "an empty list of actions"),
+                                   (MOTOR_COMMANDS, float("nan"), "a NaN desired action")):
+        try:
+            got = nearest_action(actions, desired)
+        except ValueError:
+            continue
+        except Exception as error:  # noqa: BLE001 - any other error is the wrong kind
+            raise AssertionError(
+                f"{what} raised {type(error).__name__}: {error}; raise ValueError with a message "
+                "that says what is wrong") from None
+        hint = ("np.argmin of NaN distances silently returns 0: check np.isnan(desired_action) "
+                "(or math.isfinite) first" if desired != desired else
+                "check len(actions) == 0 first")
+        raise AssertionError(f"{what} should raise ValueError, but nearest_action returned "
+                             f"{got!r}. Hint: {hint}.")
+    print(f"✓ nearest_action agrees with sbrlib.nearest_action on {len(cases)} cases, ties and "
+          "bad input included.")

@@ -1,0 +1,112 @@
+"""Exercise checkers: a correct answer passes, a typical wrong one fails with the hint."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from torch import nn
+
+from sbrlib import Net, checks, nearest_action
+
+
+# --- Chapter 4: the network ------------------------------------------------------------------
+class _GoodNet(nn.Module):
+    def __init__(self, in_size, out_size, hidden_size):
+        super().__init__()
+        self.hidden = nn.Linear(in_size, hidden_size)
+        self.out = nn.Linear(hidden_size, out_size)
+
+    def hidden_features(self, x):
+        return torch.relu(self.hidden(x))
+
+    def forward(self, x):
+        return torch.log_softmax(self.out(self.hidden_features(x)), dim=-1)
+
+
+class _SoftmaxNet(_GoodNet):
+    def forward(self, x):
+        return torch.softmax(self.out(self.hidden_features(x)), dim=-1)
+
+
+class _LinearNet(_GoodNet):
+    def forward(self, x):
+        return torch.log_softmax(self.out(self.hidden(x)), dim=-1)
+
+
+class _BatchDimNet(_GoodNet):
+    def forward(self, x):
+        return torch.log_softmax(self.out(self.hidden_features(x)), dim=0)
+
+
+class _WrongWidthNet(nn.Module):
+    def __init__(self, in_size, out_size, hidden_size):
+        super().__init__()
+        self.layers = nn.Sequential(nn.Linear(in_size, 64), nn.ReLU(), nn.Linear(64, out_size),
+                                    nn.LogSoftmax(dim=-1))
+
+    def forward(self, x):
+        return self.layers(x)
+
+
+@pytest.mark.parametrize("net_class", [_GoodNet, Net])
+def test_check_student_net_passes_a_correct_network(net_class, capsys):
+    checks.check_student_net(net_class)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+@pytest.mark.parametrize(("net_class", "hint"), [
+    (_SoftmaxNet, "log-probabilities"),
+    (_LinearNet, "no ReLU"),
+    (_BatchDimNet, "dim=0"),
+    (_WrongWidthNet, "hidden_size = 32"),
+])
+def test_check_student_net_names_the_mistake(net_class, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_student_net(net_class)
+
+
+# --- Chapter 4: nearest_action ---------------------------------------------------------------
+def _nearest_command_not_index(actions, desired_action):
+    actions = np.asarray(actions, dtype=float)
+    return float(actions[np.argmin(np.abs(actions - desired_action))])
+
+
+def _last_on_ties(actions, desired_action):
+    distances = np.abs(np.asarray(actions, dtype=float) - desired_action)
+    if distances.size == 0 or math.isnan(desired_action):
+        raise ValueError("bad input")
+    return int(len(distances) - 1 - np.argmin(distances[::-1]))
+
+
+def _no_nan_check(actions, desired_action):
+    actions = np.asarray(actions, dtype=float)
+    if actions.size == 0:
+        raise ValueError("no actions")
+    return int(np.argmin(np.abs(actions - desired_action)))
+
+
+def _plain_loop(actions, desired_action):
+    if len(actions) == 0 or desired_action != desired_action:
+        raise ValueError("bad input")
+    best = 0
+    for i, action in enumerate(actions):
+        if abs(action - desired_action) < abs(actions[best] - desired_action):
+            best = i
+    return best
+
+
+@pytest.mark.parametrize("function", [nearest_action, _plain_loop])
+def test_check_nearest_action_passes_a_correct_answer(function, capsys):
+    checks.check_nearest_action(function)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+@pytest.mark.parametrize(("function", "hint"), [
+    (_nearest_command_not_index, "return the index"),
+    (_last_on_ties, "first index wins"),
+    (_no_nan_check, "NaN"),
+])
+def test_check_nearest_action_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_nearest_action(function)
