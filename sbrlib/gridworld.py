@@ -228,6 +228,10 @@ class GridWorld:
                 f"with gamma = 1 the robot could collect {' and '.join(positive)} forever without "
                 "reaching the goal, so no value is finite: use gamma < 1 or rewards <= 0")
         acting = [s for s in range(self.n_states) if self.is_open(s) and s != self.goal]
+        stranded = self._cannot_reach_goal(acting)
+        if gamma == 1.0 and stranded:
+            raise ValueError(f"with gamma = 1 every open state must be able to reach the goal; "
+                             f"states {stranded} cannot, so their values are not finite")
         # model[s][a]: the outcomes as (probability, next_state, reward, episode_continues)
         model = {s: {a: [(p, n, self.reward(n), n != self.goal) for p, n in self.transitions(s, a)]
                      for a in _MOVES} for s in acting}
@@ -270,6 +274,19 @@ class GridWorld:
                 break
             path.append(nxt)
         return path
+
+    def _cannot_reach_goal(self, acting: list[int]) -> list[int]:
+        """The open states from which no sequence of moves (or slips) leads to the goal."""
+        reaches = {self.goal}
+        grew = True
+        while grew:
+            grew = False
+            for s in acting:
+                if s not in reaches and any(n in reaches for a in _MOVES
+                                            for _, n in self.transitions(s, a)):
+                    reaches.add(s)
+                    grew = True
+        return [s for s in acting if s not in reaches]
 
     @staticmethod
     def _q_values(model, values, gamma):

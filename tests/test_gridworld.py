@@ -150,7 +150,7 @@ def test_invalid_rewards_and_slip(kwargs, message):
 
 def test_gamma_one_without_a_way_to_the_goal():
     world = GridWorld(["R.O.G"])
-    with pytest.raises(ValueError, match="did not converge"):
+    with pytest.raises(ValueError, match=r"states \[0, 1\] cannot"):
         world.value_iteration(1.0)
     with pytest.raises(ValueError, match=r"\[0, 1\]"):
         world.value_iteration(1.5)
