@@ -5,3 +5,4 @@ chapters:
   - file: notebooks/01_discounted_rewards
   - file: notebooks/02_reward_design
   - file: notebooks/03_pid_expert
+  - file: notebooks/04_imitation_learning
