@@ -30,6 +30,7 @@ test: setup
 	$(MAKE) --no-print-directory student-check
 
 unit: setup
+	$(VENV)/bin/ruff check sbrlib tests benchmarks notebooks
 	$(PY) -m pytest tests --ignore=tests/test_student_edition.py
 
 nbval: setup
