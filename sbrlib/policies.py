@@ -3,8 +3,9 @@
 The observation ``(left_sensor cm, right_sensor cm, motor_encoder deg)`` holds no velocities, so a
 policy needs memory. :class:`Features` keeps it, the same way the PID expert does: the tilt error
 ``e = left_sensor - right_sensor`` (cm), its running integral (cm s), its rate (cm/s, from
-:class:`~sbrlib.pid.SpeedMemory`) and the encoder (deg), each divided by a typical size so that
-the network sees numbers of order one.
+:class:`~sbrlib.pid.SpeedMemory`) and the encoder (deg), each divided by its size while the robot
+recovers from a 5 degree start tilt (:data:`FEATURE_SCALES`), so that they stay within about +-1.
+Once the robot is balanced they are small (a few hundredths).
 """
 
 from __future__ import annotations

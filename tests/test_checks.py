@@ -110,3 +110,45 @@ def test_check_nearest_action_passes_a_correct_answer(function, capsys):
 def test_check_nearest_action_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
         checks.check_nearest_action(function)
+
+
+# --- Chapter 1 -------------------------------------------------------------------------------
+def _reference_rewards(states, maze):
+    return [0.0 if s == maze.goal else -1.0 for s in states[1:]]
+
+
+def _reference_returns(rewards, gamma):
+    g, out = 0.0, []
+    for r in reversed(rewards):
+        g = r + gamma * g
+        out.insert(0, g)
+    return out
+
+
+def test_check_run_rewards_passes_a_correct_answer(capsys):
+    checks.check_run_rewards(_reference_rewards)
+    assert capsys.readouterr().out.startswith("✓ run_rewards")
+
+
+@pytest.mark.parametrize("function, hint", [
+    (lambda states, maze: [-1.0] * (len(states) - 1), "0 when s_\\(t\\+1\\)"),   # no goal bonus
+    (lambda states, maze: [-1.0] * len(states), "one reward per step"),         # one too many
+    (lambda states, maze: None, "forget `return`"),
+])
+def test_check_run_rewards_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_run_rewards(function)
+
+
+def test_check_run_returns_passes_a_correct_answer(capsys):
+    checks.check_run_returns(_reference_returns)
+    assert "agrees with sbrlib.discounted_returns" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("function", [
+    lambda rewards, gamma: [sum(rewards[t:]) for t in range(len(rewards))],     # no discount
+    lambda rewards, gamma: _reference_returns(rewards, gamma)[::-1],            # wrong order
+])
+def test_check_run_returns_names_the_mistake(function):
+    with pytest.raises(AssertionError, match="work backwards"):
+        checks.check_run_returns(function)
