@@ -102,19 +102,42 @@ def draw_frame(robot: Robot, caption: str | None = None) -> np.ndarray:
 def gif_bytes(frames, fps: float = GIF_FPS) -> bytes:
     """Encode frames (a list of uint8 arrays (H, W, 3), all one size) as a looping GIF.
 
-    Colours are mapped to the drawing palette (exact for frames from :func:`draw_frame`).
+    Frames drawn in the robot's colours (:func:`draw_frame`) use its fixed 9-colour palette,
+    which is exact and fast; frames with other colours get a palette made from the frames.
     """
     frames = list(frames)
     if not frames:
         raise ValueError("need at least one frame to make a GIF")
     if not 0 < fps <= 100:
         raise ValueError(f"fps must lie in (0, 100], got {fps}")
+    palette = _PALETTE if _in_palette(frames) else _adaptive_palette(frames)
     indices = np.stack([np.asarray(Image.fromarray(frame).quantize(
-        palette=_PALETTE, dither=Image.Dither.NONE)) for frame in frames])
+        palette=palette, dither=Image.Dither.NONE)) for frame in frames])
     buffer = io.BytesIO()
     iio.imwrite(buffer, indices, extension=".gif", mode="P", is_batch=True,
-                palette=bytes(_PALETTE.getpalette()), duration=1000.0 / fps, loop=0)
+                palette=bytes(palette.getpalette()), duration=1000.0 / fps, loop=0)
     return buffer.getvalue()
+
+
+def _colours(frame: np.ndarray) -> set[int]:
+    rgb = frame.reshape(-1, 3).astype(np.uint32)
+    return set(np.unique((rgb[:, 0] << 16) | (rgb[:, 1] << 8) | rgb[:, 2]).tolist())
+
+
+_PALETTE_COLOURS = _colours(np.array(_PALETTE.getpalette()[:27], dtype=np.uint8))
+
+
+def _in_palette(frames) -> bool:
+    """True if the first, middle and last frames use only the robot palette's colours."""
+    samples = {0, len(frames) // 2, len(frames) - 1}
+    return all(_colours(frames[i]) <= _PALETTE_COLOURS for i in samples)
+
+
+def _adaptive_palette(frames) -> Image.Image:
+    """A palette of at most 256 colours for up to 32 evenly spaced frames stacked together."""
+    picks = np.linspace(0, len(frames) - 1, min(len(frames), 32)).round().astype(int)
+    stack = np.concatenate([frames[i] for i in picks], axis=0)
+    return Image.fromarray(stack).quantize(colors=256, method=Image.Quantize.MEDIANCUT)
 
 
 def show_gif(frames, fps: float = GIF_FPS) -> IPythonImage:

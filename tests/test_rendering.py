@@ -78,3 +78,11 @@ def test_side_by_side_holds_the_shorter_episode_at_its_end():
     assert not np.array_equal(both[0][:20, -60:], b[0][:20, -60:])  # the label is drawn
     with pytest.raises(ValueError, match="heights"):
         side_by_side(a, [np.zeros((10, 10, 3), np.uint8)])
+
+
+def test_gif_keeps_colours_outside_the_robot_palette():
+    # an orange square on white, as the Chapter 2 grid frames have: not one of the robot's colours
+    frame = np.full((20, 20, 3), 255, dtype=np.uint8)
+    frame[5:15, 5:15] = (242, 140, 40)
+    decoded = iio.imread(gif_bytes([frame, frame]), index=0)[..., :3]
+    assert np.abs(decoded.astype(int) - frame.astype(int)).max() <= 8
