@@ -52,6 +52,7 @@ lab: setup
 ## Retrain the shipped checkpoints in sbrlib/models/ (seeded, reproducible).
 models: setup
 	$(PY) -m sbrlib.imitation
+	$(PY) -m sbrlib.reinforce
 
 ## Print the measured figures (throughput, GIF cost, training time and success rates).
 benchmarks: setup

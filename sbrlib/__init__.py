@@ -11,6 +11,7 @@ from sbrlib.gridworld import GridWorld, Trajectory
 from sbrlib.networks import Net
 from sbrlib.pid import Pid, SpeedMemory
 from sbrlib.policies import NetworkPolicy, load_policy
+from sbrlib.reinforce import Rollout, RunningMeanBaseline, improve_policy
 from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
 from sbrlib.returns import discounted_returns
 from sbrlib.reward_design import fire_map, preferred_path
@@ -20,6 +21,7 @@ __all__ = [
     "CartPole", "SelfBalancingRobotEnv", "draw_frame", "gif_bytes", "show_gif", "side_by_side",
     "Episode", "evaluate", "run_episode", "Pid", "SpeedMemory",
     "GridWorld", "Trajectory", "discounted_returns", "fire_map", "preferred_path",
-    "MOTOR_COMMANDS", "nearest_action", "Net", "NetworkPolicy", "load_policy"]
+    "MOTOR_COMMANDS", "nearest_action", "Net", "NetworkPolicy", "load_policy",
+    "improve_policy", "Rollout", "RunningMeanBaseline"]
 
 _register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib

@@ -281,3 +281,26 @@ def check_nearest_action(nearest_action) -> None:
                              f"{got!r}. Hint: {hint}.")
     print(f"✓ nearest_action agrees with sbrlib.nearest_action on {len(cases)} cases, ties and "
           "bad input included.")
+
+
+# --- Chapter 5: policy improvement ------------------------------------------------------------
+def check_episode_returns(episode_returns) -> None:
+    """Check ``episode_returns(rewards, gamma)`` on robot episodes against
+    sbrlib.discounted_returns: a fall after 5 steps, a short fall, a balanced 800-step episode."""
+    cases = [([1.0, 1.0, 1.0, 1.0, 0.0], 0.9), ([1.0, 0.0], 0.5), ([0.0], 0.99),
+             ([1.0] * 800, 0.99), ([1.0] * 57 + [0.0], 1.0)]
+    for rewards, gamma in cases:
+        got = episode_returns(rewards, gamma)
+        assert got is not None, "episode_returns returned None: did you forget `return`?"
+        expected = discounted_returns(rewards, gamma)
+        shown = rewards if len(rewards) <= 5 else f"[1.0] * {len(rewards) - 1} + [{rewards[-1]}]"
+        assert np.shape(got) == expected.shape, (
+            f"rewards {shown}: expected one return per step ({len(expected)}), got shape "
+            f"{np.shape(got)}")
+        assert _close(got, expected), (
+            f"rewards {shown} with gamma = {gamma}: expected starting "
+            f"{np.round(expected[:3], 4).tolist()}, got "
+            f"{np.round(np.asarray(got, dtype=float)[:3], 4).tolist()}. "
+            "Hint: one backward pass, G_(T-1) = r_(T-1) and G_t = r_t + gamma * G_(t+1).")
+    print(f"✓ episode_returns agrees with sbrlib.discounted_returns on {len(cases)} robot "
+          "episodes, a balanced 800-step one included.")

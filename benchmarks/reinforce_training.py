@@ -1,0 +1,34 @@
+"""REINFORCE on the harder robot, from the shipped imitation checkpoint: seconds and episodes used
+to reach 10 consecutive balanced harder episodes (aim: at most 120 s), and the success over 50
+seeded harder episodes (seeds 0..49, greedy) of the imitation policy, the freshly improved one, the
+shipped improved checkpoint and, for reference, the PID expert (aim: improved at least 45/50).
+"""
+
+import torch
+
+from sbrlib import Pid, evaluate, load_policy
+from sbrlib.networks import Net
+from sbrlib.policies import CHECKPOINTS, NetworkPolicy
+from sbrlib.reinforce import train
+
+EPISODES = 50
+
+
+def main() -> None:
+    torch.set_num_threads(1)
+    agent = Net.from_checkpoint(CHECKPOINTS["imitation"])
+    log = train(agent, progress=False)
+    status = "reached" if log.solved else "did NOT reach"
+    print(f"training {status} 10 consecutive harder successes: {log.seconds:.1f} s, "
+          f"{log.episodes} episodes")
+    rows = [("PID expert", Pid()), ("imitation", load_policy("imitation")),
+            ("improved (this run)", NetworkPolicy(agent))]
+    if CHECKPOINTS["improved"].is_file():
+        rows.append(("improved (shipped)", load_policy("improved")))
+    for name, policy in rows:
+        print(f"{name:>20}: {evaluate(policy, EPISODES, harder=True)}/{EPISODES} harder, "
+              f"{evaluate(policy, EPISODES)}/{EPISODES} normal")
+
+
+if __name__ == "__main__":
+    main()
