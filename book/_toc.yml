@@ -6,3 +6,4 @@ chapters:
   - file: notebooks/02_reward_design
   - file: notebooks/03_pid_expert
   - file: notebooks/04_imitation_learning
+  - file: notebooks/05_policy_improvement
