@@ -1,6 +1,8 @@
 """Headless environment throughput: steps/s of sbrlib/SelfBalancingRobot-v0 next to gymnasium's
 CartPole-v1, both made with gymnasium.make (same wrappers) and driven by random actions in the
-same run. Prints both rates and their ratio (aim: at least 0.5x CartPole-v1).
+same run. The three are measured in turn, ROUNDS times, and the best round of each is kept, since
+this shared machine's speed drifts by tens of percent within a minute. Prints the rates and their
+ratio (aim: at least 0.5x CartPole-v1).
 """
 
 import time
@@ -9,7 +11,8 @@ import gymnasium
 
 import sbrlib  # noqa: F401  (registers the env)
 
-STEPS = 40_000
+STEPS = 20_000
+ROUNDS = 5
 
 
 def steps_per_second(env_id: str, **kwargs) -> float:
@@ -26,9 +29,13 @@ def steps_per_second(env_id: str, **kwargs) -> float:
 
 
 def main() -> None:
-    cartpole = steps_per_second("CartPole-v1")
-    robot = steps_per_second("sbrlib/SelfBalancingRobot-v0")
-    harder = steps_per_second("sbrlib/SelfBalancingRobot-v0", harder=True)
+    runs = {"cartpole": ("CartPole-v1", {}), "robot": ("sbrlib/SelfBalancingRobot-v0", {}),
+            "harder": ("sbrlib/SelfBalancingRobot-v0", {"harder": True})}
+    best = dict.fromkeys(runs, 0.0)
+    for _ in range(ROUNDS):
+        for name, (env_id, kwargs) in runs.items():
+            best[name] = max(best[name], steps_per_second(env_id, **kwargs))
+    cartpole, robot, harder = best["cartpole"], best["robot"], best["harder"]
     print(f"CartPole-v1:                  {cartpole:10,.0f} steps/s")
     print(f"SelfBalancingRobot-v0:        {robot:10,.0f} steps/s  ratio {robot / cartpole:.2f}x")
     print(f"SelfBalancingRobot-v0 harder: {harder:10,.0f} steps/s  ratio {harder / cartpole:.2f}x")

@@ -50,6 +50,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
+from pymunk._chipmunk import lib as _chipmunk
 
 from sbrlib.rendering import FRAME_SKIP, draw_frame, show_gif
 
@@ -156,8 +157,10 @@ class Robot:
         if impulse is not None:
             top = self._chassis.local_to_world((0.0, p.chassis_height / 2))
             self._chassis.apply_impulse_at_world_point((impulse, 0.0), top)
+        # Space.step adds Python bookkeeping (deferred adds, callbacks) this robot never uses;
+        # stepping the C space directly is the same physics at half the cost per sub-step.
         for _ in range(p.substeps):
-            self._space.step(self._dt)
+            _chipmunk.cpSpaceStep(self._space._space, self._dt)
         self.steps += 1
         self.fallen = abs(self._chassis.angle) > self._max_tilt
         return self.observation(), self.fallen
