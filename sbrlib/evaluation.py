@@ -45,7 +45,7 @@ class Episode:
 
 def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = False) -> Episode:
     """Run ``policy`` for one seeded episode (until it falls or 800 steps) and record it."""
-    _reset_policy(policy)
+    reset_policy(policy)
     robot = Robot(harder)
     observation = robot.reset(np.random.default_rng(seed))
     observations, actions, tilts, positions = [observation], [], [robot.tilt], [robot.x]
@@ -66,17 +66,8 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
 def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -> int:
     """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...) the policy balances
     for all 800 steps."""
-    check_episode_count(episodes)
-    robot = Robot(harder)
-    balanced = 0
-    for i in range(int(episodes)):
-        _reset_policy(policy)
-        observation = robot.reset(np.random.default_rng(seed + i))
-        fallen = False
-        while not robot.done:
-            observation, fallen = robot.step(policy(observation))
-        balanced += not fallen
-    return balanced
+    count = check_episode_count(episodes)
+    return sum(run_episode(policy, harder, seed + i).balanced for i in range(count))
 
 
 def check_episode_count(episodes) -> int:
@@ -86,7 +77,8 @@ def check_episode_count(episodes) -> int:
     return int(episodes)
 
 
-def _reset_policy(policy) -> None:
+def reset_policy(policy) -> None:
+    """Call ``policy.reset()`` if the policy has one (start of an episode)."""
     reset = getattr(policy, "reset", None)
     if callable(reset):
         reset()

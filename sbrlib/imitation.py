@@ -26,7 +26,7 @@ import torch
 from tqdm.auto import tqdm
 
 from sbrlib.actions import MOTOR_COMMANDS, nearest_action
-from sbrlib.evaluation import check_episode_count
+from sbrlib.evaluation import check_episode_count, reset_policy
 from sbrlib.networks import Net
 from sbrlib.pid import Pid
 from sbrlib.policies import CHECKPOINTS, Features, NetworkPolicy
@@ -71,8 +71,7 @@ def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=
     for i in range(check_episode_count(episodes)):
         observation = robot.reset(np.random.default_rng(seed + i))
         for policy in (expert, learner, features):
-            if hasattr(policy, "reset"):
-                policy.reset()
+            reset_policy(policy)
         while not robot.done:
             rows.append(features(observation))
             expert_command = expert(observation)
