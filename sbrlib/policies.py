@@ -49,16 +49,22 @@ class Features:
         return (raw / FEATURE_SCALES).astype(np.float32)
 
 
+def log_policy(agent: Net, features: torch.Tensor, temperature: float = 1.0) -> torch.Tensor:
+    """log pi(. | s): softmax(log p_net / temperature), shape (..., actions)."""
+    return torch.log_softmax(agent(features) / temperature, dim=-1)
+
+
 class NetworkPolicy:
     """A robot policy from a :class:`~sbrlib.networks.Net` over the discrete ``actions``.
 
     ``policy(observation) -> motor command``; ``reset()`` before each episode. With ``greedy`` the
-    most probable command is taken, otherwise one is sampled (``policy.last_index`` holds the
-    index chosen, for learning).
+    most probable command is taken, otherwise one is sampled from :func:`log_policy` at
+    ``temperature``. For learning, ``policy.last_features`` and ``policy.last_index`` hold what
+    the network saw and the index it chose.
     """
 
     def __init__(self, net: Net, actions=MOTOR_COMMANDS, greedy: bool = True,
-                 generator: torch.Generator | None = None):
+                 generator: torch.Generator | None = None, temperature: float = 1.0):
         self.net = net
         self.actions = np.asarray(actions, dtype=float)
         if net.layers[-2].out_features != len(self.actions):
@@ -66,19 +72,23 @@ class NetworkPolicy:
                              f"{len(self.actions)} were given")
         self.greedy = greedy
         self.generator = generator
+        self.temperature = temperature
         self.features = Features()
+        self.last_features: np.ndarray | None = None
         self.last_index: int | None = None
 
     def reset(self) -> None:
         self.features.reset()
 
     def __call__(self, observation) -> float:
+        self.last_features = self.features(observation)
+        x = torch.from_numpy(self.last_features)
         with torch.no_grad():
-            log_probs = self.net(torch.from_numpy(self.features(observation)))
-        if self.greedy:
-            index = int(torch.argmax(log_probs))
-        else:
-            index = int(torch.multinomial(log_probs.exp(), 1, generator=self.generator))
+            if self.greedy:
+                index = int(torch.argmax(self.net(x)))
+            else:
+                probs = log_policy(self.net, x, self.temperature).exp()
+                index = int(torch.multinomial(probs, 1, generator=self.generator))
         self.last_index = index
         return float(self.actions[index])
 

@@ -39,7 +39,7 @@ from tqdm.auto import tqdm
 
 from sbrlib.actions import MOTOR_COMMANDS
 from sbrlib.networks import Net
-from sbrlib.policies import CHECKPOINTS, Features
+from sbrlib.policies import CHECKPOINTS, NetworkPolicy, log_policy
 from sbrlib.returns import discounted_returns
 from sbrlib.robot import PARAMS, Robot
 
@@ -76,11 +76,6 @@ def full_episode_returns(discount_factor: float, steps: int = EPISODE_STEPS) -> 
     """B_t: the discounted return from step t of an episode that never falls (reward 1 at each of
     its ``steps`` steps), ``(1 - gamma**(steps - t)) / (1 - gamma)``; float array (steps,)."""
     return discounted_returns(np.ones(steps), discount_factor)
-
-
-def log_policy(agent: Net, features: torch.Tensor, temperature: float = 1.0) -> torch.Tensor:
-    """log pi(. | s) of the tempered policy, shape (batch, actions)."""
-    return torch.log_softmax(agent(features) / temperature, dim=-1)
 
 
 def improve_policy(agent: Net, optimizer: torch.optim.Optimizer, episode, discount_factor: float,
@@ -185,19 +180,17 @@ class RunningMeanBaseline:
 def run_training_episode(agent: Net, robot: Robot, seed: int, generator: torch.Generator,
                          temperature: float = TEMPERATURE, actions=MOTOR_COMMANDS) -> Rollout:
     """One seeded episode on ``robot``, actions sampled from the tempered policy; recorded."""
-    features = Features()
+    policy = NetworkPolicy(agent, actions, greedy=False, generator=generator,
+                           temperature=temperature)
     observation = robot.reset(np.random.default_rng(seed))
     rows, indices, rewards = [], [], []
     fallen = False
-    with torch.no_grad():
-        while not robot.done:
-            x = features(observation)
-            probs = log_policy(agent, torch.from_numpy(x), temperature).exp()
-            index = int(torch.multinomial(probs, 1, generator=generator))
-            observation, fallen = robot.step(float(actions[index]))
-            rows.append(x)
-            indices.append(index)
-            rewards.append(0.0 if fallen else 1.0)
+    while not robot.done:
+        command = policy(observation)
+        observation, fallen = robot.step(command)
+        rows.append(policy.last_features)
+        indices.append(policy.last_index)
+        rewards.append(0.0 if fallen else 1.0)
     return Rollout(np.array(rows, dtype=np.float32), np.array(indices, dtype=np.int64),
                    np.array(rewards), fell=fallen)
 
