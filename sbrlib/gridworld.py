@@ -162,16 +162,9 @@ class GridWorld:
 
     def rollout(self, actions, start: int | None = None) -> Trajectory:
         """Replay a list of actions from ``start`` (default the 'R' cell), stopping at the goal."""
-        state = self.start if start is None else start
-        states, done_actions, rewards = [state], [], []
-        for action in actions:
-            if state == self.goal:
-                break
-            state, reward, _ = self.step(state, action)
-            states.append(state)
-            done_actions.append(int(action))
-            rewards.append(reward)
-        return Trajectory(states, done_actions, rewards, reached_goal=state == self.goal)
+        actions = list(actions)
+        replay = iter(actions)
+        return self._episode(lambda state: next(replay), len(actions), self.rng, start)
 
     def random_walk(self, max_steps: int = 100, seed: int | None = None,
                     start: int | None = None) -> Trajectory:
@@ -199,7 +192,7 @@ class GridWorld:
             action = choose(state)
             state, reward, _ = self.step(state, action, rng)
             states.append(state)
-            actions.append(action)
+            actions.append(int(action))
             rewards.append(reward)
         return Trajectory(states, actions, rewards, reached_goal=state == self.goal)
 
