@@ -36,15 +36,31 @@ def check_run_returns(run_returns) -> None:
     """Check ``run_returns(rewards, gamma)`` against sbrlib.discounted_returns."""
     cases = [([-1.0] * 9 + [0.0], 0.9), ([1.0, 2.0, 3.0], 0.5), ([-1.0, 0.0, 5.0, -2.0], 1.0),
              ([4.0, -1.0], 0.0)]
-    for rewards, gamma in cases:
-        got = run_returns(rewards, gamma)
-        assert got is not None, "run_returns returned None: did you forget `return`?"
-        expected = discounted_returns(rewards, gamma)
-        assert _close(got, expected), (
-            f"rewards {rewards} with gamma = {gamma}: expected {np.round(expected, 4).tolist()}, "
-            f"got {np.round(np.asarray(got, dtype=float), 4).tolist()}. "
-            "Hint: work backwards, g_(T-1) = r_(T-1) and g_t = r_t + gamma * g_(t+1).")
+    _check_returns_function(run_returns, "run_returns", cases, symbol="g")
     print("✓ run_returns agrees with sbrlib.discounted_returns on 4 episodes.")
+
+
+def _check_returns_function(function, name: str, cases, symbol: str) -> None:
+    """Compare ``function(rewards, gamma)`` with sbrlib.discounted_returns on every case; the
+    hint writes the returns as ``symbol`` (the chapter's g_t or G_t)."""
+    for rewards, gamma in cases:
+        got = function(rewards, gamma)
+        assert got is not None, f"{name} returned None: did you forget `return`?"
+        expected = discounted_returns(rewards, gamma)
+        assert np.shape(got) == expected.shape, (
+            f"rewards {_preview(rewards)}: expected one return per step ({len(expected)}), got "
+            f"shape {np.shape(got)}")
+        assert _close(got, expected), (
+            f"rewards {_preview(rewards)} with gamma = {gamma}: expected "
+            f"{_preview(np.round(expected, 4))}, got "
+            f"{_preview(np.round(np.asarray(got, dtype=float), 4))}. Hint: work backwards, "
+            f"{symbol}_(T-1) = r_(T-1) and {symbol}_t = r_t + gamma * {symbol}_(t+1).")
+
+
+def _preview(values) -> str:
+    """A list as text, only its first three entries if it has more than ten."""
+    values = [float(v) for v in values]
+    return str(values) if len(values) <= 10 else f"{values[:3]} ... ({len(values)} in all)"
 
 
 # --- Chapter 2: reward design ----------------------------------------------------------------
@@ -289,18 +305,6 @@ def check_episode_returns(episode_returns) -> None:
     sbrlib.discounted_returns: a fall after 5 steps, a short fall, a balanced 800-step episode."""
     cases = [([1.0, 1.0, 1.0, 1.0, 0.0], 0.9), ([1.0, 0.0], 0.5), ([0.0], 0.99),
              ([1.0] * 800, 0.99), ([1.0] * 57 + [0.0], 1.0)]
-    for rewards, gamma in cases:
-        got = episode_returns(rewards, gamma)
-        assert got is not None, "episode_returns returned None: did you forget `return`?"
-        expected = discounted_returns(rewards, gamma)
-        shown = rewards if len(rewards) <= 5 else f"[1.0] * {len(rewards) - 1} + [{rewards[-1]}]"
-        assert np.shape(got) == expected.shape, (
-            f"rewards {shown}: expected one return per step ({len(expected)}), got shape "
-            f"{np.shape(got)}")
-        assert _close(got, expected), (
-            f"rewards {shown} with gamma = {gamma}: expected starting "
-            f"{np.round(expected[:3], 4).tolist()}, got "
-            f"{np.round(np.asarray(got, dtype=float)[:3], 4).tolist()}. "
-            "Hint: one backward pass, G_(T-1) = r_(T-1) and G_t = r_t + gamma * G_(t+1).")
+    _check_returns_function(episode_returns, "episode_returns", cases, symbol="G")
     print(f"✓ episode_returns agrees with sbrlib.discounted_returns on {len(cases)} robot "
           "episodes, a balanced 800-step one included.")
