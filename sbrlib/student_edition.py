@@ -31,29 +31,30 @@ def _tags(cell) -> list[str]:
     return cell.get("metadata", {}).get("tags", [])
 
 
-def _stub_function(node: ast.FunctionDef, lines: list[str]) -> list[str]:
+def _signature_and_docstring(node: ast.FunctionDef | ast.ClassDef, lines: list[str]) -> list[str]:
+    """The source lines of a definition up to its body (decorators included), plus its docstring."""
     start = (node.decorator_list[0] if node.decorator_list else node).lineno
+    first = node.body[0]
+    kept = lines[start - 1:first.lineno - 1]
+    if ast.get_docstring(node) is not None:
+        kept += lines[first.lineno - 1:first.end_lineno]
+    return kept
+
+
+def _stub_function(node: ast.FunctionDef, lines: list[str]) -> list[str]:
     first = node.body[0]
     if first.lineno == node.lineno:
         raise ValueError(f"write the body of {node.name}() on its own lines so it can be stubbed")
-    kept = lines[start - 1:first.lineno - 1]
-    if ast.get_docstring(node) is not None:
-        kept += lines[first.lineno - 1:first.end_lineno]
-    indent = " " * (first.col_offset)
-    return kept + [indent + STUB_LINE]
+    return _signature_and_docstring(node, lines) + [" " * first.col_offset + STUB_LINE]
 
 
 def _stub_class(node: ast.ClassDef, lines: list[str]) -> list[str]:
-    start = (node.decorator_list[0] if node.decorator_list else node).lineno
-    first = node.body[0]
-    kept = lines[start - 1:first.lineno - 1]
-    if ast.get_docstring(node) is not None:
-        kept += lines[first.lineno - 1:first.end_lineno]
+    kept = _signature_and_docstring(node, lines)
     methods = [item for item in node.body if isinstance(item, ast.FunctionDef)]
     for method in methods:
         kept += [""] + _stub_function(method, lines)
     if not methods and ast.get_docstring(node) is None:
-        kept.append(" " * first.col_offset + "pass")
+        kept.append(" " * node.body[0].col_offset + "pass")
     return kept
 
 
