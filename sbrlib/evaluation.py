@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sbrlib.rendering import FRAME_SKIP, draw_frame
+from sbrlib.rendering import draw_frame, records_frame
 from sbrlib.robot import PARAMS, Robot
 
 
@@ -57,7 +57,7 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
         actions.append(action)
         tilts.append(robot.tilt)
         positions.append(robot.x)
-        if render and (robot.steps % FRAME_SKIP == 0 or robot.done):
+        if render and records_frame(robot):
             frames.append(draw_frame(robot))
     return Episode(np.array(observations), np.array(actions), np.degrees(tilts),
                    np.array(positions), balanced=not robot.fallen, frames=frames)

@@ -37,6 +37,11 @@ _PALETTE.putpalette([c for colour in (_SKY, _FLOOR, _TICK, _TYRE, _SPOKE, _CHASS
                                       _GAP) for c in colour])
 
 
+def records_frame(robot: Robot) -> bool:
+    """True after the steps an episode's GIF shows: every FRAME_SKIP-th step, and the last."""
+    return robot.steps % FRAME_SKIP == 0 or robot.done
+
+
 def draw_frame(robot: Robot, caption: str | None = None) -> np.ndarray:
     """The robot's current state as an RGB image, uint8 array (FRAME_HEIGHT, FRAME_WIDTH, 3).
 

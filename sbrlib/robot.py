@@ -52,7 +52,7 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as _chipmunk
 
-from sbrlib.rendering import FRAME_SKIP, draw_frame, show_gif
+from sbrlib.rendering import draw_frame, records_frame, show_gif
 
 
 @dataclass(frozen=True)
@@ -318,7 +318,7 @@ class CartPole:
         """
         observation, fallen = self.robot.step(action)
         done = self.robot.done
-        if self.rendering and (self.robot.steps % FRAME_SKIP == 0 or done):
+        if self.rendering and records_frame(self.robot):
             self.frames.append(draw_frame(self.robot))
             if done:
                 _display_inline(self.frames)
