@@ -24,6 +24,10 @@ of 3e-3 and more climbed faster at first and then collapsed. Starting from DAgge
 robot (the PID as expert, 21/50) did not help either (2-26/50 after 1200 episodes). The harder
 robot is solvable by a re-tuned PID, ``Pid(50, 100, 0.6, 0.2)`` balances 45/50, and DAgger from it
 on the harder robot gives a network with 45/50 from which REINFORCE stops after 10 episodes.
+Why REINFORCE stalls: in the last 25 steps before a harder fall the imitation network gives the
+command it chooses a median probability of 0.99999 (0.81 over normal-robot steps), and the
+gradient of log pi(a | s) with respect to that command's score is 1 - pi(a | s), so the updates
+hardly move it where it matters (Chapter 5 measures this).
 """
 
 from __future__ import annotations
