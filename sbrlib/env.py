@@ -8,7 +8,7 @@ specification is the docstring of :mod:`sbrlib.robot`):
 - observation: float32 array (3,), ``(left_sensor cm, right_sensor cm, motor_encoder deg)``;
 - reward 1.0 per step the robot is still up; ``terminated`` when it falls (|tilt| > 30 degrees),
   ``truncated`` after 800 steps;
-- ``harder=True``: sensor noise and offset, varied payload, random pushes;
+- ``harder=True``: a slower gearbox, sensor noise and a varied payload;
 - ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
 
     env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", harder=True, render_mode="rgb_array")

@@ -33,14 +33,13 @@ Episode end: the robot has fallen when ``|tilt| > 30 degrees`` (before the chass
 floor, which happens near 39 degrees): the episode terminates. Otherwise it is cut off after 800
 control steps (16 s at the 50 Hz control rate). One control step is 4 physics sub-steps of 5 ms.
 
-``harder = True`` makes a harder robot, drawn anew at every reset (everything else as above):
+``harder = True`` makes a harder robot: a second build of it, drawn anew at every reset (everything
+else as above):
 
+- slower gearbox: one motor unit turns the wheel at 5 degrees per second instead of 10, so the
+  same command moves the robot half as fast (70 units = 350 deg/s, 0.24 m/s on the floor);
 - sensor noise: Gaussian, standard deviation 0.15 cm, independent for each sensor and step;
-- sensor offset: the left sensor is mounted off by a constant drawn from [-0.3, 0.3] cm, so the
-  sensors' difference is not zero when the robot is upright;
-- payload: the chassis mass is scaled by a factor drawn from [0.7, 1.6];
-- pushes: at each step, with probability 1/100, a horizontal shove of 0.1 N s (either direction)
-  hits the top of the chassis.
+- payload: the chassis mass is scaled by a factor drawn from [0.7, 1.6].
 """
 
 from __future__ import annotations
@@ -77,11 +76,9 @@ class RobotParams:
     initial_tilt_deg: float = 5.0  # reset draws the tilt from [-5, 5] degrees
     sensor_range_cm: float = 50.0  # readings are clipped to [0, 50] cm
     # harder = True
+    harder_motor_unit_deg_per_s: float = 5.0  # the slower gearbox's deg/s per motor unit
     sensor_noise_cm: float = 0.15  # standard deviation
-    sensor_offset_cm: float = 0.3  # the left sensor's offset is drawn from [-0.3, 0.3] cm
     mass_scale: tuple[float, float] = (0.7, 1.6)  # chassis mass factor drawn from this range
-    push_probability: float = 0.01  # per control step
-    push_impulse: float = 0.1  # N s, horizontal, at the top of the chassis
 
 
 PARAMS = RobotParams()
@@ -110,7 +107,7 @@ class Robot:
         """Start an episode at rest; returns the observation, float array (3,).
 
         Args:
-            rng: draws the start tilt (and, if harder, the robot's variations, noise and pushes).
+            rng: draws the start tilt (and, if harder, the payload and the sensor noise).
             tilt: start tilt in radians instead of a random one (for tests and pictures).
         """
         p = self.params
@@ -120,17 +117,10 @@ class Robot:
             raise ValueError(f"tilt must be finite and within +-{p.max_tilt_deg} degrees (in "
                              f"radians), got {tilt!r}")
         mass = p.chassis_mass
-        self._offset = 0.0
         self._noise = None
-        self._pushes = {}
         if self.harder:
             mass *= rng.uniform(*p.mass_scale)
-            self._offset = rng.uniform(-p.sensor_offset_cm, p.sensor_offset_cm)
             self._noise = rng.normal(0.0, p.sensor_noise_cm, size=(p.episode_steps + 1, 2))
-            push_steps = np.flatnonzero(rng.random(p.episode_steps) < p.push_probability)
-            signs = rng.choice([-1.0, 1.0], size=len(push_steps))
-            self._pushes = dict(zip(push_steps.tolist(), (p.push_impulse * signs).tolist(),
-                                    strict=True))
         self._build_space(tilt, mass)
         self.steps = 0
         self.fallen = False
@@ -153,10 +143,6 @@ class Robot:
         p = self.params
         self.last_action = command
         self._motor.rate = command * self._rad_per_s_per_unit
-        impulse = self._pushes.get(self.steps)
-        if impulse is not None:
-            top = self._chassis.local_to_world((0.0, p.chassis_height / 2))
-            self._chassis.apply_impulse_at_world_point((impulse, 0.0), top)
         # Space.step adds Python bookkeeping (deferred adds, callbacks) this robot never uses;
         # stepping the C space directly is the same physics at half the cost per sub-step.
         for _ in range(p.substeps):
@@ -184,7 +170,7 @@ class Robot:
         left, right = self.sensor_readings()
         if self._noise is not None:
             noise = self._noise[self.steps]
-            left += self._offset + noise[0]
+            left += noise[0]
             right += noise[1]
         top = self.params.sensor_range_cm
         return np.array([min(max(left, 0.0), top), min(max(right, 0.0), top), self.encoder()])
@@ -248,7 +234,8 @@ class Robot:
 
         self._space, self._wheel, self._chassis, self._motor = space, wheel, chassis, motor
         self._dt = p.control_dt / p.substeps
-        self._rad_per_s_per_unit = math.radians(p.motor_unit_deg_per_s)
+        self._rad_per_s_per_unit = math.radians(
+            p.harder_motor_unit_deg_per_s if self.harder else p.motor_unit_deg_per_s)
         self._max_tilt = math.radians(p.max_tilt_deg)
 
 

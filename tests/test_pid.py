@@ -44,8 +44,8 @@ def test_pid_balances_normal_robots_and_p_alone_does_not():
     assert evaluate(Pid(ki=0.0, kd=0.0, ke=0.0), episodes=5, seed=0) == 0
 
 
-def test_harder_robot_defeats_the_expert_sometimes():
-    assert 0 < evaluate(Pid(), episodes=10, harder=True, seed=0) < 10
+def test_expert_copes_with_the_harder_robot():
+    assert evaluate(Pid(), episodes=10, harder=True, seed=0) == 10
 
 
 def test_pd_law_checker_accepts_the_law_and_explains_a_flipped_sign():

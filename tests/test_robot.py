@@ -136,7 +136,16 @@ def test_random_actions_keep_the_physics_finite(harder):
         assert 0.0 <= observation[:2].min() and observation[:2].max() <= PARAMS.sensor_range_cm
 
 
-def test_harder_robot_has_noisy_offset_sensors_and_varied_mass():
+@pytest.mark.parametrize(("harder", "deg_per_s"), [(False, 10.0), (True, 5.0)])
+def test_harder_gearbox_turns_the_wheel_at_half_the_speed(harder, deg_per_s):
+    # 25 steps of 20 ms at 4 motor units: the encoder turns 0.5 s * 4 * deg_per_s
+    robot = fresh(tilt=0.0, harder=harder, seed=1)
+    for _ in range(25):
+        robot.step(4.0)
+    assert robot.encoder() == pytest.approx(0.5 * 4 * deg_per_s, rel=0.03)
+
+
+def test_harder_robot_has_noisy_sensors_and_varied_mass():
     robot = fresh(tilt=0.0, harder=True, seed=4)
     true_left, true_right = robot.sensor_readings()
     left, right, _ = robot.observation()
