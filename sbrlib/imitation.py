@@ -3,7 +3,13 @@
 Both learn a classifier: for each visited state, the features of
 :class:`~sbrlib.policies.Features` and the index of the discrete motor command nearest the
 expert's (:func:`~sbrlib.actions.nearest_action`).
-The network is fitted with NLLLoss and Adam until the epoch's mean loss falls below a threshold.
+The network is fitted with a cross-entropy loss and Adam until the epoch's mean loss falls below a
+threshold. The loss uses **label smoothing**: the target puts 95% on the expert's command and
+spreads 5% over all 23, so the network stays less certain of its commands. That matters for
+Chapter 5: the REINFORCE gradient of log pi(a | s) with respect to the chosen command's score is
+1 - pi(a | s), and commands of probability ~0 are never tried. Measured on 50 harder episodes:
+median top probability 0.65 over all steps and 0.996 in the 25 before a fall, against 0.84 and
+0.99998 without smoothing.
 
 - **Behaviour cloning** collects states from episodes the *expert* drives.
 - **DAgger** (Ross, Gordon & Bagnell, 2011) then lets the *learner* drive, asks the expert what it
@@ -37,7 +43,8 @@ HIDDEN_SIZE = 32
 HIDDEN_LAYERS = 2
 LEARNING_RATE = 3e-3
 BATCH_SIZE = 256
-LOSS_THRESHOLD = 0.3  # stop fitting once an epoch's mean NLL is below this
+LABEL_SMOOTHING = 0.05  # share of the target spread evenly over all commands
+LOSS_THRESHOLD = 0.6  # stop fitting once an epoch's mean loss is below this (its floor is 0.34)
 MAX_EPOCHS = 300
 EXPERT_EPISODES = 8  # behaviour-cloning episodes driven by the expert
 DAGGER_ITERATIONS = 3  # rounds of learner-driven episodes labelled by the expert
@@ -83,8 +90,10 @@ def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=
 
 def fit(net: Net, data: Demonstrations, lr: float = LEARNING_RATE, batch_size: int = BATCH_SIZE,
         loss_threshold: float = LOSS_THRESHOLD, max_epochs: int = MAX_EPOCHS, seed: int = 0,
-        log_path=None, progress: bool = False) -> list[float]:
-    """Fit ``net`` to ``data`` with NLLLoss and Adam; returns the mean loss of every epoch.
+        label_smoothing: float = LABEL_SMOOTHING, log_path=None,
+        progress: bool = False) -> list[float]:
+    """Fit ``net`` to ``data`` with a label-smoothed cross-entropy and Adam; returns the mean loss
+    of every epoch (with ``label_smoothing=0`` it is the plain NLL of the expert's commands).
 
     Stops after the first epoch whose mean loss is below ``loss_threshold`` (or ``max_epochs``).
     With ``log_path`` the losses are also written as CSV (epoch, loss), the homework's log.
@@ -92,7 +101,8 @@ def fit(net: Net, data: Demonstrations, lr: float = LEARNING_RATE, batch_size: i
     generator = torch.Generator().manual_seed(seed)
     x, y = torch.from_numpy(data.features), torch.from_numpy(data.labels)
     optimizer = torch.optim.Adam(net.parameters(), lr=lr)
-    loss_fn = torch.nn.NLLLoss()
+    # The net outputs log-probabilities; log_softmax leaves them unchanged, so this is their NLL.
+    loss_fn = torch.nn.CrossEntropyLoss(label_smoothing=label_smoothing)
     losses: list[float] = []
     bar = tqdm(range(max_epochs), desc="fitting", disable=not progress)
     for _ in bar:

@@ -48,13 +48,30 @@ def test_fit_reaches_the_threshold_on_a_learnable_rule(tmp_path):
     net = new_net(seed=0)
     log = tmp_path / "loss.csv"
     losses = fit(net, Demonstrations(features, labels), lr=1e-2, loss_threshold=0.1,
-                 max_epochs=200, log_path=log)
+                 max_epochs=200, label_smoothing=0.0, log_path=log)
     assert losses[0] > 1.0 and losses[-1] < 0.1
     with open(log) as handle:
         rows = list(csv.reader(handle))
     assert rows[0] == ["epoch", "loss"] and len(rows) == len(losses) + 1
     predictions = net(torch.from_numpy(features)).argmax(dim=1).numpy()
     assert np.mean(predictions == labels) > 0.97
+
+
+def test_label_smoothing_keeps_the_network_in_doubt():
+    # With smoothing 0.05 over 23 commands the best target is q = 0.95 + 0.05/23 = 0.95217 on the
+    # expert's command and 0.05/23 on each other one; the loss cannot fall below its entropy,
+    # -(0.95217 ln 0.95217 + 22 (0.05/23) ln(0.05/23)) = 0.3399, and the network's top
+    # probability tends to 0.952 instead of 1.
+    rng = np.random.default_rng(0)
+    features = rng.normal(size=(512, Features.size)).astype(np.float32)
+    labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
+    net = new_net(seed=0)
+    losses = fit(net, Demonstrations(features, labels), lr=1e-2, loss_threshold=0.0,
+                 max_epochs=150, label_smoothing=0.05)
+    assert 0.3399 <= min(losses) < 0.40
+    with torch.no_grad():
+        top = net(torch.from_numpy(features)).exp().max(dim=1).values
+    assert 0.90 < float(top.median()) < 0.97
 
 
 def test_demonstrations_aggregate():
