@@ -11,7 +11,7 @@ from sbrlib.gridworld import GridWorld, Trajectory
 from sbrlib.networks import Net
 from sbrlib.pid import Pid, SpeedMemory
 from sbrlib.policies import NetworkPolicy, load_policy
-from sbrlib.reinforce import Rollout, RunningMeanBaseline, improve_policy
+from sbrlib.reinforce import Rollout, batch_mean_returns, improve_policy
 from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
 from sbrlib.returns import discounted_returns
 from sbrlib.reward_design import fire_map, preferred_path
@@ -22,6 +22,6 @@ __all__ = [
     "Episode", "evaluate", "run_episode", "Pid", "SpeedMemory",
     "GridWorld", "Trajectory", "discounted_returns", "fire_map", "preferred_path",
     "MOTOR_COMMANDS", "nearest_action", "Net", "NetworkPolicy", "load_policy",
-    "improve_policy", "Rollout", "RunningMeanBaseline"]
+    "improve_policy", "Rollout", "batch_mean_returns"]
 
 _register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib

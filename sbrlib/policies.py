@@ -58,13 +58,12 @@ class NetworkPolicy:
     """A robot policy from a :class:`~sbrlib.networks.Net` over the discrete ``actions``.
 
     ``policy(observation) -> motor command``; ``reset()`` before each episode. With ``greedy`` the
-    most probable command is taken, otherwise one is sampled from :func:`log_policy` at
-    ``temperature``. For learning, ``policy.last_features`` and ``policy.last_index`` hold what
-    the network saw and the index it chose.
+    most probable command is taken, otherwise one is sampled from the network's probabilities.
+    ``policy.last_index`` holds the index it chose last.
     """
 
     def __init__(self, net: Net, actions=MOTOR_COMMANDS, greedy: bool = True,
-                 generator: torch.Generator | None = None, temperature: float = 1.0):
+                 generator: torch.Generator | None = None):
         self.net = net
         self.actions = np.asarray(actions, dtype=float)
         if net.layers[-2].out_features != len(self.actions):
@@ -72,22 +71,19 @@ class NetworkPolicy:
                              f"{len(self.actions)} were given")
         self.greedy = greedy
         self.generator = generator
-        self.temperature = temperature
         self.features = Features()
-        self.last_features: np.ndarray | None = None
         self.last_index: int | None = None
 
     def reset(self) -> None:
         self.features.reset()
 
     def __call__(self, observation) -> float:
-        self.last_features = self.features(observation)
-        x = torch.from_numpy(self.last_features)
+        x = torch.from_numpy(self.features(observation))
         with torch.no_grad():
             if self.greedy:
                 index = int(torch.argmax(self.net(x)))
             else:
-                probs = log_policy(self.net, x, self.temperature).exp()
+                probs = self.net(x).exp()
                 index = int(torch.multinomial(probs, 1, generator=self.generator))
         self.last_index = index
         return float(self.actions[index])
