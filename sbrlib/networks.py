@@ -38,6 +38,12 @@ class Net(nn.Module):
     def forward(self, features: torch.Tensor) -> torch.Tensor:
         return self.layers(features)
 
+    def same_weights(self, other: Net) -> bool:
+        """True if ``other`` has exactly this network's layers and weights (bit for bit)."""
+        mine, theirs = self.state_dict(), other.state_dict()
+        return mine.keys() == theirs.keys() and all(
+            mine[k].shape == theirs[k].shape and torch.equal(mine[k], theirs[k]) for k in mine)
+
     def save(self, path) -> None:
         """Write the state dict to ``path`` (parent folders are created)."""
         Path(path).parent.mkdir(parents=True, exist_ok=True)

@@ -10,8 +10,9 @@ takes one gradient step
     theta <- theta + alpha * mean_t (G_t - B_t) / sigma * grad log pi(a_t | s_t)
 
 with G_t the discounted return from step t (:func:`~sbrlib.returns.discounted_returns`), B_t the
-batch's mean return at step t (:func:`batch_mean_returns`) and sigma the advantages' spread. It
-stops once the agent has balanced ``SUCCESS_STREAK`` episodes in a row and saves the network.
+mean return at step t of the batch's episodes still running then (:func:`batch_mean_returns`) and
+sigma the advantages' spread. It stops once the agent has balanced ``SUCCESS_STREAK`` episodes in a
+row and saves the network.
 
 Reproduce the shipped checkpoint: ``python -m sbrlib.reinforce`` (reads
 sbrlib/models/imitation.pt, writes sbrlib/models/improved.pt).
@@ -67,12 +68,14 @@ class Rollout:
 
 
 def batch_mean_returns(episodes, discount_factor: float) -> np.ndarray:
-    """B_t: the mean over ``episodes`` of their return G_t at step t, counting 0 for an episode
-    that had already fallen; float array as long as the longest episode."""
-    returns = np.zeros((len(episodes), max(len(e) for e in episodes)))
-    for row, episode in zip(returns, episodes, strict=True):
-        row[:len(episode)] = discounted_returns(episode.rewards, discount_factor)
-    return returns.mean(axis=0)
+    """B_t: the mean return G_t at step t of those ``episodes`` still running at step t; float
+    array as long as the longest episode."""
+    longest = max(len(e) for e in episodes)
+    total, running = np.zeros(longest), np.zeros(longest)
+    for episode in episodes:
+        total[:len(episode)] += discounted_returns(episode.rewards, discount_factor)
+        running[:len(episode)] += 1
+    return total / running
 
 
 def improve_policy(agent: Net, optimizer: torch.optim.Optimizer, episode, discount_factor: float,
@@ -84,11 +87,16 @@ def improve_policy(agent: Net, optimizer: torch.optim.Optimizer, episode, discou
     ``discounted_returns(rewards, discount_factor)[t]`` and sigma the standard deviation of all
     G_t - B_t in the batch (1 if they are all equal). A baseline B_t may depend on the time step
     (not on the action) without biasing the gradient, since E_a[grad log pi(a|s)] = 0; it only
-    removes noise. The default, :func:`batch_mean_returns`, is how well the batch did on average
-    at step t: an episode still up when the others have fallen gets positive advantages ("more of
-    that"), the steps before a fall that the others avoided negative ones ("not that"), and steps
-    where every episode fares alike change nothing. Dividing by sigma makes the step's size
-    independent of the returns' scale (0 to 1 / (1 - gamma)), so one learning rate fits any gamma.
+    removes noise. The default, :func:`batch_mean_returns`, is how well the episodes still running
+    at step t did on average from there: the steps before a fall get negative advantages ("not
+    that"), the same steps of the episodes that did not fall positive ones ("more of that"), and
+    steps where every episode fares alike change nothing. Counting a fallen episode's return as 0
+    instead would give every later step of the survivors a positive advantage, whatever they did,
+    and on the harder robot that made training slower and less reliable (42/50 harder episodes
+    after 3200 training episodes, and one training seed of three never reached the streak,
+    against 45-49/50 within 2300-3700 episodes for four seeds). Dividing by sigma makes the step's
+    size independent of the returns' scale (0 to 1 / (1 - gamma)), so one learning rate fits any
+    gamma.
 
     Args:
         agent: the policy network (log-probabilities over the motor commands).

@@ -45,6 +45,18 @@ def test_save_load_round_trip(tmp_path):
     assert len(rebuilt.layers) == len(net.layers)
 
 
+def test_same_weights_compares_every_weight_bit_for_bit():
+    torch.manual_seed(0)
+    a = Net(4, 23, hidden_size=8)
+    b = Net(4, 23, hidden_size=8)
+    b.load_state_dict(a.state_dict())
+    assert a.same_weights(b)
+    with torch.no_grad():
+        b.layers[0].bias[0] += 1e-3  # one weight changed
+    assert not a.same_weights(b)
+    assert not a.same_weights(Net(4, 23, hidden_size=9))
+
+
 def test_missing_checkpoint(tmp_path):
     with pytest.raises(FileNotFoundError, match="no checkpoint at"):
         Net(4, 7).load(tmp_path / "nothing.pt")

@@ -37,10 +37,11 @@ def sgd_step(net, rollout, gamma=0.5, lr=0.01):
 
 
 def test_batch_mean_baseline_by_hand():
-    # gamma 0.5: rewards (1, 0) give G = (1, 0); (3,) gives G = (3,), and 0 where it had ended
-    episodes = [Rollout(STATES, np.array([0, 0]), np.array([1.0, 0.0]), fell=True),
+    # gamma 0.5: rewards (1, 1) give G = (1 + 0.5, 1) = (1.5, 1); (3,) gives G = (3,). Step 0 has
+    # both episodes, (1.5 + 3) / 2 = 2.25; step 1 only the first, which is still running: 1
+    episodes = [Rollout(STATES, np.array([0, 0]), np.array([1.0, 1.0]), fell=False),
                 Rollout(STATES[:1], np.array([0]), np.array([3.0]), fell=False)]
-    np.testing.assert_allclose(batch_mean_returns(episodes, 0.5), [2.0, 0.0])
+    np.testing.assert_allclose(batch_mean_returns(episodes, 0.5), [2.25, 1.0])
 
 
 def test_better_than_the_batch_raises_log_prob_and_worse_lowers_it():
@@ -74,9 +75,9 @@ def test_equal_episodes_get_no_update():
 
 def test_two_episode_batch_matches_hand_update():
     # gamma 0.5. Episode 1: rewards (3, 0) -> G = (3, 0). Episode 2: reward (1,) -> G = (1,).
-    # B = ((3 + 1) / 2, (0 + 0) / 2) = (2, 0); advantages (+1, 0) and (-1,); their std is
-    # sqrt(2/3), so A = (+1, 0, -1) * sqrt(3/2). loss = -(A_0 log pi(2|s0) + A_1 log pi(0|s1)
-    # + A_2 log pi(1|s0)) / 3
+    # B = ((3 + 1) / 2, 0 / 1) = (2, 0) (only the first reaches step 1); advantages (+1, 0) and
+    # (-1,); their std is sqrt(2/3), so A = (+1, 0, -1) * sqrt(3/2).
+    # loss = -(A_0 log pi(2|s0) + A_1 log pi(0|s1) + A_2 log pi(1|s0)) / 3
     gamma, lr = 0.5, 0.01
     first = Rollout(STATES, np.array([2, 0]), np.array([3.0, 0.0]), fell=True)
     second = Rollout(STATES[:1], np.array([1]), np.array([1.0]), fell=False)
