@@ -39,7 +39,7 @@ from sbrlib.actions import MOTOR_COMMANDS
 from sbrlib.networks import Net
 from sbrlib.policies import CHECKPOINTS, Features, log_policy
 from sbrlib.returns import discounted_returns
-from sbrlib.robot import PARAMS, Robot
+from sbrlib.robot import Robot
 
 # Hyperparameters of the shipped improved network, all in one place.
 SEED = 100_000  # training episode i uses robot seed SEED + i (evaluation uses seeds 0..49)
@@ -50,7 +50,6 @@ BATCH_EPISODES = 16  # episodes run side by side per gradient step
 MAX_GRAD_NORM = 1.0  # gradient clipping (None: off)
 SUCCESS_STREAK = 10  # stop after this many balanced episodes in a row
 MAX_EPISODES = 4000  # give up after this many training episodes
-EPISODE_STEPS = PARAMS.episode_steps
 
 
 @dataclass
