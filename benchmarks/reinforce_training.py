@@ -19,29 +19,26 @@ EPISODES = 50
 
 
 def train_once(seed: int) -> NetworkPolicy:
-    """REINFORCE from the shipped imitation checkpoint with training seed ``seed``; prints it."""
+    """REINFORCE from the shipped imitation checkpoint with training seed ``seed``; prints its time
+    and episodes and returns the improved policy."""
     agent = Net.from_checkpoint(CHECKPOINTS["imitation"])
     log = train(agent, seed=seed, progress=False)
     status = "reached" if log.solved else "did NOT reach"
     print(f"seed {seed}: training {status} 10 consecutive harder successes: "
-          f"{log.seconds:.1f} s, {log.episodes} episodes; improved network balances "
-          f"{evaluate(NetworkPolicy(agent), EPISODES, harder=True)}/{EPISODES} harder")
+          f"{log.seconds:.1f} s, {log.episodes} episodes")
     return NetworkPolicy(agent)
 
 
 def main() -> None:
     torch.set_num_threads(1)
-    improved = train_once(SEED)
-    for seed in map(int, sys.argv[1:]):
-        train_once(seed)
-    rows = [("PID expert", Pid()), ("imitation", load_policy("imitation")),
-            ("improved (this run)", improved)]
+    rows = [("PID expert", Pid()), ("imitation", load_policy("imitation"))]
+    seeds = [SEED, *map(int, sys.argv[1:])]
+    rows += [(f"improved (seed {seed})", train_once(seed)) for seed in seeds]
     if CHECKPOINTS["improved"].is_file():
         rows.append(("improved (shipped)", load_policy("improved")))
     for name, policy in rows:
-        print(f"{name:>20}: {evaluate(policy, EPISODES, harder=True)}/{EPISODES} harder, "
+        print(f"{name:>22}: {evaluate(policy, EPISODES, harder=True)}/{EPISODES} harder, "
               f"{evaluate(policy, EPISODES)}/{EPISODES} normal")
-
 
 if __name__ == "__main__":
     main()
