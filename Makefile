@@ -49,10 +49,9 @@ student-check: student
 lab: setup
 	$(VENV)/bin/jupyter lab notebooks
 
-## Retrain the shipped checkpoints in sbrlib/models/ (seeded, reproducible).
+## Retrain the shipped models in sbrlib/models/ (seeded) and check each reaches its promised figure.
 models: setup
-	$(PY) -m sbrlib.imitation
-	$(PY) -m sbrlib.reinforce
+	$(PY) -m sbrlib.shipped
 
 ## Print the measured figures (throughput, GIF cost, training time and success rates).
 benchmarks: setup

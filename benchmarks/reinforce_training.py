@@ -1,44 +1,49 @@
-"""REINFORCE on the harder robot, from the shipped imitation checkpoint: seconds and episodes used
-to reach 10 consecutive balanced harder episodes (aim: at most 120 s), and the success over 50
-seeded harder episodes (seeds 0..49, greedy) of the imitation policy, the freshly improved one, the
-shipped improved checkpoint and, for reference, the PID expert (aim: improved at least 45/50).
-Training seeds other than the shipped one are measured too, since REINFORCE's outcome varies with
-them: ``python benchmarks/reinforce_training.py 200000 300000``.
+"""REINFORCE on the harder robot, from the shipped imitation network: the seconds and episodes
+each training seed takes to reach its stopping rule, and the success of the result on the 250
+held-out harder episodes (sbrlib.shipped.HELD_OUT_SEEDS, greedy; never used for training), next
+to the imitation network, the shipped improved network and the PID expert.
+
+    .venv/bin/python benchmarks/reinforce_training.py [SEED ...]   (default: three seeds)
 """
 
 import sys
 
 import torch
 
-from sbrlib import Pid, evaluate, load_policy
 from sbrlib.networks import Net
-from sbrlib.policies import CHECKPOINTS, NetworkPolicy
+from sbrlib.pid import Pid
+from sbrlib.policies import NetworkPolicy
 from sbrlib.reinforce import SEED, train
+from sbrlib.shipped import HELD_OUT_EPISODES, HELD_OUT_SEEDS, MODELS, held_out_successes
 
-EPISODES = 50
+HELD_OUT = HELD_OUT_EPISODES * len(HELD_OUT_SEEDS)
 
 
 def train_once(seed: int) -> NetworkPolicy:
-    """REINFORCE from the shipped imitation checkpoint with training seed ``seed``; prints its time
+    """REINFORCE from the shipped imitation network with training seed ``seed``; prints its time
     and episodes and returns the improved policy."""
-    agent = Net.from_checkpoint(CHECKPOINTS["imitation"])
-    log = train(agent, seed=seed, progress=False)
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    log = train(net, seed=seed, progress=False)
     status = "reached" if log.solved else "did NOT reach"
-    print(f"seed {seed}: training {status} 10 consecutive harder successes: "
-          f"{log.seconds:.1f} s, {log.episodes} episodes")
-    return NetworkPolicy(agent)
+    print(f"seed {seed}: training {status} its stopping rule: {log.seconds:.1f} s, "
+          f"{log.episodes} episodes")
+    return NetworkPolicy(net)
 
 
 def main() -> None:
     torch.set_num_threads(1)
-    rows = [("PID expert", Pid()), ("imitation", load_policy("imitation"))]
-    seeds = [SEED, *map(int, sys.argv[1:])]
+    seeds = [int(s) for s in sys.argv[1:]] or [SEED, 2 * SEED, 3 * SEED]
+    rows = [("PID expert", Pid()),
+            ("imitation (shipped)", NetworkPolicy(Net.from_checkpoint(MODELS / "imitation.pt"))),
+            ("improved (shipped)", NetworkPolicy(Net.from_checkpoint(MODELS / "improved.pt")))]
     rows += [(f"improved (seed {seed})", train_once(seed)) for seed in seeds]
-    if CHECKPOINTS["improved"].is_file():
-        rows.append(("improved (shipped)", load_policy("improved")))
     for name, policy in rows:
-        print(f"{name:>22}: {evaluate(policy, EPISODES, harder=True)}/{EPISODES} harder, "
-              f"{evaluate(policy, EPISODES)}/{EPISODES} normal")
+        harder = held_out_successes(policy, harder=True)
+        normal = held_out_successes(policy, harder=False)
+        print(f"{name:>24}: {harder}/{HELD_OUT} held-out harder ({harder / HELD_OUT:.0%}), "
+              f"{normal}/{HELD_OUT} normal")
+    print("aims: improved >= 95% harder (shipped), >= 90% for every training seed")
+
 
 if __name__ == "__main__":
     main()

@@ -1,27 +1,67 @@
 """sbrlib: the small library behind the course *Learning to Balance*.
 
-Every chapter notebook imports it; it holds the reference implementation of what the chapters build.
+Every chapter notebook imports it; it holds the reference implementation of what the chapters
+build. Names are imported on first use (``sbrlib.Net`` imports torch, ``sbrlib.GridWorld`` does
+not), so the grid-world chapters start without loading torch. Importing sbrlib registers its
+gymnasium environments (``gymnasium.make("sbrlib/SelfBalancingRobot-v0")``).
 """
 
-from sbrlib.actions import MOTOR_COMMANDS, nearest_action
-from sbrlib.env import SelfBalancingRobotEnv
-from sbrlib.env import register as _register_env
-from sbrlib.evaluation import Episode, evaluate, run_episode
-from sbrlib.gridworld import GridWorld, Trajectory
-from sbrlib.networks import Net
-from sbrlib.pid import Pid, SpeedMemory
-from sbrlib.policies import NetworkPolicy, load_policy
-from sbrlib.reinforce import Rollout, batch_mean_returns, improve_policy
-from sbrlib.rendering import draw_frame, gif_bytes, show_gif, side_by_side
-from sbrlib.returns import discounted_returns
-from sbrlib.reward_design import fire_map, preferred_path
-from sbrlib.robot import CartPole
+from __future__ import annotations
 
-__all__ = [
-    "CartPole", "SelfBalancingRobotEnv", "draw_frame", "gif_bytes", "show_gif", "side_by_side",
-    "Episode", "evaluate", "run_episode", "Pid", "SpeedMemory",
-    "GridWorld", "Trajectory", "discounted_returns", "fire_map", "preferred_path",
-    "MOTOR_COMMANDS", "nearest_action", "Net", "NetworkPolicy", "load_policy",
-    "improve_policy", "Rollout", "batch_mean_returns"]
+import importlib
 
-_register_env()  # gymnasium.make("sbrlib/SelfBalancingRobot-v0") works after import sbrlib
+#: Where each public name lives; ``from sbrlib import X`` imports that module on first use.
+_HOMES = {
+    "checks": "sbrlib.checks",
+    "CartPole": "sbrlib.homework",
+    "Episode": "sbrlib.episode",
+    "discounted_returns": "sbrlib.returns",
+    "GridWorld": "sbrlib.gridworld",
+    "GridEpisode": "sbrlib.gridworld",
+    "fire_map": "sbrlib.reward_design",
+    "preferred_path": "sbrlib.reward_design",
+    "SelfBalancingRobotEnv": "sbrlib.env",
+    "SelfBalancingRobotDiscreteEnv": "sbrlib.env",
+    "draw_frame": "sbrlib.rendering",
+    "gif_bytes": "sbrlib.gif",
+    "show_gif": "sbrlib.gif",
+    "side_by_side": "sbrlib.gif",
+    "RobotEpisode": "sbrlib.evaluation",
+    "evaluate": "sbrlib.evaluation",
+    "run_episode": "sbrlib.evaluation",
+    "MOTOR_COMMANDS": "sbrlib.actions",
+    "nearest_action": "sbrlib.actions",
+    "SpeedMemory": "sbrlib.sensing",
+    "Features": "sbrlib.sensing",
+    "Pid": "sbrlib.pid",
+    "Net": "sbrlib.networks",
+    "NetworkPolicy": "sbrlib.policies",
+    "improve_policy": "sbrlib.reinforce",
+    "reinforce_step": "sbrlib.reinforce",
+    "batch_mean_returns": "sbrlib.reinforce",
+    "load_policy": "sbrlib.shipped",
+}
+
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str):
+    if name not in _HOMES:
+        raise AttributeError(f"module 'sbrlib' has no attribute {name!r}")
+    module = importlib.import_module(_HOMES[name])
+    value = module if _HOMES[name] == f"sbrlib.{name}" else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOMES))
+
+
+def _register_envs() -> None:
+    from sbrlib.env import register
+
+    register()
+
+
+_register_envs()  # gymnasium.make("sbrlib/...") works after import sbrlib

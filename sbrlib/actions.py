@@ -1,19 +1,17 @@
 """The discrete action set: the motor commands a network policy chooses from.
 
 A network cannot output "any float"; it scores a fixed list of motor commands and picks one. The
-list must cover the range the expert uses and be fine where the expert spends most of its time.
-Measured over 10 seeded episodes of the PID expert on the normal robot (Chapter 4 shows the
-histogram): the median |command| is 0.15 motor units, 90% are below 0.9, 99% below 2.6, and the
-largest, in the first steps of an episode, reach about 50. The commands span almost three decades,
-so the set is spaced geometrically: 0, and 11 magnitudes from 0.1 to 70 (each 1.93 times the
-last) with both signs, 23 commands in all.
+list must cover the range the expert uses and be fine where the expert spends most of its time:
+the expert's commands span about three decades (Chapter 4 measures them), so the set is spaced
+geometrically: 0, and 11 magnitudes from 0.1 to 70 motor units (each (70 / 0.1)^(1/10) = 1.93
+times the last) with both signs, 23 commands in all, sorted.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
+
+from sbrlib.validation import require_number
 
 #: 23 motor commands (motor units): 0 and +-geomspace(0.1, 70, 11), sorted.
 _MAGNITUDES = np.geomspace(0.1, 70.0, 11)
@@ -34,7 +32,5 @@ def nearest_action(actions, desired_action: float) -> int:
     if actions.ndim != 1 or actions.size == 0:
         raise ValueError(f"actions must be a non-empty 1-D list of commands, got shape "
                          f"{actions.shape}")
-    desired = float(desired_action)
-    if not math.isfinite(desired):
-        raise ValueError(f"desired_action must be a finite number, got {desired_action!r}")
+    desired = require_number("desired_action", desired_action)
     return int(np.argmin(np.abs(actions - desired)))

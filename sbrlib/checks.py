@@ -113,7 +113,8 @@ def check_fire_free_rewards(my_rewards) -> None:
 # --- Chapter 3: the PID expert ----------------------------------------------------------------
 def check_pd_law(pd_law) -> None:
     """Check ``pd_law(observation, speed, kp, kd)`` against ``sbrlib.Pid(kp, 0, kd, 0)``."""
-    from sbrlib.pid import Pid, SpeedMemory
+    from sbrlib.pid import Pid
+    from sbrlib.sensing import SpeedMemory
 
     observations = np.array([[11.5, 10.5, 0.0], [10.8, 11.3, 12.0], [12.0, 10.0, -30.0],
                              [12.0, 10.0, 5.0]])

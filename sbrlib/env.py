@@ -1,17 +1,30 @@
-"""The robot as a gymnasium environment, registered as ``sbrlib/SelfBalancingRobot-v0``.
+"""The robot as gymnasium environments: ``sbrlib/SelfBalancingRobot-v0`` (the motor command as a
+number) and ``sbrlib/SelfBalancingRobotDiscrete-v0`` (one of the course's 23 motor commands).
 
 Same physics as :class:`sbrlib.CartPole` (both wrap :class:`sbrlib.robot.Robot`; the full
 specification is the docstring of :mod:`sbrlib.robot`):
 
-- action: float32 array (1,), the desired motor speed in motor units (10 deg/s each), clamped to
-  [-70, 70]; NaN or infinity raises ``ValueError``;
-- observation: float32 array (3,), ``(left_sensor cm, right_sensor cm, motor_encoder deg)``;
-- reward 1.0 per step the robot is still up; ``terminated`` when it falls (|tilt| > 30 degrees),
+- action: ``SelfBalancingRobot-v0``: float32 array (1,), the desired motor speed in motor units
+  (10 deg/s each), clamped to [-70, 70]; NaN or infinity raises ``ValueError``.
+  ``SelfBalancingRobotDiscrete-v0``: ``Discrete(23)``, an index into
+  :data:`sbrlib.actions.MOTOR_COMMANDS`;
+- observation, chosen with ``observation=``:
+
+  - ``"sensors"`` (default): float32 array (3,), ``(left_sensor cm, right_sensor cm,
+    motor_encoder deg)``, what the homework's robot reports. It holds no velocities, so a
+    memoryless learner cannot tell which way the robot is falling;
+  - ``"features"``: float32 array (4,), :class:`sbrlib.sensing.Features`: the tilt error, its
+    integral, its rate and the encoder, each divided by its typical size (about +-1 while the
+    robot recovers from a start tilt; unbounded in principle). The env keeps the memory the rate
+    and the integral need, exactly as the course's network policies do;
+- reward 1.0 per step the robot is still up and 0.0 on the step it falls
+  (:func:`sbrlib.robot.reward`); ``terminated`` when it falls (|tilt| > 30 degrees),
   ``truncated`` after 800 steps;
 - ``harder=True``: a slower gearbox, sensor noise and a varied payload;
 - ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
 
-    env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", harder=True, render_mode="rgb_array")
+    env = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", harder=True,
+                         observation="features")
 """
 
 from __future__ import annotations
@@ -20,46 +33,65 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from sbrlib.actions import MOTOR_COMMANDS
 from sbrlib.rendering import draw_frame
 from sbrlib.robot import PARAMS, Robot
+from sbrlib.sensing import Features
+from sbrlib.validation import require_flag
 
 ENV_ID = "sbrlib/SelfBalancingRobot-v0"
+DISCRETE_ENV_ID = "sbrlib/SelfBalancingRobotDiscrete-v0"
+OBSERVATIONS = ("sensors", "features")
 
 
 class SelfBalancingRobotEnv(gymnasium.Env):
-    """The self-balancing robot; see the module docstring.
+    """The self-balancing robot with the motor command as a number; see the module docstring.
 
     Args:
-        harder: the harder robot.
+        harder: the harder robot (True or False).
         render_mode: None or "rgb_array".
+        observation: "sensors" or "features".
+
+    Raises:
+        ValueError: an argument outside the values above.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / PARAMS.control_dt)}
 
-    def __init__(self, harder: bool = False, render_mode: str | None = None):
+    def __init__(self, harder: bool = False, render_mode: str | None = None,
+                 observation: str = "sensors"):
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        self.harder = bool(harder)
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
+        self.harder = require_flag("harder", harder)
         self.render_mode = render_mode
+        self.observation = observation
         self.robot = Robot(self.harder)
+        self.features = Features() if observation == "features" else None
         top = PARAMS.max_motor_speed
         self.action_space = spaces.Box(-top, top, shape=(1,), dtype=np.float32)
-        sensor_top = PARAMS.sensor_range_cm
-        self.observation_space = spaces.Box(
-            low=np.array([0.0, 0.0, -np.inf], dtype=np.float32),
-            high=np.array([sensor_top, sensor_top, np.inf], dtype=np.float32), dtype=np.float32)
+        if self.features is None:
+            sensor_top = PARAMS.sensor_range_cm
+            self.observation_space = spaces.Box(
+                low=np.array([0.0, 0.0, -np.inf], dtype=np.float32),
+                high=np.array([sensor_top, sensor_top, np.inf], dtype=np.float32),
+                dtype=np.float32)
+        else:
+            self.observation_space = spaces.Box(-np.inf, np.inf, shape=(Features.size,),
+                                                dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Start an episode from a random small tilt drawn from ``self.np_random``."""
         super().reset(seed=seed)
-        observation = self.robot.reset(self.np_random)
-        return observation.astype(np.float32), {}
+        if self.features is not None:
+            self.features.reset()
+        return self._observe(self.robot.reset(self.np_random)), {}
 
     def step(self, action):
         """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
-        observation, fallen = self.robot.step(action)
-        return (observation.astype(np.float32), 0.0 if fallen else 1.0, bool(fallen),
-                self.robot.truncated, {})
+        observation, fallen = self.robot.step(self._command(action))
+        return self._observe(observation), self.robot.reward, fallen, self.robot.truncated, {}
 
     def render(self) -> np.ndarray | None:
         """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""
@@ -67,9 +99,42 @@ class SelfBalancingRobotEnv(gymnasium.Env):
             return None
         return draw_frame(self.robot)
 
+    def _command(self, action):
+        """The motor command for an action of this env's action space."""
+        return action
+
+    def _observe(self, sensors: np.ndarray) -> np.ndarray:
+        if self.features is None:
+            return sensors.astype(np.float32)
+        return self.features(sensors)
+
+
+class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
+    """The self-balancing robot with ``Discrete(23)`` actions, indices into
+    :data:`sbrlib.actions.MOTOR_COMMANDS`; otherwise as :class:`SelfBalancingRobotEnv`.
+
+    Raises:
+        ValueError: (in ``step``) an action that is not an integer index in [0, 22].
+    """
+
+    def __init__(self, harder: bool = False, render_mode: str | None = None,
+                 observation: str = "sensors"):
+        super().__init__(harder, render_mode, observation)
+        self.action_space = spaces.Discrete(len(MOTOR_COMMANDS))
+
+    def _command(self, action) -> float:
+        index = np.asarray(action)
+        if index.shape != () or index.dtype.kind not in "iu" \
+                or not 0 <= int(index) < len(MOTOR_COMMANDS):
+            raise ValueError(f"the action must be an integer index in [0, "
+                             f"{len(MOTOR_COMMANDS) - 1}] into MOTOR_COMMANDS, got {action!r}")
+        return float(MOTOR_COMMANDS[int(index)])
+
 
 def register() -> None:
-    """Register ``ENV_ID`` with gymnasium (done once by ``import sbrlib``)."""
-    if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point="sbrlib.env:SelfBalancingRobotEnv",
-                           max_episode_steps=PARAMS.episode_steps)
+    """Register both ids with gymnasium (``import sbrlib`` does it, once)."""
+    for env_id, entry_point in ((ENV_ID, "sbrlib.env:SelfBalancingRobotEnv"),
+                                (DISCRETE_ENV_ID, "sbrlib.env:SelfBalancingRobotDiscreteEnv")):
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry_point,
+                               max_episode_steps=PARAMS.episode_steps)

@@ -8,34 +8,33 @@ the same start as ``CartPole().reset(seed=seed + i)`` or ``env.reset(seed=seed +
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from sbrlib.rendering import draw_frame, records_frame
+from sbrlib.episode import Episode
+from sbrlib.rendering import draw_frame, is_recorded_step
 from sbrlib.robot import PARAMS, Robot
+from sbrlib.validation import require_count, require_flag
 
 
-@dataclass(frozen=True)
-class Episode:
-    """One recorded episode of T steps.
+@dataclass(frozen=True, kw_only=True, eq=False)
+class RobotEpisode(Episode):
+    """A robot :class:`~sbrlib.episode.Episode` of T steps, with what the chapters plot.
 
     observations: (T+1, 3) what the policy saw; actions: (T,) the commands it gave (before the
-    motor's clamp); tilts: (T+1,) degrees, positive leaning right; positions: (T+1,) axle x in m;
-    frames: every second step's picture if recorded; balanced: True if it lasted all 800 steps.
+    motor's clamp); rewards: (T,) 1 per step up, 0 for the falling step; terminated: it fell;
+    tilts: (T+1,) degrees, positive leaning right; positions: (T+1,) axle x in m;
+    frames: every second step's picture if recorded.
     """
 
-    observations: np.ndarray
-    actions: np.ndarray
     tilts: np.ndarray
     positions: np.ndarray
-    balanced: bool
-    frames: list[np.ndarray] = field(default_factory=list, repr=False)
 
     @property
-    def steps(self) -> int:
-        """T, the number of control steps taken."""
-        return len(self.actions)
+    def balanced(self) -> bool:
+        """True if the robot did not fall: it lasted all 800 steps."""
+        return not self.terminated
 
     @property
     def times(self) -> np.ndarray:
@@ -43,38 +42,40 @@ class Episode:
         return np.arange(self.steps + 1) * PARAMS.control_dt
 
 
-def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = False) -> Episode:
-    """Run ``policy`` for one seeded episode (until it falls or 800 steps) and record it."""
+def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = False) -> RobotEpisode:
+    """Run ``policy`` for one seeded episode (until it falls or 800 steps) and record it.
+
+    Raises:
+        ValueError: ``harder`` or ``render`` is not True or False, or the policy returns an
+            action that is not a finite number.
+    """
+    render = require_flag("render", render)
     reset_policy(policy)
     robot = Robot(harder)
     observation = robot.reset(np.random.default_rng(seed))
-    observations, actions, tilts, positions = [observation], [], [robot.tilt], [robot.x]
+    observations, actions, rewards = [observation], [], []
+    tilts, positions = [robot.tilt], [robot.x]
     frames = [draw_frame(robot)] if render else []
     while not robot.done:
-        action = float(policy(observation))
-        observation, _ = robot.step(action)
+        action = policy(observation)
+        observation, _ = robot.step(action)  # validates the action first
         observations.append(observation)
-        actions.append(action)
+        actions.append(float(np.asarray(action).reshape(-1)[0]))
+        rewards.append(robot.reward)
         tilts.append(robot.tilt)
         positions.append(robot.x)
-        if render and records_frame(robot):
+        if render and is_recorded_step(robot.steps, robot.done):
             frames.append(draw_frame(robot))
-    return Episode(np.array(observations), np.array(actions), np.degrees(tilts),
-                   np.array(positions), balanced=not robot.fallen, frames=frames)
+    return RobotEpisode(observations=np.array(observations), actions=np.array(actions),
+                        rewards=np.array(rewards), terminated=robot.fallen,
+                        tilts=np.degrees(tilts), positions=np.array(positions), frames=frames)
 
 
 def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -> int:
     """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...) the policy balances
     for all 800 steps."""
-    count = check_episode_count(episodes)
+    count = require_count("episodes", episodes)
     return sum(run_episode(policy, harder, seed + i).balanced for i in range(count))
-
-
-def check_episode_count(episodes) -> int:
-    """``episodes`` as an int; ValueError unless it is a positive integer."""
-    if isinstance(episodes, bool) or not isinstance(episodes, int | np.integer) or episodes < 1:
-        raise ValueError(f"episodes must be a positive integer, got {episodes!r}")
-    return int(episodes)
 
 
 def reset_policy(policy) -> None:

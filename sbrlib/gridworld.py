@@ -23,10 +23,12 @@ must not be positive: a robot could collect a positive one forever, so no value 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from sbrlib.episode import Episode
+from sbrlib.validation import require_number
 
 ACTION_NAMES = {1: "Up", 2: "Right", 3: "Down", 4: "Left"}
 ACTION_ARROWS = {1: "↑", 2: "→", 3: "↓", 4: "←"}
@@ -36,14 +38,20 @@ CELL_TYPES = {"R": "start", "G": "goal", "O": "obstacle", "F": "fire", ".": "fre
 _VALID_ACTIONS = "1 (Up), 2 (Right), 3 (Down), 4 (Left)"
 
 
-@dataclass(frozen=True)
-class Trajectory:
-    """One episode: states s_0..s_T (length T+1), actions a_0..a_{T-1} and rewards r_0..r_{T-1}."""
+@dataclass(frozen=True, kw_only=True, eq=False)
+class GridEpisode(Episode):
+    """A grid :class:`~sbrlib.episode.Episode`: observations are the states s_0..s_T (int array
+    (T+1,)), actions a_0..a_{T-1} (1-4, int array (T,)), rewards r_0..r_{T-1} (float (T,));
+    terminated means the goal was reached."""
 
-    states: list[int]
-    actions: list[int]
-    rewards: list[float]
-    reached_goal: bool
+    @property
+    def states(self) -> list[int]:
+        """The visited states s_0..s_T as a list of ints, as the homework's Table 3 lists them."""
+        return [int(s) for s in self.observations]
+
+    @property
+    def reached_goal(self) -> bool:
+        return self.terminated
 
 
 class GridWorld:
@@ -70,12 +78,11 @@ class GridWorld:
     ):
         rows = _parse_layout(layout)
         fire_reward = step_reward if fire_reward is None else fire_reward
-        for name, value in (("step_reward", step_reward), ("goal_reward", goal_reward),
-                            ("fire_reward", fire_reward)):
-            if not isinstance(value, int | float) or not math.isfinite(value):
-                raise ValueError(f"{name} must be a finite number, got {value!r}")
-        if not isinstance(slip, int | float) or not 0.0 <= slip <= 1.0:
-            raise ValueError(f"slip must be a probability in [0, 1], got {slip!r}")
+        step_reward, goal_reward, fire_reward = (
+            require_number(name, value) for name, value in (
+                ("step_reward", step_reward), ("goal_reward", goal_reward),
+                ("fire_reward", fire_reward)))
+        slip = require_number("slip", slip, 0.0, 1.0)
 
         self.rows = rows
         self.n_rows, self.n_cols = len(rows), len(rows[0])
@@ -100,11 +107,11 @@ class GridWorld:
     # --- geometry -------------------------------------------------------------------------
     def position(self, state: int) -> tuple[int, int]:
         """(row, col) of a state."""
-        return divmod(self._check_state(state), self.n_cols)
+        return divmod(self._valid_state(state), self.n_cols)
 
     def cell(self, state: int) -> str:
         """The layout character of a state: one of 'R', 'G', 'O', 'F', '.'."""
-        return self.cells[self._check_state(state)]
+        return self.cells[self._valid_state(state)]
 
     def is_open(self, state: int) -> bool:
         """True for every state the robot can stand on (not an obstacle)."""
@@ -118,7 +125,7 @@ class GridWorld:
     def move(self, state: int, action: int) -> int:
         """Where the intended move leads, without slipping."""
         row, col = self.position(state)
-        d_row, d_col = _MOVES[self._check_action(action)]
+        d_row, d_col = _MOVES[self._valid_action(action)]
         row, col = row + d_row, col + d_col
         if not (0 <= row < self.n_rows and 0 <= col < self.n_cols):
             return state
@@ -136,7 +143,7 @@ class GridWorld:
 
     def transitions(self, state: int, action: int) -> list[tuple[float, int]]:
         """The outcomes of one step as (probability, next_state) pairs summing to 1."""
-        self._check_can_act(state)
+        self._require_can_act(state)
         outcomes: dict[int, float] = {}
         intended = self.move(state, action)
         outcomes[intended] = 1.0 - self.slip
@@ -160,20 +167,20 @@ class GridWorld:
             next_state = outcomes[rng.choice(len(outcomes), p=probs)][1]
         return next_state, self.reward(next_state), next_state == self.goal
 
-    def rollout(self, actions, start: int | None = None) -> Trajectory:
+    def rollout(self, actions, start: int | None = None) -> GridEpisode:
         """Replay a list of actions from ``start`` (default the 'R' cell), stopping at the goal."""
         actions = list(actions)
         replay = iter(actions)
         return self._episode(lambda state: next(replay), len(actions), self.rng, start)
 
     def random_walk(self, max_steps: int = 100, seed: int | None = None,
-                    start: int | None = None) -> Trajectory:
+                    start: int | None = None) -> GridEpisode:
         """A walk of uniformly random actions from ``start`` until the goal or ``max_steps``."""
         rng = np.random.default_rng(seed)
         return self._episode(lambda state: int(rng.integers(1, 5)), max_steps, rng, start)
 
     def run_policy(self, policy, max_steps: int = 100, seed: int | None = None,
-                   start: int | None = None) -> Trajectory:
+                   start: int | None = None) -> GridEpisode:
         """An episode of ``policy`` (actions, shape (n_states,)) until the goal or ``max_steps``.
 
         Slips are sampled from a generator seeded with ``seed``.
@@ -185,7 +192,7 @@ class GridWorld:
                              np.random.default_rng(seed), start)
 
     def _episode(self, choose, max_steps: int, rng: np.random.Generator,
-                 start: int | None) -> Trajectory:
+                 start: int | None) -> GridEpisode:
         state = self.start if start is None else start
         states, actions, rewards = [state], [], []
         while state != self.goal and len(actions) < max_steps:
@@ -194,7 +201,9 @@ class GridWorld:
             states.append(state)
             actions.append(int(action))
             rewards.append(reward)
-        return Trajectory(states, actions, rewards, reached_goal=state == self.goal)
+        return GridEpisode(observations=np.array(states, dtype=int),
+                           actions=np.array(actions, dtype=int),
+                           rewards=np.array(rewards, dtype=float), terminated=state == self.goal)
 
     # --- planning -------------------------------------------------------------------------
     def value_iteration(self, gamma: float, tol: float = 1e-10, max_sweeps: int = 100_000):
@@ -209,9 +218,7 @@ class GridWorld:
             ValueError: gamma outside [0, 1]; gamma = 1 with a positive step or fire reward; or
                 no convergence (with gamma = 1 every open state must be able to reach the goal).
         """
-        gamma = float(gamma)
-        if not 0.0 <= gamma <= 1.0:
-            raise ValueError(f"gamma must lie in [0, 1], got {gamma}")
+        gamma = require_number("gamma", gamma, 0.0, 1.0)
         loop_rewards = {"step_reward": self.step_reward}
         if "F" in self.cells:
             loop_rewards["fire_reward"] = self.fire_reward
@@ -288,20 +295,20 @@ class GridWorld:
                 for s, by_action in model.items()}
 
     # --- validation -----------------------------------------------------------------------
-    def _check_state(self, state) -> int:
+    def _valid_state(self, state) -> int:
         if isinstance(state, bool) or not isinstance(state, int | np.integer) \
                 or not 0 <= state < self.n_states:
             raise ValueError(f"state must be an integer in [0, {self.n_states - 1}], got {state!r}")
         return int(state)
 
     @staticmethod
-    def _check_action(action) -> int:
+    def _valid_action(action) -> int:
         if isinstance(action, bool) or not isinstance(action, int | np.integer) \
                 or int(action) not in _MOVES:
             raise ValueError(f"action must be one of {_VALID_ACTIONS}; got {action!r}")
         return int(action)
 
-    def _check_can_act(self, state: int) -> None:
+    def _require_can_act(self, state: int) -> None:
         kind = self.cell(state)
         if kind == "O":
             raise ValueError(f"state {state} is an obstacle; the robot cannot stand there")

@@ -1,28 +1,25 @@
 """Imitation learning of the PID expert: behaviour cloning and DAgger.
 
-Both learn a classifier: for each visited state, the features of
-:class:`~sbrlib.policies.Features` and the index of the discrete motor command nearest the
-expert's (:func:`~sbrlib.actions.nearest_action`).
-The network is fitted with a cross-entropy loss and Adam until the epoch's mean loss falls below a
-threshold. The loss uses **label smoothing**: the target puts 95% on the expert's command and
-spreads 5% over all 23, so the network stays less certain of its commands. That matters for
-Chapter 5: the REINFORCE gradient of log pi(a | s) with respect to the chosen command's score is
-1 - pi(a | s), and commands of probability ~0 are never tried. Measured on 50 harder episodes:
-median top probability 0.65 over all steps and 0.996 in the 25 before a fall, against 0.84 and
-0.99998 without smoothing.
+Both learn a classifier: for each visited state, the features of :class:`~sbrlib.sensing.Features`
+and the index of the discrete motor command nearest the expert's
+(:func:`~sbrlib.actions.nearest_action`). The network is fitted with a cross-entropy loss and Adam
+until the epoch's mean loss falls below a threshold. The loss uses **label smoothing**: the target
+puts ``1 - LABEL_SMOOTHING`` on the expert's command and spreads ``LABEL_SMOOTHING`` evenly over
+all 23, so the network never becomes certain of a command. That matters for Chapter 5: the
+REINFORCE gradient of log pi(a | s) with respect to the chosen command's score is 1 - pi(a | s),
+and a command of probability ~0 is never tried. The smoothed loss cannot fall below the target's
+entropy (0.34 for 0.05 over 23 commands).
 
 - **Behaviour cloning** collects states from episodes the *expert* drives.
 - **DAgger** (Ross, Gordon & Bagnell, 2011) then lets the *learner* drive, asks the expert what it
   would have done in the states the learner visits, adds those pairs to the data and refits. It
   covers the states the learner really meets, so small mistakes do not compound.
 
-Reproduce the shipped checkpoint: ``python -m sbrlib.imitation`` (writes
-sbrlib/models/imitation.pt).
+The shipped checkpoint is retrained by ``python -m sbrlib.shipped imitation``.
 """
 
 from __future__ import annotations
 
-import argparse
 import csv
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,11 +29,13 @@ import torch
 from tqdm.auto import tqdm
 
 from sbrlib.actions import MOTOR_COMMANDS, nearest_action
-from sbrlib.evaluation import check_episode_count, reset_policy
+from sbrlib.evaluation import reset_policy
 from sbrlib.networks import Net
 from sbrlib.pid import Pid
-from sbrlib.policies import CHECKPOINTS, Features, NetworkPolicy
+from sbrlib.policies import NetworkPolicy
 from sbrlib.robot import Robot
+from sbrlib.sensing import Features
+from sbrlib.validation import require_count
 
 # Hyperparameters of the shipped imitation network, all in one place.
 HIDDEN_SIZE = 32
@@ -52,8 +51,9 @@ DAGGER_EPISODES = 4  # learner-driven episodes per round
 
 
 @dataclass
-class Demonstrations:
-    """Labelled states: features float32 (N, 4) and expert action indices int64 (N,)."""
+class LabelledStates:
+    """A data set for imitation: features float32 (N, 4) of visited states and the index int64
+    (N,) of the expert's nearest command in each; ``a + b`` aggregates two sets."""
 
     features: np.ndarray
     labels: np.ndarray
@@ -61,13 +61,13 @@ class Demonstrations:
     def __len__(self) -> int:
         return len(self.labels)
 
-    def __add__(self, other: Demonstrations) -> Demonstrations:
-        return Demonstrations(np.concatenate([self.features, other.features]),
+    def __add__(self, other: LabelledStates) -> LabelledStates:
+        return LabelledStates(np.concatenate([self.features, other.features]),
                               np.concatenate([self.labels, other.labels]))
 
 
 def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=None,
-            actions=MOTOR_COMMANDS) -> Demonstrations:
+            actions=MOTOR_COMMANDS) -> LabelledStates:
     """Run seeded episodes and label every visited state with the expert's action index.
 
     The expert drives, unless a ``learner`` policy is given (DAgger): then the learner drives and
@@ -75,7 +75,7 @@ def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=
     """
     robot, features = Robot(harder), Features()
     rows, labels = [], []
-    for i in range(check_episode_count(episodes)):
+    for i in range(require_count("episodes", episodes)):
         observation = robot.reset(np.random.default_rng(seed + i))
         for policy in (expert, learner, features):
             reset_policy(policy)
@@ -85,10 +85,10 @@ def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=
             labels.append(nearest_action(actions, expert_command))
             command = expert_command if learner is None else learner(observation)
             observation, _ = robot.step(command)
-    return Demonstrations(np.array(rows, dtype=np.float32), np.array(labels, dtype=np.int64))
+    return LabelledStates(np.array(rows, dtype=np.float32), np.array(labels, dtype=np.int64))
 
 
-def fit(net: Net, data: Demonstrations, lr: float = LEARNING_RATE, batch_size: int = BATCH_SIZE,
+def fit(net: Net, data: LabelledStates, lr: float = LEARNING_RATE, batch_size: int = BATCH_SIZE,
         loss_threshold: float = LOSS_THRESHOLD, max_epochs: int = MAX_EPOCHS, seed: int = 0,
         label_smoothing: float = LABEL_SMOOTHING, log_path=None,
         progress: bool = False) -> list[float]:
@@ -120,7 +120,7 @@ def fit(net: Net, data: Demonstrations, lr: float = LEARNING_RATE, batch_size: i
         if losses[-1] < loss_threshold:
             break
     if log_path is not None:
-        _write_log(log_path, losses)
+        write_loss_log(log_path, losses)
     return losses
 
 
@@ -162,26 +162,10 @@ def dagger(expert=None, iterations: int = DAGGER_ITERATIONS, episodes: int = DAG
     return net, data, losses
 
 
-def _write_log(path, losses) -> None:
+def write_loss_log(path, losses) -> None:
+    """Write the losses as CSV (epoch, loss), the homework's log; parent folders are created."""
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as handle:
         writer = csv.writer(handle)
         writer.writerow(["epoch", "loss"])
         writer.writerows((epoch, f"{loss:.6f}") for epoch, loss in enumerate(losses, 1))
-
-
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="Retrain the shipped imitation network (DAgger).")
-    parser.add_argument("--out", type=Path, default=CHECKPOINTS["imitation"])
-    parser.add_argument("--log", type=Path, default=Path("runs/imitation_loss.csv"))
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args(argv)
-    net, data, losses = dagger(seed=args.seed, progress=True)
-    _write_log(args.log, losses)
-    net.save(args.out)
-    print(f"trained on {len(data)} labelled states, final loss {losses[-1]:.3f}; "
-          f"wrote {args.out} and {args.log}")
-
-
-if __name__ == "__main__":
-    main()

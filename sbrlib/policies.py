@@ -1,96 +1,78 @@
-"""Network policies: from the robot's observation to a motor command, and the shipped checkpoints.
+"""Network policies for the robot: from its observation to one of the discrete motor commands.
 
-The observation ``(left_sensor cm, right_sensor cm, motor_encoder deg)`` holds no velocities, so a
-policy needs memory. :class:`Features` keeps it, the same way the PID expert does: the tilt error
-``e = left_sensor - right_sensor`` (cm), its running integral (cm s), its rate (cm/s, from
-:class:`~sbrlib.pid.SpeedMemory`) and the encoder (deg), each divided by its size while the robot
-recovers from a 5 degree start tilt (:data:`FEATURE_SCALES`), so that they stay within about +-1.
-Once the robot is balanced they are small (a few hundredths).
+The network sees :class:`sbrlib.sensing.Features` of the observation (the memory of the rate and
+the integral lives there), scores every command of ``actions`` and the policy takes the most
+probable one (greedy) or samples one. The shipped networks are loaded by
+:func:`sbrlib.shipped.load_policy`.
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import torch
 
 from sbrlib.actions import MOTOR_COMMANDS
 from sbrlib.networks import Net
-from sbrlib.pid import SpeedMemory, check_observation
-from sbrlib.robot import PARAMS
-
-MODELS = Path(__file__).parent / "models"
-CHECKPOINTS = {"imitation": MODELS / "imitation.pt", "improved": MODELS / "improved.pt"}
-
-#: Typical sizes of (error cm, integral cm s, rate cm/s, encoder deg); features are divided by them.
-FEATURE_SCALES = np.array([3.0, 0.5, 30.0, 1000.0])
-FEATURE_NAMES = ("tilt error", "its integral", "its rate", "encoder")
-
-
-class Features:
-    """Observation -> network input, float32 array (4,); ``reset()`` before each episode."""
-
-    size = len(FEATURE_SCALES)
-
-    def __init__(self, dt: float = PARAMS.control_dt):
-        self.speed = SpeedMemory(dt)
-        self.integral = 0.0
-
-    def reset(self) -> None:
-        self.speed.reset()
-        self.integral = 0.0
-
-    def __call__(self, observation) -> np.ndarray:
-        left, right, encoder = check_observation(observation)
-        error = left - right
-        self.integral += error * self.speed.dt
-        raw = np.array([error, self.integral, self.speed(error), encoder])
-        return (raw / FEATURE_SCALES).astype(np.float32)
-
-
-def log_policy(agent: Net, features: torch.Tensor, temperature: float = 1.0) -> torch.Tensor:
-    """log pi(. | s): softmax(log p_net / temperature), shape (..., actions)."""
-    return torch.log_softmax(agent(features) / temperature, dim=-1)
+from sbrlib.sensing import Features
+from sbrlib.validation import require_flag
 
 
 class NetworkPolicy:
     """A robot policy from a :class:`~sbrlib.networks.Net` over the discrete ``actions``.
 
     ``policy(observation) -> motor command``; ``reset()`` before each episode. With ``greedy`` the
-    most probable command is taken, otherwise one is sampled from the network's probabilities.
-    ``policy.last_index`` holds the index it chose last.
+    most probable command is taken, otherwise one is sampled from the network's probabilities
+    with ``generator``. ``policy.last_index`` holds the index it chose last.
+
+    Raises:
+        ValueError: the network does not take the 4 features or does not score one output per
+            action.
     """
 
     def __init__(self, net: Net, actions=MOTOR_COMMANDS, greedy: bool = True,
                  generator: torch.Generator | None = None):
         self.net = net
         self.actions = np.asarray(actions, dtype=float)
-        if net.layers[-2].out_features != len(self.actions):
-            raise ValueError(f"the network scores {net.layers[-2].out_features} actions but "
+        if net.in_size != Features.size:
+            raise ValueError(f"the network takes {net.in_size} inputs, the robot's policy gives "
+                             f"it the {Features.size} features")
+        if net.out_size != len(self.actions):
+            raise ValueError(f"the network scores {net.out_size} actions but "
                              f"{len(self.actions)} were given")
-        self.greedy = greedy
+        self.greedy = require_flag("greedy", greedy)
         self.generator = generator
         self.features = Features()
         self.last_index: int | None = None
 
     def reset(self) -> None:
+        """Forget the episode so far (the features' memory)."""
         self.features.reset()
 
     def __call__(self, observation) -> float:
-        x = torch.from_numpy(self.features(observation))
+        inputs = torch.from_numpy(self.features(observation))
         with torch.no_grad():
+            log_probabilities = self.net(inputs)
             if self.greedy:
-                index = int(torch.argmax(self.net(x)))
+                index = int(torch.argmax(log_probabilities))
             else:
-                probs = self.net(x).exp()
-                index = int(torch.multinomial(probs, 1, generator=self.generator))
+                index = int(torch.multinomial(log_probabilities.exp(), 1,
+                                              generator=self.generator))
         self.last_index = index
         return float(self.actions[index])
 
 
-def load_policy(name: str, greedy: bool = True) -> NetworkPolicy:
-    """A policy from a shipped checkpoint: ``"imitation"`` (Chapter 4) or ``"improved"`` (5)."""
-    if name not in CHECKPOINTS:
-        raise ValueError(f"unknown policy {name!r}; choose one of {sorted(CHECKPOINTS)}")
-    return NetworkPolicy(Net.from_checkpoint(CHECKPOINTS[name]), greedy=greedy)
+def chosen_probabilities(net: Net, episodes, last: int | None = None) -> np.ndarray:
+    """pi(chosen command | s) of a greedy policy of ``net`` at every step of recorded robot
+    ``episodes`` (or only at each episode's ``last`` steps): float array (N,).
+
+    The features are recomputed from each episode's observations, so they are exactly what the
+    policy saw; a greedy policy chooses the most probable command.
+    """
+    rows = []
+    for episode in episodes:
+        features = Features()
+        seen = [features(observation) for observation in episode.observations[:-1]]
+        rows += seen[-last:] if last else seen
+    with torch.no_grad():
+        probabilities = net(torch.from_numpy(np.array(rows))).exp()
+    return probabilities.max(dim=1).values.numpy()

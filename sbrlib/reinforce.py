@@ -1,194 +1,199 @@
-"""Policy improvement with REINFORCE: from the imitation network to one that balances the harder
-robot.
+"""REINFORCE with a baseline (Williams, 1992): the course's one policy-gradient learner.
 
-The policy is the network's softmax over the discrete motor commands at a sampling
-``TEMPERATURE``: pi(a | s) = softmax(log p_net(a | s) / TEMPERATURE). Training runs
-``BATCH_EPISODES`` episodes on ``harder=True`` side by side (one network call per step for all of
-them), actions *sampled* from pi, records every step's (features, action index, reward) and then
-takes one gradient step
+It trains a policy network (:class:`~sbrlib.networks.Net`, log-probabilities over the actions) on
+any gymnasium env with ``Discrete`` actions whose observation is the network's input, a float
+vector. The policy is the network's softmax at a sampling temperature,
+pi(a | s) = softmax(log p_net(a | s) / temperature). Training runs a batch of episodes side by
+side (one network call per step for all of them), every action *sampled* from pi, records each
+step's (observation, action, reward) and then takes one gradient step
 
-    theta <- theta + alpha * mean_t (G_t - B_t) / sigma * grad log pi(a_t | s_t)
+    theta <- theta + alpha * mean_t A_t grad log pi(a_t | s_t),    A_t = (G_t - B_t) / sigma
 
-with G_t the discounted return from step t (:func:`~sbrlib.returns.discounted_returns`), B_t the
-mean return at step t of the batch's episodes still running then (:func:`batch_mean_returns`) and
-sigma the advantages' spread. It stops once the agent has balanced ``SUCCESS_STREAK`` episodes in a
-row and saves the network.
+with G_t the discounted return from step t (:func:`~sbrlib.returns.discounted_returns`), B_t a
+baseline that does not depend on the action, and sigma the spread of the batch's G_t - B_t (or 1
+without normalisation). Baselines (``baseline=``):
 
-Reproduce the shipped checkpoint: ``python -m sbrlib.reinforce`` (reads
-sbrlib/models/imitation.pt, writes sbrlib/models/improved.pt).
+- ``"batch_mean"``: :func:`batch_mean_returns`, the mean return at step t of the batch's episodes
+  still running at step t;
+- ``"mean"``: the mean of all the batch's returns; with normalisation this is the "normalised
+  discounted returns" of Geron's REINFORCE (the sampled action as the label: its log pi);
+- ``None``: no baseline; or a 1-D array B_t of your own.
 
-Why the imitation network is trained with label smoothing (``sbrlib.imitation.LABEL_SMOOTHING``):
-the gradient of log pi(a | s) with respect to the chosen command's score is 1 - pi(a | s). A
-network imitated without it is all but certain (median pi 0.99998) in the steps before a harder
-fall, and REINFORCE hardly moved it in a trial: 7/50 harder episodes before, 8/50 after 3000.
-``benchmarks/reinforce_training.py`` measures the time, the episodes and the success.
+The hyperparameters below are Chapter 5's: the imitation network improved on the harder robot
+(``sbrlib/SelfBalancingRobotDiscrete-v0``, ``harder=True``, ``observation="features"``).
 """
 
 from __future__ import annotations
 
-import argparse
 import time
 from dataclasses import dataclass
-from pathlib import Path
 
+import gymnasium
 import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from sbrlib.actions import MOTOR_COMMANDS
+from sbrlib.env import DISCRETE_ENV_ID
+from sbrlib.episode import Episode
 from sbrlib.networks import Net
-from sbrlib.policies import CHECKPOINTS, Features, log_policy
 from sbrlib.returns import discounted_returns
-from sbrlib.robot import Robot
+from sbrlib.validation import require_count, require_number
 
-# Hyperparameters of the shipped improved network, all in one place.
-SEED = 100_000  # training episode i uses robot seed SEED + i (evaluation uses seeds 0..49)
-DISCOUNT_FACTOR = 0.98  # horizon ~ 1 / (1 - gamma) = 50 steps = 1 s before a fall
-LEARNING_RATE = 6e-4  # Adam (1e-3 was unstable, 1e-4 hardly moved)
+SEED = 100_000  # training episode i is seeded SEED + i; evaluations use other seeds
+GAMMA = 0.98  # the return looks ~1 / (1 - gamma) = 50 steps (1 s) ahead
+LEARNING_RATE = 6e-4  # Adam
 TEMPERATURE = 1.0  # sampling temperature of the softmax policy
 BATCH_EPISODES = 16  # episodes run side by side per gradient step
+BASELINE = "batch_mean"
+NORMALISE = True  # divide the advantages by their standard deviation
 MAX_GRAD_NORM = 1.0  # gradient clipping (None: off)
-SUCCESS_STREAK = 10  # stop after this many balanced episodes in a row
+SUCCESS_STREAK = 10  # the homework stops after this many successful episodes in a row
 MAX_EPISODES = 4000  # give up after this many training episodes
 
 
-@dataclass
-class Rollout:
-    """One recorded training episode of T steps: features float32 (T, 4) seen before each action,
-    the action indices int64 (T,), the rewards float (T,) and whether the robot fell."""
-
-    features: np.ndarray
-    actions: np.ndarray
-    rewards: np.ndarray
-    fell: bool
-
-    def __len__(self) -> int:
-        return len(self.actions)
+def harder_robot() -> gymnasium.Env:
+    """Chapter 5's training env: the harder robot, discrete motor commands, features observed."""
+    return gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
 
 
-def batch_mean_returns(episodes, discount_factor: float) -> np.ndarray:
+def survived(episode: Episode) -> bool:
+    """Success for balancing tasks: the episode ran to its step limit without terminating."""
+    return not episode.terminated
+
+
+def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
+                 temperature: float = TEMPERATURE) -> list[Episode]:
+    """One seeded episode on each env, side by side, every action sampled from the tempered
+    policy with one network call per step for all envs still running.
+
+    Returns one :class:`~sbrlib.episode.Episode` per env: observations float32 (T+1, in_size),
+    action indices int64 (T,), rewards float (T,).
+    """
+    seen = [[env.reset(seed=int(seed))[0]] for env, seed in zip(envs, seeds, strict=True)]
+    actions: list[list[int]] = [[] for _ in envs]
+    rewards: list[list[float]] = [[] for _ in envs]
+    terminated = [False] * len(envs)
+    running = list(range(len(envs)))
+    while running:
+        inputs = torch.from_numpy(np.stack([seen[i][-1] for i in running]).astype(np.float32))
+        with torch.no_grad():
+            probabilities = net.log_probabilities(inputs, temperature).exp()
+        chosen = torch.multinomial(probabilities, 1, generator=generator)[:, 0].tolist()
+        still = []
+        for i, action in zip(running, chosen, strict=True):
+            observation, reward, terminated[i], truncated, _ = envs[i].step(action)
+            seen[i].append(observation)
+            actions[i].append(action)
+            rewards[i].append(float(reward))
+            if not (terminated[i] or truncated):
+                still.append(i)
+        running = still
+    return [Episode(observations=np.array(obs, dtype=np.float32),
+                    actions=np.array(acts, dtype=np.int64), rewards=np.array(rews),
+                    terminated=bool(ended))
+            for obs, acts, rews, ended in zip(seen, actions, rewards, terminated, strict=True)]
+
+
+def batch_mean_returns(episodes, gamma: float) -> np.ndarray:
     """B_t: the mean return G_t at step t of those ``episodes`` still running at step t; float
     array as long as the longest episode."""
     longest = max(len(e) for e in episodes)
     total, running = np.zeros(longest), np.zeros(longest)
     for episode in episodes:
-        total[:len(episode)] += discounted_returns(episode.rewards, discount_factor)
+        total[:len(episode)] += discounted_returns(episode.rewards, gamma)
         running[:len(episode)] += 1
     return total / running
 
 
-def improve_policy(agent: Net, optimizer: torch.optim.Optimizer, episode, discount_factor: float,
-                   temperature: float = TEMPERATURE, max_grad_norm: float | None = MAX_GRAD_NORM,
-                   baseline=None) -> float:
-    """One REINFORCE step with a baseline: theta += alpha * mean_t A_t grad log pi(a_t | s_t).
+def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: float, *,
+                   baseline=BASELINE, normalise: bool = NORMALISE,
+                   temperature: float = TEMPERATURE,
+                   max_grad_norm: float | None = MAX_GRAD_NORM) -> float:
+    """One REINFORCE step over a batch: theta += alpha * mean_t A_t grad log pi(a_t | s_t).
 
-    The advantage is A_t = (G_t - B_t) / sigma, with G_t =
-    ``discounted_returns(rewards, discount_factor)[t]`` and sigma the standard deviation of all
-    G_t - B_t in the batch (1 if they are all equal). A baseline B_t may depend on the time step
-    (not on the action) without biasing the gradient, since E_a[grad log pi(a|s)] = 0; it only
-    removes noise. The default, :func:`batch_mean_returns`, is how well the episodes still running
-    at step t did on average from there: the steps before a fall get negative advantages ("not
-    that"), the same steps of the episodes that did not fall positive ones ("more of that"), and
-    steps where every episode fares alike change nothing. Counting a fallen episode's return as 0
-    instead would give every later step of the survivors a positive advantage, whatever they did,
-    and on the harder robot that made training slower and less reliable (42/50 harder episodes
-    after 3200 training episodes, and one training seed of three never reached the streak,
-    against 45-49/50 within 2300-3700 episodes for four seeds). Dividing by sigma makes the step's
-    size independent of the returns' scale (0 to 1 / (1 - gamma)), so one learning rate fits any
-    gamma.
+    A baseline B_t may depend on the step but not on the action without biasing the gradient,
+    since E_a[grad log pi(a | s)] = 0; it only changes the noise. (A baseline computed from the
+    batch, such as ``"batch_mean"``, includes each episode's own return, so it leaves a bias of
+    order 1/m for m episodes; dividing by sigma rescales the step.)
 
     Args:
-        agent: the policy network (log-probabilities over the motor commands).
-        optimizer: over ``agent``'s parameters; its learning rate is alpha.
-        episode: a :class:`Rollout`, or a list of them (one step over the whole batch).
-        discount_factor: gamma, in [0, 1).
+        net: the policy network; ``net(observations)`` gives log-probabilities.
+        optimizer: over ``net``'s parameters; its learning rate is alpha.
+        episodes: an :class:`~sbrlib.episode.Episode` or a list of them: observations
+            (T+1, in_size) of which the first T are the inputs, action indices (T,), rewards (T,).
+        gamma: the discount factor, in [0, 1).
+        baseline: ``"batch_mean"``, ``"mean"``, None or a 1-D array at least as long as the
+            longest episode (see the module docstring).
+        normalise: divide the advantages by their standard deviation (if it is not 0).
         temperature: the sampling temperature the actions were drawn with (> 0).
         max_grad_norm: clip the gradient's norm to this (None: no clipping).
-        baseline: per-step baseline B_t, a 1-D array at least as long as the longest episode;
-            None for :func:`batch_mean_returns` of the batch.
 
     Returns:
         The loss minimised, -mean_t A_t log pi(a_t | s_t).
 
     Raises:
-        ValueError: an empty episode, gamma outside [0, 1), mismatched lengths, an action index
-            outside the network's range, a temperature <= 0 or a too short baseline (nothing is
-            changed).
+        ValueError: no steps, gamma outside [0, 1), mismatched lengths, an action index outside
+            the network's range, an unknown or too short baseline (nothing is changed).
     """
-    episodes = [episode] if isinstance(episode, Rollout) else list(episode)
-    gamma = float(discount_factor)
-    if not 0.0 <= gamma < 1.0:
-        raise ValueError(f"discount_factor must lie in [0, 1), got {discount_factor!r} (with "
-                         "gamma = 1 every early step shares the blame for a late fall)")
-    if not temperature > 0:
-        raise ValueError(f"temperature must be > 0, got {temperature!r}")
+    episodes = [episodes] if isinstance(episodes, Episode) else list(episodes)
+    gamma = require_number("gamma", gamma, 0.0, 1.0, include_high=False)
     if not episodes or any(len(e) == 0 for e in episodes):
-        raise ValueError("episode is empty: improve_policy needs at least one recorded step")
-    n_actions = agent.layers[-2].out_features
+        raise ValueError("an episode is empty: reinforce_step needs at least one recorded step")
     for e in episodes:
-        if not len(e.features) == len(e.actions) == len(e.rewards):
-            raise ValueError(f"features, actions and rewards must have one row per step, got "
-                             f"{len(e.features)}, {len(e.actions)}, {len(e.rewards)}")
-        if np.any(np.asarray(e.actions) < 0) or np.any(np.asarray(e.actions) >= n_actions):
-            raise ValueError(f"action indices must lie in [0, {n_actions - 1}]")
-    longest = max(len(e) for e in episodes)
-    if baseline is None:
-        baseline = batch_mean_returns(episodes, gamma)
-    baseline = np.asarray(baseline, dtype=float)
-    if baseline.ndim != 1 or len(baseline) < longest:
-        raise ValueError(f"baseline must be 1-D with at least {longest} steps")
-    advantages = np.concatenate([discounted_returns(e.rewards, gamma) - baseline[:len(e)]
-                                 for e in episodes])
+        if not len(e.observations) == len(e.actions) + 1 == len(e.rewards) + 1:
+            raise ValueError(f"an episode of T steps needs T+1 observations, T actions and T "
+                             f"rewards, got {len(e.observations)}, {len(e.actions)}, "
+                             f"{len(e.rewards)}")
+        if np.any(np.asarray(e.actions) < 0) or np.any(np.asarray(e.actions) >= net.out_size):
+            raise ValueError(f"action indices must lie in [0, {net.out_size - 1}]")
+    returns = [discounted_returns(e.rewards, gamma) for e in episodes]
+    advantages = np.concatenate(returns) - _baseline_per_step(baseline, episodes, returns, gamma)
     spread = advantages.std()
-    advantages = advantages / (spread if spread > 0 else 1.0)
-    features = torch.from_numpy(np.concatenate([e.features for e in episodes]).astype(np.float32))
+    if normalise and spread > 0:
+        advantages = advantages / spread
+    inputs = torch.from_numpy(np.concatenate([e.observations[:-1] for e in episodes])
+                              .astype(np.float32))
     actions = torch.from_numpy(np.concatenate([e.actions for e in episodes]).astype(np.int64))
 
-    chosen = log_policy(agent, features, temperature).gather(1, actions[:, None])[:, 0]
+    chosen = net.log_probabilities(inputs, temperature).gather(1, actions[:, None])[:, 0]
     loss = -(torch.from_numpy(advantages).float() * chosen).mean()
     optimizer.zero_grad()
     loss.backward()
     if max_grad_norm is not None:
-        torch.nn.utils.clip_grad_norm_(agent.parameters(), max_grad_norm)
+        torch.nn.utils.clip_grad_norm_(net.parameters(), max_grad_norm)
     optimizer.step()
     return float(loss.detach())
 
 
-def run_training_batch(agent: Net, robots: list[Robot], seeds, generator: torch.Generator,
-                       temperature: float = TEMPERATURE, actions=MOTOR_COMMANDS) -> list[Rollout]:
-    """One seeded episode on each robot, run side by side, every action sampled from the tempered
-    policy with one network call per step for all robots still up; one Rollout per robot."""
-    actions = np.asarray(actions, dtype=float)
-    features = [Features() for _ in robots]
-    observations = [robot.reset(np.random.default_rng(seed))
-                    for robot, seed in zip(robots, seeds, strict=True)]
-    rows = [[] for _ in robots]
-    indices = [[] for _ in robots]
-    running = list(range(len(robots)))
-    while running:
-        x = np.stack([features[i](observations[i]) for i in running])
-        with torch.no_grad():
-            probs = log_policy(agent, torch.from_numpy(x), temperature).exp()
-        chosen = torch.multinomial(probs, 1, generator=generator)[:, 0].tolist()
-        for i, row, index in zip(running, x, chosen, strict=True):
-            observations[i], _ = robots[i].step(actions[index])
-            rows[i].append(row)
-            indices[i].append(index)
-        running = [i for i in running if not robots[i].done]
-    rollouts = []
-    for robot, row, index in zip(robots, rows, indices, strict=True):
-        rewards = np.ones(len(index))
-        rewards[-1] = 0.0 if robot.fallen else 1.0
-        rollouts.append(Rollout(np.array(row, dtype=np.float32), np.array(index, dtype=np.int64),
-                                rewards, fell=robot.fallen))
-    return rollouts
+improve_policy = reinforce_step  # the homework's name for one step of policy improvement
+
+
+def _baseline_per_step(baseline, episodes, returns, gamma: float) -> np.ndarray:
+    """B_t for every step of every episode, concatenated like the returns."""
+    if baseline is None:
+        return np.zeros(sum(len(g) for g in returns))
+    if isinstance(baseline, str):
+        if baseline == "mean":
+            return np.full(sum(len(g) for g in returns), np.concatenate(returns).mean())
+        if baseline != "batch_mean":
+            raise ValueError(f"baseline must be 'batch_mean', 'mean', None or an array, got "
+                             f"{baseline!r}")
+        baseline = batch_mean_returns(episodes, gamma)
+    baseline = np.asarray(baseline, dtype=float)
+    longest = max(len(e) for e in episodes)
+    if baseline.ndim != 1 or len(baseline) < longest:
+        raise ValueError(f"a baseline array must be 1-D with at least {longest} steps, got "
+                         f"shape {baseline.shape}")
+    return np.concatenate([baseline[:len(e)] for e in episodes])
 
 
 @dataclass
 class TrainingLog:
-    """What :func:`train` did: every episode's length, and the seconds it took."""
+    """What :func:`train` did: every episode's length and undiscounted return (in seed order),
+    the seconds it took, and whether it reached its success streak."""
 
     lengths: list[int]
+    returns: list[float]
     seconds: float
     solved: bool
 
@@ -197,57 +202,45 @@ class TrainingLog:
         return len(self.lengths)
 
 
-def train(agent: Net, seed: int = SEED, discount_factor: float = DISCOUNT_FACTOR,
+def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = GAMMA,
           lr: float = LEARNING_RATE, temperature: float = TEMPERATURE,
-          batch_episodes: int = BATCH_EPISODES, max_grad_norm: float | None = MAX_GRAD_NORM,
+          batch_episodes: int = BATCH_EPISODES, baseline=BASELINE, normalise: bool = NORMALISE,
+          max_grad_norm: float | None = MAX_GRAD_NORM, success=survived,
           success_streak: int = SUCCESS_STREAK, max_episodes: int = MAX_EPISODES,
-          harder: bool = True, progress: bool = True) -> TrainingLog:
-    """REINFORCE on the (harder) robot until ``success_streak`` balanced episodes in a row.
+          progress: bool = True) -> TrainingLog:
+    """REINFORCE on envs from ``make_env()`` until ``success_streak`` successes in a row.
 
-    Episodes run in batches of ``batch_episodes`` side by side, episode ``i`` on robot seed
-    ``seed + i``; the action sampling is seeded too. The streak counts episodes in seed order, so
-    it may span two batches; training stops at the end of the batch in which it is reached. The
-    progress bar shows the running mean episode length (over the last 100 episodes) and the
-    current streak.
+    Episodes run in batches of ``batch_episodes`` side by side, episode ``i`` seeded
+    ``seed + i``; the action sampling is seeded with ``seed`` too, so a run is reproducible on one
+    machine. ``success(episode) -> bool`` judges an episode (default :func:`survived`). The streak
+    counts episodes in seed order, so it may span two batches; training stops at the end of the
+    batch in which it is reached, or after ``max_episodes``. The progress bar shows the mean
+    length of the last 100 episodes and the current streak.
     """
-    if not (isinstance(batch_episodes, int) and batch_episodes >= 1):
-        raise ValueError(f"batch_episodes must be an integer >= 1, got {batch_episodes!r}")
-    torch.manual_seed(seed)
+    batch_episodes = require_count("batch_episodes", batch_episodes)
+    success_streak = require_count("success_streak", success_streak)
+    max_episodes = require_count("max_episodes", max_episodes)
     generator = torch.Generator().manual_seed(seed)
-    optimizer = torch.optim.Adam(agent.parameters(), lr=lr)
-    robots = [Robot(harder) for _ in range(batch_episodes)]
-    lengths: list[int] = []
+    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+    envs = [make_env() for _ in range(batch_episodes)]
+    log = TrainingLog([], [], 0.0, solved=False)
     streak = 0
     start = time.perf_counter()
     bar = tqdm(total=max_episodes, desc="REINFORCE", disable=not progress)
-    while len(lengths) < max_episodes and streak < success_streak:
-        seeds = range(seed + len(lengths), seed + len(lengths) + batch_episodes)
-        batch = run_training_batch(agent, robots, seeds, generator, temperature)
-        for rollout in batch:
-            lengths.append(len(rollout))
-            streak = 0 if rollout.fell else streak + 1
+    while log.episodes < max_episodes and streak < success_streak:
+        seeds = range(seed + log.episodes, seed + log.episodes + batch_episodes)
+        batch = run_episodes(net, envs, seeds, generator, temperature)
+        for episode in batch:
+            log.lengths.append(episode.steps)
+            log.returns.append(episode.total_reward)
+            streak = streak + 1 if success(episode) else 0
         bar.update(len(batch))
-        bar.set_postfix(length=f"{np.mean(lengths[-100:]):.0f}", streak=streak)
+        bar.set_postfix(length=f"{np.mean(log.lengths[-100:]):.0f}", streak=streak)
         if streak < success_streak:
-            improve_policy(agent, optimizer, batch, discount_factor, temperature, max_grad_norm)
+            reinforce_step(net, optimizer, batch, gamma, baseline=baseline, normalise=normalise,
+                           temperature=temperature, max_grad_norm=max_grad_norm)
+    bar.total = bar.n  # a run that stops early ends as a full bar, not a failed one
     bar.close()
-    return TrainingLog(lengths, time.perf_counter() - start, solved=streak >= success_streak)
-
-
-def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description="Improve the imitation network with REINFORCE "
-                                     "on the harder robot.")
-    parser.add_argument("--start", type=Path, default=CHECKPOINTS["imitation"])
-    parser.add_argument("--out", type=Path, default=CHECKPOINTS["improved"])
-    parser.add_argument("--seed", type=int, default=SEED)
-    args = parser.parse_args(argv)
-    torch.set_num_threads(1)
-    agent = Net.from_checkpoint(args.start)
-    log = train(agent, seed=args.seed)
-    agent.save(args.out)
-    status = "solved" if log.solved else "NOT solved"
-    print(f"{status}: {log.episodes} episodes in {log.seconds:.1f} s; wrote {args.out}")
-
-
-if __name__ == "__main__":
-    main()
+    log.seconds = time.perf_counter() - start
+    log.solved = streak >= success_streak
+    return log

@@ -1,4 +1,4 @@
-"""The self-balancing robot: a pymunk simulation and the homework's ``CartPole`` API.
+"""The self-balancing robot: a pymunk simulation, the physics behind every robot chapter.
 
 The robot, seen from the side (x to the right, y up, SI units, gravity 9.81 m/s^2): a wheel of
 radius 4 cm rolls on a flat floor; a chassis (a plank 30 cm wide and 4 cm thick, its centre 9 cm
@@ -25,7 +25,8 @@ Observation: ``(left_sensor, right_sensor, motor_encoder)``, no velocities.
 Tilt: the chassis angle from upright, radians, positive when the robot leans to the right (its
 right end nearer the floor).
 
-Reward: 1 for every step after which the robot has not fallen, 0 for the step on which it falls.
+Reward: 1 for every step after which the robot has not fallen, 0 for the step on which it falls
+(:func:`reward`, the one place this rule is written).
 
 Start state: at rest, upright wheel at x = 0, tilt drawn uniformly from [-5, 5] degrees.
 
@@ -51,7 +52,7 @@ import numpy as np
 import pymunk
 from pymunk._chipmunk import lib as _chipmunk
 
-from sbrlib.rendering import draw_frame, records_frame, show_gif
+from sbrlib.validation import require_flag
 
 
 @dataclass(frozen=True)
@@ -96,7 +97,7 @@ class Robot:
     """
 
     def __init__(self, harder: bool = False, params: RobotParams = PARAMS):
-        self.harder = bool(harder)
+        self.harder = require_flag("harder", harder)
         self.params = params
         self.steps = 0
         self.fallen = False
@@ -139,7 +140,7 @@ class Robot:
         if self.done:
             raise RuntimeError(f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
-        command = check_action(action, self.params.max_motor_speed)
+        command = motor_command(action, self.params.max_motor_speed)
         p = self.params
         self.last_action = command
         self._motor.rate = command * self._rad_per_s_per_unit
@@ -150,6 +151,11 @@ class Robot:
         self.steps += 1
         self.fallen = abs(self._chassis.angle) > self._max_tilt
         return self.observation(), self.fallen
+
+    @property
+    def reward(self) -> float:
+        """The reward of the last step: :func:`reward` of :attr:`fallen`."""
+        return reward(self.fallen)
 
     @property
     def done(self) -> bool:
@@ -239,20 +245,26 @@ class Robot:
         self._max_tilt = math.radians(p.max_tilt_deg)
 
 
-def check_action(action, limit: float = PARAMS.max_motor_speed) -> float:
-    """The action as a float clamped to [-limit, limit]; ValueError if it is not a finite number.
+def reward(fallen: bool) -> float:
+    """The reward of one control step: 1.0 while the robot is up, 0.0 on the step it falls."""
+    return 0.0 if fallen else 1.0
+
+
+def motor_command(action, limit: float = PARAMS.max_motor_speed) -> float:
+    """The action as a motor command: a float clamped to [-limit, limit].
 
     Accepts a Python or numpy number, or an array holding exactly one.
+
+    Raises:
+        ValueError: the action is not one finite real number (a bool, a string, None, NaN, an
+            array of another size).
     """
     if type(action) is not float:
-        if isinstance(action, str | bytes) or action is None:
+        values = np.asarray(action) if not isinstance(action, str | bytes) else None
+        if values is None or values.dtype.kind not in "iuf":
             raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
                              f"got {action!r}")
-        try:
-            values = np.asarray(action, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
-                             f"got {action!r}") from None
+        values = values.astype(float).reshape(-1)
         if values.size != 1:
             raise ValueError(f"the action must be one number, got shape {np.shape(action)}")
         action = float(values[0])
@@ -260,62 +272,3 @@ def check_action(action, limit: float = PARAMS.max_motor_speed) -> float:
         raise ValueError(f"the action must be a finite number in [-{limit:g}, {limit:g}], "
                          f"got {action!r}")
     return min(max(action, -limit), limit)
-
-
-class CartPole:
-    """The homework's interface to the robot: ``reset() -> observation``,
-    ``step(action) -> (observation, done, reward)``.
-
-    Set ``harder`` before ``reset()`` (it takes effect there). With ``rendering = True`` every
-    second step is drawn into ``frames`` and, when the episode ends, the GIF is shown inline if this
-    runs in a notebook (outside one, use ``sbrlib.show_gif(SBR.frames)`` or ``gif_bytes``).
-
-    Args:
-        harder: the harder robot (see the module docstring).
-        rendering: record frames and show the episode's GIF when it ends.
-        seed: seeds the start tilts (and harder variations) of all following episodes.
-    """
-
-    def __init__(self, harder: bool = False, rendering: bool = False, seed: int | None = None):
-        self.harder = harder
-        self.rendering = rendering
-        self.frames: list[np.ndarray] = []
-        self.robot = Robot(harder)
-        self._rng = np.random.default_rng(seed)
-
-    def reset(self, seed: int | None = None) -> np.ndarray:
-        """Start a new episode; returns (left_sensor cm, right_sensor cm, motor_encoder deg).
-
-        ``seed`` restarts the random generator, so the same seed gives the same episode.
-        """
-        if seed is not None:
-            self._rng = np.random.default_rng(seed)
-        self.robot.harder = bool(self.harder)
-        observation = self.robot.reset(self._rng)
-        self.frames = [draw_frame(self.robot)] if self.rendering else []
-        return observation
-
-    def step(self, action) -> tuple[np.ndarray, bool, float]:
-        """Drive the motor at ``action`` (motor units, clamped to [-70, 70]) for one 20 ms step.
-
-        Returns:
-            observation: float array (3,), as from :meth:`reset`.
-            done: True once the robot has fallen or 800 steps have passed.
-            reward: 1.0 if the robot is still up after this step, else 0.0.
-        """
-        observation, fallen = self.robot.step(action)
-        done = self.robot.done
-        if self.rendering and records_frame(self.robot):
-            self.frames.append(draw_frame(self.robot))
-            if done:
-                _display_inline(self.frames)
-        return observation, done, 0.0 if fallen else 1.0
-
-
-def _display_inline(frames) -> None:
-    """Show the GIF in a running notebook or IPython; do nothing in a plain interpreter."""
-    from IPython import get_ipython
-    from IPython.display import display
-
-    if get_ipython() is not None:
-        display(show_gif(frames))

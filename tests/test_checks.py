@@ -152,3 +152,20 @@ def test_check_run_returns_passes_a_correct_answer(capsys):
 def test_check_run_returns_names_the_mistake(function):
     with pytest.raises(AssertionError, match="work backwards"):
         checks.check_run_returns(function)
+
+
+# --- Chapter 5 -------------------------------------------------------------------------------
+def test_check_episode_returns_passes_a_correct_answer(capsys):
+    checks.check_episode_returns(lambda rewards, gamma: np.array(_reference_returns(rewards,
+                                                                                    gamma)))
+    assert "robot episodes, a balanced 800-step one included" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("function", "hint"), [
+    (lambda rewards, gamma: np.cumsum(rewards), "work backwards"),                # forwards sums
+    (lambda rewards, gamma: np.array(_reference_returns(rewards, gamma))[:-1], "one return per"),
+    (lambda rewards, gamma: None, "forget `return`"),
+])
+def test_check_episode_returns_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_episode_returns(function)

@@ -8,17 +8,23 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import sbrlib  # noqa: F401  (registers the env)
-from sbrlib.env import ENV_ID, SelfBalancingRobotEnv
+from sbrlib.actions import MOTOR_COMMANDS
+from sbrlib.env import DISCRETE_ENV_ID, ENV_ID, SelfBalancingRobotEnv
+from sbrlib.evaluation import run_episode
+from sbrlib.pid import Pid
 from sbrlib.robot import PARAMS, Robot
+from sbrlib.sensing import Features
 
 
 # Two advisories are by design: the homework's action range is [-70, 70], and an encoder counts
 # without bound.
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized space:UserWarning")
 @pytest.mark.filterwarnings("ignore:.*Box observation space m.*infinity:UserWarning")
+@pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
+@pytest.mark.parametrize("observation", ["sensors", "features"])
 @pytest.mark.parametrize("harder", [False, True])
-def test_registered_env_passes_the_gymnasium_checker(harder):
-    env = gymnasium.make(ENV_ID, harder=harder, render_mode="rgb_array")
+def test_registered_env_passes_the_gymnasium_checker(env_id, observation, harder):
+    env = gymnasium.make(env_id, harder=harder, observation=observation, render_mode="rgb_array")
     check_env(env.unwrapped, skip_render_check=False)
     assert env.spec.max_episode_steps == 800
 
@@ -82,3 +88,51 @@ def test_nan_action_raises_and_render_gives_a_frame():
     assert frame.shape == (200, 400, 3) and frame.dtype == np.uint8
     with pytest.raises(ValueError, match="render_mode"):
         SelfBalancingRobotEnv(render_mode="human")
+
+
+def test_discrete_actions_are_the_motor_commands():
+    # the same seeded episode driven by index k and by the command MOTOR_COMMANDS[k]
+    discrete, continuous = gymnasium.make(DISCRETE_ENV_ID), gymnasium.make(ENV_ID)
+    assert discrete.action_space.n == len(MOTOR_COMMANDS) == 23
+    discrete.reset(seed=5)
+    continuous.reset(seed=5)
+    for k in (12, 15, 8, 22, 0):
+        a = discrete.step(k)
+        b = continuous.step(np.array([MOTOR_COMMANDS[k]]))  # float64: no rounding
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+
+
+@pytest.mark.parametrize("bad", [23, -1, 2.0, "3", True, np.array([1, 2])])
+def test_discrete_env_refuses_other_actions_and_changes_nothing(bad):
+    env = gymnasium.make(DISCRETE_ENV_ID)
+    env.reset(seed=0)
+    before = env.unwrapped.robot.observation()
+    with pytest.raises(ValueError, match=r"integer index in \[0, 22\]"):
+        env.step(bad)
+    np.testing.assert_array_equal(before, env.unwrapped.robot.observation())
+
+
+def test_features_observation_is_what_the_network_policies_see():
+    # the env's features of a seeded PID episode equal Features applied to run_episode's sensors
+    episode = run_episode(Pid(), harder=True, seed=2)
+    env = gymnasium.make(ENV_ID, harder=True, observation="features")
+    features = Features()
+    observation, _ = env.reset(seed=2)
+    expert = Pid()
+    for sensors in episode.observations[:50]:
+        np.testing.assert_array_equal(observation, features(sensors))
+        observation, *_ = env.step(np.array([expert(sensors)]))
+    env.reset(seed=2)  # a reset forgets the integral and the rate
+    np.testing.assert_array_equal(env.reset(seed=2)[0], Features()(episode.observations[0]))
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"harder": "no"}, "harder must be True or False"),
+    ({"harder": 1}, "harder must be True or False"),
+    ({"observation": "pixels"}, "observation must be one of"),
+])
+def test_bad_kwargs_are_refused(kwargs, message):
+    for env_id in (ENV_ID, DISCRETE_ENV_ID):
+        with pytest.raises(ValueError, match=message):
+            gymnasium.make(env_id, **kwargs)

@@ -6,8 +6,8 @@ import pytest
 
 import sbrlib  # noqa: F401  (registers the env)
 from sbrlib.evaluation import evaluate, run_episode
+from sbrlib.homework import CartPole
 from sbrlib.pid import Pid
-from sbrlib.robot import CartPole
 
 
 def still(observation):
@@ -21,6 +21,7 @@ def test_run_episode_records_a_fall():
     assert episode.tilts.shape == episode.positions.shape == episode.times.shape
     assert abs(episode.tilts[-1]) > 30.0 and np.all(episode.actions == 0.0)
     assert len(episode.frames) == 1 + (episode.steps + 1) // 2
+    assert episode.terminated and episode.rewards.tolist() == [1.0] * (episode.steps - 1) + [0.0]
 
 
 def test_seeds_match_cartpole_and_the_gym_env():
@@ -47,5 +48,10 @@ def test_evaluate_counts_balanced_episodes_and_resets_the_policy():
 
 @pytest.mark.parametrize("bad", [0, -1, 2.5, True])
 def test_evaluate_needs_a_positive_episode_count(bad):
-    with pytest.raises(ValueError, match="positive integer"):
+    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
         evaluate(still, episodes=bad)
+
+
+def test_a_policy_that_answers_a_bool_is_refused():
+    with pytest.raises(ValueError, match="action must be a number"):
+        run_episode(lambda observation: True)

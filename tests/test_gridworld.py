@@ -26,7 +26,7 @@ def test_homework_maze_layout(maze):
 def test_homework_run_replays_table_3(maze):
     run = maze.rollout(HOMEWORK_ACTIONS)
     assert run.states == HOMEWORK_STATES
-    assert run.rewards == [-1.0] * 9 + [0.0]
+    assert run.rewards.tolist() == [-1.0] * 9 + [0.0]
     assert run.reached_goal
 
 
@@ -138,7 +138,7 @@ def test_stepping_from_goal_or_obstacle(maze):
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"slip": 1.5}, r"slip must be a probability in \[0, 1\]"),
+    ({"slip": 1.5}, r"slip must be a finite number in \[0, 1\]"),
     ({"slip": -0.1}, "slip"),
     ({"fire_reward": float("nan")}, "fire_reward must be a finite number"),
     ({"step_reward": float("inf")}, "step_reward"),
@@ -169,7 +169,7 @@ def test_run_policy_follows_the_plan_without_slip_and_is_seeded(maze):
     _, policy = maze.value_iteration(0.9)
     run = maze.run_policy(policy)
     assert run.states == maze.follow(policy) == [4, 0, 1, 2, 3]
-    assert run.rewards == [-1.0, -1.0, -1.0, 0.0] and run.reached_goal
+    assert run.rewards.tolist() == [-1.0, -1.0, -1.0, 0.0] and run.reached_goal
     slippery = GridWorld.homework_maze(slip=0.4)
     runs = [slippery.run_policy(policy, max_steps=30, seed=5) for _ in range(2)]
     assert runs[0] == runs[1]

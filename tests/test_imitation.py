@@ -7,9 +7,10 @@ import pytest
 import torch
 
 from sbrlib.actions import MOTOR_COMMANDS, nearest_action
-from sbrlib.imitation import Demonstrations, collect, fit, new_net
+from sbrlib.evaluation import run_episode
+from sbrlib.imitation import LabelledStates, behaviour_cloning, collect, dagger, fit, new_net
 from sbrlib.pid import Pid
-from sbrlib.policies import Features
+from sbrlib.sensing import Features
 
 
 class Constant:
@@ -26,7 +27,6 @@ def test_expert_driven_labels_are_the_experts_nearest_commands():
     data = collect(Pid(), episodes=1, seed=3)
     assert len(data) == 800 and data.features.shape == (800, Features.size)
     # replay by hand: the same seeded episode, labels recomputed from the expert's commands
-    from sbrlib.evaluation import run_episode
     episode = run_episode(Pid(), seed=3)
     expected = [nearest_action(MOTOR_COMMANDS, a) for a in episode.actions]
     np.testing.assert_array_equal(data.labels, expected)
@@ -47,7 +47,7 @@ def test_fit_reaches_the_threshold_on_a_learnable_rule(tmp_path):
     labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
     net = new_net(seed=0)
     log = tmp_path / "loss.csv"
-    losses = fit(net, Demonstrations(features, labels), lr=1e-2, loss_threshold=0.1,
+    losses = fit(net, LabelledStates(features, labels), lr=1e-2, loss_threshold=0.1,
                  max_epochs=200, label_smoothing=0.0, log_path=log)
     assert losses[0] > 1.0 and losses[-1] < 0.1
     with open(log) as handle:
@@ -66,7 +66,7 @@ def test_label_smoothing_keeps_the_network_in_doubt():
     features = rng.normal(size=(512, Features.size)).astype(np.float32)
     labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
     net = new_net(seed=0)
-    losses = fit(net, Demonstrations(features, labels), lr=1e-2, loss_threshold=0.0,
+    losses = fit(net, LabelledStates(features, labels), lr=1e-2, loss_threshold=0.0,
                  max_epochs=150, label_smoothing=0.05)
     assert 0.3399 <= min(losses) < 0.40
     with torch.no_grad():
@@ -74,14 +74,34 @@ def test_label_smoothing_keeps_the_network_in_doubt():
     assert 0.90 < float(top.median()) < 0.97
 
 
-def test_demonstrations_aggregate():
-    a = Demonstrations(np.zeros((2, 4), np.float32), np.array([1, 2]))
-    b = Demonstrations(np.ones((3, 4), np.float32), np.array([3, 4, 5]))
+def test_labelled_states_aggregate():
+    a = LabelledStates(np.zeros((2, 4), np.float32), np.array([1, 2]))
+    b = LabelledStates(np.ones((3, 4), np.float32), np.array([3, 4, 5]))
     both = a + b
     assert len(both) == 5 and both.labels.tolist() == [1, 2, 3, 4, 5]
 
 
 @pytest.mark.parametrize("episodes", [0, -1])
 def test_collect_needs_episodes(episodes):
-    with pytest.raises(ValueError, match="episodes must be a positive integer"):
+    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
         collect(Pid(), episodes=episodes)
+
+
+def test_behaviour_cloning_fits_the_experts_episodes():
+    # 2 expert episodes of 800 steps, a few epochs: the data are the expert's, the loss falls
+    net, data, losses = behaviour_cloning(episodes=2, seed=0, max_epochs=5, loss_threshold=0.0)
+    assert len(data) == 1600 and len(losses) == 5 and losses[-1] < losses[0]
+    np.testing.assert_array_equal(data.labels, collect(Pid(), episodes=2, seed=0).labels)
+
+
+def test_dagger_adds_learner_driven_states_labelled_by_the_expert():
+    # one cloning episode (seed 0), then one round: a learner-driven episode on seed 1000 whose
+    # first state is the seeded start, labelled with the expert's nearest command
+    net, data, losses = dagger(iterations=1, episodes=1, expert_episodes=1, seed=0,
+                               max_epochs=3, loss_threshold=0.0)
+    cloned = collect(Pid(), episodes=1, seed=0)
+    assert len(data) > len(cloned) and len(losses) == 6
+    np.testing.assert_array_equal(data.labels[:len(cloned)], cloned.labels)
+    start = run_episode(Pid(), seed=1000).observations[0]
+    np.testing.assert_array_equal(data.features[len(cloned)], Features()(start))
+    assert data.labels[len(cloned)] == nearest_action(MOTOR_COMMANDS, Pid()(start))

@@ -5,7 +5,7 @@ import math
 import pytest
 import torch
 
-from sbrlib.networks import Net
+from sbrlib.networks import Net, read_checkpoint
 
 
 def test_outputs_are_log_probabilities():
@@ -74,6 +74,68 @@ def test_a_file_that_is_not_a_state_dict(tmp_path):
     torch.save([1, 2, 3], tmp_path / "list.pt")
     with pytest.raises(ValueError, match="not a state dict"):
         Net(4, 7).load(tmp_path / "list.pt")
+
+
+def test_log_probabilities_at_a_temperature():
+    # logits (0, ln 2) -> p = (1/3, 2/3); at temperature 2: softmax(0, ln 2 / 2) = 1/(1+sqrt 2)...
+    net = Net(1, 2, hidden_size=1, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-2].bias[1] = math.log(2)
+    x = torch.zeros(1, 1)
+    torch.testing.assert_close(net.log_probabilities(x).exp(), torch.tensor([[1 / 3, 2 / 3]]))
+    warm = net.log_probabilities(x, temperature=2.0).exp()
+    torch.testing.assert_close(warm, torch.tensor([[1, math.sqrt(2)]]) / (1 + math.sqrt(2)))
+    assert net.in_size == 1 and net.out_size == 2
+    with pytest.raises(ValueError, match="temperature"):
+        net.log_probabilities(x, temperature=0.0)
+
+
+@pytest.fixture
+def checkpoint(tmp_path):
+    torch.manual_seed(0)
+    path = tmp_path / "net.pt"
+    Net(4, 7, hidden_size=8).save(path)
+    return path
+
+
+@pytest.mark.parametrize("damage", ["empty", "truncated", "garbage"])
+def test_a_damaged_file_is_named_and_loads_nothing(checkpoint, damage):
+    data = checkpoint.read_bytes()
+    checkpoint.write_bytes({"empty": b"", "truncated": data[:len(data) // 2],
+                            "garbage": b"not a checkpoint at all"}[damage])
+    net = Net(4, 7, hidden_size=8)
+    before = {k: v.clone() for k, v in net.state_dict().items()}
+    for load in (Net.from_checkpoint, net.load):
+        with pytest.raises(ValueError, match=f"{checkpoint.name}: cannot read this checkpoint"):
+            load(checkpoint)
+    assert all(torch.equal(before[k], v) for k, v in net.state_dict().items())
+
+
+def test_extra_or_odd_keys_are_refused(checkpoint):
+    state = torch.load(checkpoint, weights_only=True)
+    torch.save(state | {"layers.9.weight": torch.zeros(3, 3)}, checkpoint)
+    with pytest.raises(ValueError, match="do not chain|checkpoint has layers"):
+        Net.from_checkpoint(checkpoint)
+    torch.save(state | {"extra": torch.zeros(1)}, checkpoint)
+    with pytest.raises(ValueError, match=r"keys \['extra'\] are not layers"):
+        Net.from_checkpoint(checkpoint)
+
+
+def test_wrong_sizes_are_found_at_load_time(checkpoint):
+    with pytest.raises(ValueError, match="has 4 inputs, 3 are needed"):
+        Net.from_checkpoint(checkpoint, in_size=3)
+    with pytest.raises(ValueError, match="has 7 outputs, 23 are needed"):
+        Net.from_checkpoint(checkpoint, out_size=23)
+    assert Net.from_checkpoint(checkpoint, in_size=4, out_size=7).out_size == 7
+
+
+def test_nan_weights_are_refused(checkpoint):
+    state = torch.load(checkpoint, weights_only=True)
+    torch.save({k: torch.full_like(v, math.nan) for k, v in state.items()}, checkpoint)
+    with pytest.raises(ValueError, match="NaN, infinite or non-float"):
+        read_checkpoint(checkpoint)
 
 
 @pytest.mark.parametrize("kwargs", [{"in_size": 0}, {"out_size": 1}, {"hidden_size": 2.5}])

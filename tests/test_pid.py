@@ -1,4 +1,4 @@
-"""The expert: SpeedMemory's rate, the PID law term by term, and balancing seeded robots."""
+"""The expert: the PID law term by term, and balancing seeded robots."""
 
 import math
 
@@ -6,18 +6,7 @@ import numpy as np
 import pytest
 
 from sbrlib.evaluation import evaluate
-from sbrlib.pid import Pid, SpeedMemory
-
-
-def test_speed_memory_gives_rate_per_second_and_forgets_on_reset():
-    speed = SpeedMemory(dt=0.5)
-    assert speed(2.0) == 0.0
-    assert speed(3.0) == 2.0
-    assert speed(2.0) == -2.0
-    speed.reset()
-    assert speed(10.0) == 0.0
-    with pytest.raises(ValueError, match="positive"):
-        SpeedMemory(dt=0.0)
+from sbrlib.pid import Pid
 
 
 def test_pid_law_term_by_term():
@@ -37,6 +26,8 @@ def test_pid_command_is_clamped_and_bad_input_is_refused():
         Pid()(np.array([1.0, math.nan, 0.0]))
     with pytest.raises(ValueError, match="kp"):
         Pid(kp=math.inf)
+    with pytest.raises(ValueError, match="ki must be a real number"):
+        Pid(ki="100")
 
 
 def test_pid_balances_normal_robots_and_p_alone_does_not():

@@ -1,28 +1,15 @@
-"""Features and NetworkPolicy: the memory a network needs, and the shipped checkpoint."""
+"""NetworkPolicy: greedy and sampled commands, the sizes it needs, and chosen probabilities."""
 
 import numpy as np
 import pytest
 import torch
 
 from sbrlib.actions import MOTOR_COMMANDS
+from sbrlib.evaluation import run_episode
 from sbrlib.networks import Net
-from sbrlib.policies import FEATURE_SCALES, Features, NetworkPolicy, load_policy
-
-
-def test_features_by_hand():
-    features = Features(dt=0.02)
-    first = features([12.0, 11.0, 90.0])        # error 1 cm, integral 0.02 cm s, rate 0
-    np.testing.assert_allclose(first * FEATURE_SCALES, [1.0, 0.02, 0.0, 90.0], rtol=1e-6)
-    second = features([11.0, 12.0, 180.0])      # error -1: integral 0, rate -2/0.02 = -100 cm/s
-    np.testing.assert_allclose(second * FEATURE_SCALES, [-1.0, 0.0, -100.0, 180.0], atol=1e-5)
-    features.reset()
-    np.testing.assert_allclose(features([12.0, 11.0, 0.0]) * FEATURE_SCALES, [1, 0.02, 0, 0],
-                               atol=1e-6)
-
-
-def test_features_reject_bad_observations():
-    with pytest.raises(ValueError, match="3 finite numbers"):
-        Features()([1.0, float("nan"), 0.0])
+from sbrlib.pid import Pid
+from sbrlib.policies import NetworkPolicy, chosen_probabilities
+from sbrlib.sensing import Features
 
 
 def _net_preferring(index):
@@ -53,11 +40,16 @@ def test_action_count_must_match_the_network():
         NetworkPolicy(_net_preferring(0), actions=[-1.0, 0.0, 1.0])
 
 
-def test_shipped_imitation_policy_balances():
-    from sbrlib import evaluate
-    assert evaluate(load_policy("imitation"), episodes=3) == 3
+def test_the_network_must_take_the_four_features():
+    with pytest.raises(ValueError, match="takes 3 inputs"):
+        NetworkPolicy(Net(3, len(MOTOR_COMMANDS)))
 
 
-def test_unknown_policy_name():
-    with pytest.raises(ValueError, match="unknown policy 'expert'"):
-        load_policy("expert")
+def test_chosen_probabilities_replay_the_features():
+    # the network prefers command 3 with logit 5: a greedy policy's chosen probability is
+    # e^5 / (e^5 + 22) at every step, whatever the state
+    episode = run_episode(Pid(), seed=0)
+    probabilities = chosen_probabilities(_net_preferring(3), [episode, episode], last=25)
+    assert probabilities.shape == (50,)
+    np.testing.assert_allclose(probabilities, np.e**5 / (np.e**5 + 22), rtol=1e-5)
+    assert chosen_probabilities(_net_preferring(3), [episode]).shape == (800,)

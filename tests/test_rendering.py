@@ -1,19 +1,18 @@
-"""Frames and GIFs: shapes, what is drawn where, lossless looping GIFs, side by side."""
+"""Robot frames: shapes, what is drawn where, the chassis transform and which steps are drawn."""
 
-import imageio.v3 as iio
+import math
+
 import numpy as np
 import pytest
-from IPython.display import Image as IPythonImage
 
 from sbrlib.rendering import (
     FLOOR_Y,
     FRAME_HEIGHT,
     FRAME_WIDTH,
     PIXELS_PER_METRE,
+    chassis_to_pixels,
     draw_frame,
-    gif_bytes,
-    show_gif,
-    side_by_side,
+    is_recorded_step,
 )
 from sbrlib.robot import Robot
 
@@ -49,40 +48,16 @@ def test_leaning_right_lowers_the_right_end():
     assert right > left + 20  # pixel rows grow downward
 
 
-def test_gif_is_lossless_looping_and_timed():
-    robot = robot_at(0.1)
-    frames = [draw_frame(robot)]
-    for _ in range(3):
-        robot.step(0.0)
-        frames.append(draw_frame(robot))
-    data = gif_bytes(frames, fps=25)
-    assert data[:6] == b"GIF89a"
-    back = iio.imread(data, index=None)
-    np.testing.assert_array_equal(back[..., :3], np.stack(frames))
-    meta = iio.immeta(data)
-    assert meta["loop"] == 0 and meta["duration"] == 40
-    shown = show_gif(frames)
-    assert isinstance(shown, IPythonImage) and shown.format == "gif"
-    with pytest.raises(ValueError, match="at least one frame"):
-        gif_bytes([])
-    with pytest.raises(ValueError, match="fps"):
-        gif_bytes(frames, fps=0)
+def test_chassis_transform_by_hand():
+    # tilted 90 degrees right, a point 0.1 m "up" the chassis lies 0.1 m right of the axle, at
+    # the axle's height (wheel radius 4 cm): pixel (200 + 75, 175 - 30)
+    robot = robot_at(0.0)
+    assert chassis_to_pixels(robot, 0.0, 0.0) == pytest.approx((200.0, 175 - 30.0))
+    assert chassis_to_pixels(robot, 0.1, 0.1) == pytest.approx((275.0, 175 - 105.0))
+    robot._chassis.angle = -math.pi / 2  # leaning right by 90 degrees (pictures only)
+    assert chassis_to_pixels(robot, 0.0, 0.1) == pytest.approx((275.0, 145.0))
 
 
-def test_side_by_side_holds_the_shorter_episode_at_its_end():
-    a = [np.zeros((FRAME_HEIGHT, FRAME_WIDTH, 3), np.uint8) + i for i in range(3)]
-    b = [np.full((FRAME_HEIGHT, FRAME_WIDTH, 3), 200, np.uint8)]
-    both = side_by_side(a, b, labels=("normal", "harder"), gap=4)
-    assert len(both) == 3 and both[0].shape == (FRAME_HEIGHT, 2 * FRAME_WIDTH + 4, 3)
-    assert np.array_equal(both[2][-1, -1], [200, 200, 200])
-    assert not np.array_equal(both[0][:20, -60:], b[0][:20, -60:])  # the label is drawn
-    with pytest.raises(ValueError, match="heights"):
-        side_by_side(a, [np.zeros((10, 10, 3), np.uint8)])
-
-
-def test_gif_keeps_colours_outside_the_robot_palette():
-    # an orange square on white, as the Chapter 2 grid frames have: not one of the robot's colours
-    frame = np.full((20, 20, 3), 255, dtype=np.uint8)
-    frame[5:15, 5:15] = (242, 140, 40)
-    decoded = iio.imread(gif_bytes([frame, frame]), index=0)[..., :3]
-    assert np.abs(decoded.astype(int) - frame.astype(int)).max() <= 8
+def test_recorded_steps_are_every_second_and_the_last():
+    assert [s for s in range(8) if is_recorded_step(s, done=False)] == [0, 2, 4, 6]
+    assert is_recorded_step(7, done=True)

@@ -44,13 +44,22 @@ def test_empty_episode():
 
 @pytest.mark.parametrize("gamma", [-0.1, 1.01, float("nan")])
 def test_gamma_outside_unit_interval(gamma):
-    with pytest.raises(ValueError, match=r"gamma must lie in \[0, 1\]"):
+    with pytest.raises(ValueError, match=r"gamma must be a finite number in \[0, 1\]"):
         discounted_returns([1.0], gamma)
 
 
-@pytest.mark.parametrize("bad", [[1.0, float("nan")], [float("inf")]])
-def test_non_finite_rewards(bad):
-    with pytest.raises(ValueError, match="finite"):
+@pytest.mark.parametrize("gamma", ["0.9", None, True])
+def test_gamma_must_be_a_number(gamma):
+    with pytest.raises(ValueError, match=r"gamma must be a real number in \[0, 1\], got"):
+        discounted_returns([1.0, 2.0], gamma)
+
+
+@pytest.mark.parametrize(("bad", "message"), [
+    ([1.0, float("nan")], "reward 1 is nan"), ([float("inf")], "reward 0 is inf"),
+    ([None, 1.0], r"reward 0 is None \(NoneType\)"), (["1", 2], "reward 0 is '1'"),
+    ([True, 1.0], "reward 0 is True")])
+def test_rewards_must_be_finite_real_numbers(bad, message):
+    with pytest.raises(ValueError, match=message):
         discounted_returns(bad, 0.9)
 
 

@@ -141,8 +141,8 @@ def test_living_bonus_with_gamma_one_has_no_values():
     ({"fire_reward": float("nan")}, "fire_reward must be a finite number"),
     ({"goal_reward": float("-inf")}, "goal_reward must be a finite number"),
     ({"step_reward": float("inf")}, "step_reward must be a finite number"),
-    ({"slip": 1.2}, r"slip must be a probability in \[0, 1\]"),
-    ({"slip": -0.01}, r"slip must be a probability in \[0, 1\]"),
+    ({"slip": 1.2}, r"slip must be a finite number in \[0, 1\]"),
+    ({"slip": -0.01}, r"slip must be a finite number in \[0, 1\]"),
 ])
 def test_invalid_rewards_and_slip(kwargs, message):
     with pytest.raises(ValueError, match=message):

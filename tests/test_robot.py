@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sbrlib.robot import PARAMS, CartPole, Robot, check_action
+from sbrlib.robot import PARAMS, Robot, motor_command, reward
 
 
 def fresh(tilt=None, harder=False, seed=0, params=PARAMS):
@@ -62,17 +62,20 @@ def test_motor_speed_units_and_encoder_direction():
 
 
 def test_uncontrolled_robot_falls_and_episode_ends():
-    sbr = CartPole(seed=1)
-    sbr.reset()
-    rewards, done = [], False
-    while not done:
-        _, done, reward = sbr.step(0.0)
-        rewards.append(reward)
-    assert abs(sbr.robot.tilt) > math.radians(30.0)
+    robot = fresh(seed=1)
+    rewards = []
+    while not robot.done:
+        robot.step(0.0)
+        rewards.append(robot.reward)
+    assert abs(robot.tilt) > math.radians(30.0) and robot.fallen and not robot.truncated
     assert rewards[-1] == 0.0 and all(r == 1.0 for r in rewards[:-1])
     assert 10 < len(rewards) < 200
     with pytest.raises(RuntimeError, match=r"reset\(\)"):
-        sbr.step(0.0)
+        robot.step(0.0)
+
+
+def test_the_reward_rule():
+    assert reward(False) == 1.0 and reward(True) == 0.0
 
 
 def test_step_limit_ends_the_episode_as_truncation():
@@ -86,7 +89,7 @@ def test_step_limit_ends_the_episode_as_truncation():
 
 
 @pytest.mark.parametrize("bad", [float("nan"), float("inf"), -np.inf, "fast", None, [1.0, 2.0],
-                                 np.array([np.nan])])
+                                 np.array([np.nan]), True, np.bool_(False), np.array([True])])
 def test_bad_action_raises_and_changes_nothing(bad):
     robot = fresh(seed=3)
     robot.step(10.0)
@@ -99,8 +102,8 @@ def test_bad_action_raises_and_changes_nothing(bad):
 
 
 def test_actions_are_clamped_to_the_motor_range():
-    assert check_action(1e6) == 70.0 and check_action(np.array([-99.0])) == -70.0
-    assert check_action(np.float32(3.5)) == 3.5 and check_action(7) == 7.0
+    assert motor_command(1e6) == 70.0 and motor_command(np.array([-99.0])) == -70.0
+    assert motor_command(np.float32(3.5)) == 3.5 and motor_command(7) == 7.0
     a, b = fresh(seed=2), fresh(seed=2)
     for _ in range(5):
         a.step(70.0)
@@ -165,21 +168,7 @@ def test_start_tilt_is_small_and_seeded():
         fresh(tilt=1.0)
 
 
-def test_cartpole_records_every_second_frame_when_rendering():
-    sbr = CartPole(rendering=True, seed=0)
-    sbr.reset()
-    for _ in range(6):
-        sbr.step(0.0)
-    assert len(sbr.frames) == 4
-    assert sbr.frames[0].shape == (200, 400, 3) and sbr.frames[0].dtype == np.uint8
-    sbr.rendering = False
-    sbr.reset()
-    assert sbr.frames == []
-
-
-def test_cartpole_harder_takes_effect_at_reset():
-    sbr = CartPole(seed=0)
-    sbr.harder = True
-    sbr.reset()
-    assert sbr.robot.harder
-    np.testing.assert_array_equal(CartPole(seed=9).reset(), CartPole().reset(seed=9))
+@pytest.mark.parametrize("bad", ["no", 0, None])
+def test_harder_must_be_a_real_flag(bad):
+    with pytest.raises(ValueError, match="harder must be True or False"):
+        Robot(harder=bad)

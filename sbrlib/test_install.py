@@ -1,7 +1,8 @@
-"""Install check, like the homework's test_install.py: ``python -m sbrlib.check``.
+"""Install check, like the homework's test_install.py: ``python -m sbrlib.test_install``.
 
 Prints the versions of the course packages, then runs one short episode of the expert on the
-simulated robot. Exits with status 1 if a package is missing or the episode fails.
+simulated robot and draws a frame of it. Exits with status 1 if a package is missing or the
+episode fails.
 """
 
 from __future__ import annotations
@@ -10,7 +11,7 @@ import sys
 from importlib.metadata import PackageNotFoundError, version
 
 PACKAGES = ["sbrlib", "numpy", "pymunk", "gymnasium", "torch", "pillow", "imageio", "matplotlib",
-            "ipywidgets", "tqdm", "pandas", "jupyter-book"]
+            "ipywidgets", "tqdm", "pandas", "jupyter-book", "jupyterlab"]
 
 
 def main() -> int:
@@ -28,9 +29,9 @@ def main() -> int:
               "`pip install -r requirements.txt`")
         return 1
 
+    from sbrlib.homework import CartPole
     from sbrlib.pid import Pid
     from sbrlib.rendering import draw_frame
-    from sbrlib.robot import CartPole
 
     robot, pid = CartPole(seed=0), Pid()
     observation = robot.reset()

@@ -1,0 +1,58 @@
+"""The episode record every part of the course shares: what a policy saw, did and was paid.
+
+An episode of T steps holds T+1 observations (the one before each step and the one after the
+last), T actions and T rewards, and whether it *terminated* (ended by the task itself: the robot
+fell, the ball was caught, the goal was reached) rather than being cut off by a step limit.
+Domain records add what their chapters plot: :class:`sbrlib.evaluation.RobotEpisode` (tilts and
+positions) and :class:`sbrlib.gridworld.GridEpisode` (grid states); they are declared with
+``@dataclass(frozen=True, kw_only=True, eq=False)`` so that they keep this equality.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, fields
+
+import numpy as np
+
+from sbrlib.returns import discounted_returns
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class Episode:
+    """One recorded episode of T steps.
+
+    observations: (T+1, ...) what the policy saw before each step, and after the last one;
+    actions: (T, ...) what it did; rewards: (T,) float, the reward of each step;
+    terminated: True if the task ended it (not a step limit);
+    frames: pictures of it (uint8 (H, W, 3)) if it was recorded, else empty.
+    """
+
+    observations: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray
+    terminated: bool
+    frames: list[np.ndarray] = field(default_factory=list, repr=False)
+
+    def __eq__(self, other) -> bool:
+        """Episodes are equal when they are of one kind and every field holds equal values."""
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(np.array_equal(np.asarray(getattr(self, f.name)),
+                                  np.asarray(getattr(other, f.name))) for f in fields(self))
+
+    @property
+    def steps(self) -> int:
+        """T, the number of steps taken."""
+        return len(self.actions)
+
+    def __len__(self) -> int:
+        return self.steps
+
+    @property
+    def total_reward(self) -> float:
+        """The undiscounted return, sum of the rewards."""
+        return float(np.sum(self.rewards))
+
+    def returns(self, gamma: float) -> np.ndarray:
+        """G_t for every step, float (T,): :func:`sbrlib.returns.discounted_returns`."""
+        return discounted_returns(self.rewards, gamma)

@@ -1,0 +1,154 @@
+"""The models the course ships: where each lives, how it is retrained, what it must reach.
+
+``load_policy(name)`` builds a callable policy from a file in ``sbrlib/models/``:
+
+- ``"imitation"``: Chapter 4's DAgger network, a :class:`~sbrlib.policies.NetworkPolicy`;
+- ``"improved"``: Chapter 5's network, the imitation network improved by REINFORCE on the harder
+  robot.
+
+``python -m sbrlib.shipped [NAME ...] [--out DIR]`` (``make models``) retrains the named models
+(all by default) with their seeded recipes, writes them (to ``sbrlib/models/`` or ``DIR``) and
+then scores the retrained and the previously shipped files on held-out seeds. Training is
+reproducible on one machine; across processors torch's kernels round differently, so a retrained
+file is not the shipped file bit for bit, and what is promised is the figure each must reach
+(``Model.minimum``), printed at the end.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+import sys
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from sbrlib.evaluation import evaluate
+from sbrlib.networks import Net
+from sbrlib.policies import NetworkPolicy
+
+MODELS = Path(__file__).parent / "models"
+#: Seeds of the held-out episodes every shipped robot model is scored on: five ranges of 50,
+#: disjoint from every seed a recipe trains or selects on.
+HELD_OUT_SEEDS = (10_000, 20_000, 30_000, 40_000, 50_000)
+HELD_OUT_EPISODES = 50
+
+
+def held_out_successes(policy, harder: bool) -> int:
+    """Balanced episodes of ``policy`` over the 250 held-out seeds (5 ranges of 50)."""
+    return sum(evaluate(policy, HELD_OUT_EPISODES, harder=harder, seed=seed)
+               for seed in HELD_OUT_SEEDS)
+
+
+@dataclass(frozen=True)
+class Model:
+    """One shipped model: its file, how to load and retrain it, and the figure it promises.
+
+    ``train(path)`` writes a retrained model to ``path``; ``load(path)`` makes the policy;
+    ``figure(policy)`` is the success count it is judged by, out of ``out_of``; a retrained model
+    must reach ``minimum``.
+    """
+
+    name: str
+    file: str
+    load: Callable[[Path], Callable]
+    train: Callable[[Path], None]
+    figure: Callable[[Callable], int]
+    out_of: int
+    minimum: int
+    what: str
+
+    @property
+    def path(self) -> Path:
+        return MODELS / self.file
+
+
+def _network_policy(path: Path) -> NetworkPolicy:
+    return NetworkPolicy(Net.from_checkpoint(path))
+
+
+def _train_imitation(path: Path) -> None:
+    from sbrlib.imitation import dagger, write_loss_log
+
+    net, _, losses = dagger(seed=0, progress=True)
+    net.save(path)
+    write_loss_log(path.with_suffix(".loss.csv"), losses)
+
+
+def _train_improved(path: Path) -> None:
+    from sbrlib.reinforce import train
+
+    torch.set_num_threads(1)
+    start = path.with_name("imitation.pt")  # retrained alongside, or else the shipped one
+    net = Net.from_checkpoint(start if start.is_file() else MODELS / "imitation.pt")
+    log = train(net)
+    if not log.solved:
+        print(f"improved: REINFORCE did not reach its streak in {log.episodes} episodes")
+    net.save(path)
+
+
+MODELS_SHIPPED = {model.name: model for model in (
+    Model("imitation", "imitation.pt", _network_policy, _train_imitation,
+          lambda policy: held_out_successes(policy, harder=False), 250, 245,
+          "held-out normal episodes balanced"),
+    Model("improved", "improved.pt", _network_policy, _train_improved,
+          lambda policy: held_out_successes(policy, harder=True), 250, 225,
+          "held-out harder episodes balanced"),
+)}
+
+
+def load_policy(name: str):
+    """The shipped policy called ``name`` (see the module docstring).
+
+    Raises:
+        ValueError: an unknown name (the message lists the known ones).
+    """
+    if name not in MODELS_SHIPPED:
+        raise ValueError(f"unknown policy {name!r}; choose one of {sorted(MODELS_SHIPPED)}")
+    model = MODELS_SHIPPED[name]
+    return model.load(model.path)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description="Retrain the shipped models and check them.")
+    parser.add_argument("names", nargs="*", default=list(MODELS_SHIPPED),
+                        help=f"models to retrain (default all: {', '.join(MODELS_SHIPPED)})")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="write the retrained files here instead of sbrlib/models/")
+    args = parser.parse_args(argv)
+    unknown = sorted(set(args.names) - set(MODELS_SHIPPED))
+    if unknown:
+        parser.error(f"unknown models {unknown}; known: {sorted(MODELS_SHIPPED)}")
+    rows = []
+    with tempfile.TemporaryDirectory() as scratch:
+        for name in args.names:
+            model = MODELS_SHIPPED[name]
+            shipped = model.figure(model.load(model.path)) if model.path.is_file() else None
+            fresh = Path(scratch) / model.file
+            print(f"== retraining {name}")
+            model.train(fresh)
+            retrained = model.figure(model.load(fresh))
+            target = (args.out or MODELS) / model.file
+            target.parent.mkdir(parents=True, exist_ok=True)
+            for produced in Path(scratch).glob(f"{Path(model.file).stem}.*"):
+                shutil.copy(produced, target.parent / produced.name)
+            rows.append((model, shipped, retrained))
+    print("\nmodel        shipped   retrained  promised   what")
+    ok = True
+    for model, shipped, retrained in rows:
+        passed = retrained >= model.minimum
+        ok &= passed
+        before = "-" if shipped is None else f"{shipped}/{model.out_of}"
+        print(f"{model.name:<12} {before:>9} {retrained:>5}/{model.out_of:<5} "
+              f">= {model.minimum:<5} {model.what}: {'within tolerance' if passed else 'BELOW'}")
+    print("Retrained files differ from the shipped ones bit for bit on another processor; "
+          "what is promised is the figure above." if ok else
+          "A retrained model is below its promised figure.")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,41 @@
+"""The shipped models: the registry, loading, and the retraining command's report."""
+
+import numpy as np
+import pytest
+
+import sbrlib
+from sbrlib import shipped
+from sbrlib.evaluation import evaluate
+from sbrlib.shipped import MODELS_SHIPPED, load_policy
+
+
+def test_every_registered_model_has_its_file_and_loads():
+    for name, model in MODELS_SHIPPED.items():
+        assert model.path.is_file(), f"{name}: {model.path} is missing; run make models"
+        assert callable(load_policy(name))
+        assert 0 < model.minimum <= model.out_of
+
+
+def test_the_shipped_imitation_policy_balances():
+    assert evaluate(load_policy("imitation"), episodes=3) == 3
+    assert sbrlib.load_policy is load_policy
+
+
+def test_unknown_policy_name():
+    with pytest.raises(ValueError, match="unknown policy 'expert'; choose one of"):
+        load_policy("expert")
+
+
+def test_retraining_reports_each_figure_against_its_promise(tmp_path, monkeypatch, capsys):
+    # a stand-in recipe: "training" copies the shipped file, and the figure is a fixed count
+    model = MODELS_SHIPPED["imitation"]
+    figures = iter([250, 244])  # shipped, then retrained: one below the promised 245
+    fake = shipped.Model(model.name, model.file, model.load,
+                         lambda path: path.write_bytes(model.path.read_bytes()),
+                         lambda policy: next(figures), model.out_of, model.minimum, model.what)
+    monkeypatch.setitem(MODELS_SHIPPED, "imitation", fake)
+    assert shipped.main(["imitation", "--out", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert "250/250" in out and "244/250" in out and "BELOW" in out
+    assert np.array_equal(np.frombuffer((tmp_path / model.file).read_bytes(), np.uint8),
+                          np.frombuffer(model.path.read_bytes(), np.uint8))
