@@ -9,6 +9,16 @@ from sbrlib.returns import discounted_returns
 from sbrlib.reward_design import fire_map, preferred_path
 
 
+def is_written(function, *example_args) -> bool:
+    """True unless calling ``function(*example_args)`` raises NotImplementedError, the student
+    edition's stub: later cells use the student's code where it is written, sbrlib's where not."""
+    try:
+        function(*example_args)
+    except NotImplementedError:
+        return False
+    return True
+
+
 def _close(actual, expected, tol: float = 1e-6) -> bool:
     actual = np.asarray(actual, dtype=float)
     return actual.shape == np.shape(expected) and np.allclose(actual, expected, atol=tol)

@@ -17,7 +17,7 @@ PATH_COLOURS = ("#08519c", "#7b3294", "#01665e", "#000000")  # none of them a ce
 
 def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbers: bool = False,
                    paths: dict[str, list[int]] | None = None, title: str | None = None,
-                   cmap: str = "viridis"):
+                   cmap: str = "viridis", value_labels: bool = True):
     """Draw ``world`` on ``ax`` (a new figure if None) and return the axes.
 
     Args:
@@ -25,6 +25,8 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
         policy: optional per-state actions 1-4 (0 for none), shown as arrows.
         numbers: label each cell with its state number (the homework's Table 2).
         paths: optional {label: [states...]} drawn as lines through the cell centres.
+        value_labels: write each value in its cell (off for small panels, where the colours
+            carry the values).
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(0.9 * world.n_cols + 0.6, 0.9 * world.n_rows + 0.4))
@@ -50,7 +52,7 @@ def draw_gridworld(world: GridWorld, ax=None, *, values=None, policy=None, numbe
                     fontsize=11, fontweight="bold", color="black")
         if numbers and kind != "O":
             ax.text(col + 0.5, row + 0.5, str(state), ha="center", va="center", fontsize=13)
-        if values is not None and np.isfinite(values[state]):
+        if value_labels and values is not None and np.isfinite(values[state]):
             dark = norm(values[state]) < 0.55
             ax.text(col + 0.5, row + 0.78, f"{values[state]:.2f}", ha="center", va="center",
                     fontsize=9, color="white" if dark else "black")

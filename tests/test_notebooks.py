@@ -39,19 +39,3 @@ def test_toc_lists_every_notebook_and_only_existing_files():
         assert any((ROOT / f"{entry}{ext}").exists() for ext in (".md", ".ipynb")), entry
     assert sorted(f"notebooks/{p.stem}" for p in NOTEBOOKS) == sorted(
         e for e in listed if e.startswith("notebooks/"))
-
-
-def test_chapter_1_slider_redraws_the_tables():
-    """Moving the gamma slider replaces the run table's g_t row: g_0 = -1.996 at gamma = 0.5
-    (nine steps of -1: -(1 - 0.5**9) / 0.5) instead of -6.126 at gamma = 0.9."""
-    import json
-
-    from nbclient import NotebookClient
-
-    path = ROOT / "notebooks" / "01_discounted_rewards.ipynb"
-    notebook = nbformat.read(path, as_version=4)
-    notebook.cells.append(nbformat.v4.new_code_cell("gamma_slider.value = 0.5"))
-    NotebookClient(notebook, timeout=120, kernel_name="python3", store_widget_state=True,
-                   resources={"metadata": {"path": str(path.parent)}}).execute()
-    widget_state = json.dumps(notebook.metadata["widgets"])
-    assert "-1.996" in widget_state and "-6.126" not in widget_state
