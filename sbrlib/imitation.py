@@ -88,10 +88,10 @@ def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=
     return LabelledStates(np.array(rows, dtype=np.float32), np.array(labels, dtype=np.int64))
 
 
-def fit(net: Net, data: LabelledStates, lr: float = LEARNING_RATE, batch_size: int = BATCH_SIZE,
-        loss_threshold: float = LOSS_THRESHOLD, max_epochs: int = MAX_EPOCHS, seed: int = 0,
-        label_smoothing: float = LABEL_SMOOTHING, log_path=None,
-        progress: bool = False) -> list[float]:
+def fit(net: torch.nn.Module, data: LabelledStates, lr: float = LEARNING_RATE,
+        batch_size: int = BATCH_SIZE, loss_threshold: float = LOSS_THRESHOLD,
+        max_epochs: int = MAX_EPOCHS, seed: int = 0, label_smoothing: float = LABEL_SMOOTHING,
+        log_path=None, progress: bool = False) -> list[float]:
     """Fit ``net`` to ``data`` with a label-smoothed cross-entropy and Adam; returns the mean loss
     of every epoch (with ``label_smoothing=0`` it is the plain NLL of the expert's commands).
 
@@ -120,7 +120,7 @@ def fit(net: Net, data: LabelledStates, lr: float = LEARNING_RATE, batch_size: i
         if losses[-1] < loss_threshold:
             break
     if log_path is not None:
-        write_loss_log(log_path, losses)
+        _write_loss_log(log_path, losses)
     return losses
 
 
@@ -131,28 +131,30 @@ def new_net(seed: int = 0) -> Net:
 
 
 def behaviour_cloning(expert=None, episodes: int = EXPERT_EPISODES, harder: bool = False,
-                      seed: int = 0, progress: bool = False, **fit_kwargs):
+                      seed: int = 0, progress: bool = False, net=None, **fit_kwargs):
     """Clone ``expert`` (default the course's Pid) from expert-driven episodes.
 
-    Returns (net, data, losses).
+    ``net`` is the network to train (default :func:`new_net` of ``seed``): any torch module from
+    the 4 features to log-probabilities over the 23 commands. Returns (net, data, losses).
     """
     expert = Pid() if expert is None else expert
     data = collect(expert, episodes, harder, seed)
-    net = new_net(seed)
+    net = new_net(seed) if net is None else net
     losses = fit(net, data, seed=seed, progress=progress, **fit_kwargs)
     return net, data, losses
 
 
 def dagger(expert=None, iterations: int = DAGGER_ITERATIONS, episodes: int = DAGGER_EPISODES,
            expert_episodes: int = EXPERT_EPISODES, harder: bool = False, seed: int = 0,
-           progress: bool = False, **fit_kwargs):
+           progress: bool = False, net=None, **fit_kwargs):
     """Behaviour cloning, then ``iterations`` rounds of DAgger; returns (net, data, losses).
 
     Round ``k`` runs ``episodes`` learner-driven episodes (seeds distinct from the cloning ones),
-    labels them with the expert, aggregates everything and refits the same network.
+    labels them with the expert, aggregates everything and refits the same network (``net``, as
+    for :func:`behaviour_cloning`).
     """
     expert = Pid() if expert is None else expert
-    net, data, losses = behaviour_cloning(expert, expert_episodes, harder, seed, progress,
+    net, data, losses = behaviour_cloning(expert, expert_episodes, harder, seed, progress, net,
                                           **fit_kwargs)
     for k in tqdm(range(iterations), desc="DAgger rounds", disable=not progress):
         learner = NetworkPolicy(net)
@@ -162,7 +164,7 @@ def dagger(expert=None, iterations: int = DAGGER_ITERATIONS, episodes: int = DAG
     return net, data, losses
 
 
-def write_loss_log(path, losses) -> None:
+def _write_loss_log(path, losses) -> None:
     """Write the losses as CSV (epoch, loss), the homework's log; parent folders are created."""
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as handle:

@@ -12,32 +12,41 @@ import numpy as np
 import torch
 
 from sbrlib.actions import MOTOR_COMMANDS
-from sbrlib.networks import Net
 from sbrlib.sensing import Features
 from sbrlib.validation import require_flag
 
 
 class NetworkPolicy:
-    """A robot policy from a :class:`~sbrlib.networks.Net` over the discrete ``actions``.
+    """A robot policy from a network over the discrete ``actions``.
 
-    ``policy(observation) -> motor command``; ``reset()`` before each episode. With ``greedy`` the
-    most probable command is taken, otherwise one is sampled from the network's probabilities
-    with ``generator``. ``policy.last_index`` holds the index it chose last.
+    The network is a :class:`~sbrlib.networks.Net` or any torch module with the same contract:
+    features (batch, 4) or (4,) -> log-probabilities (batch, n) or (n,), one per action (the
+    student's own network of Chapter 4 qualifies). ``policy(observation) -> motor command``;
+    ``reset()`` before each episode. With ``greedy`` the most probable command is taken,
+    otherwise one is sampled from the network's probabilities with ``generator``.
+    ``policy.last_index`` holds the index it chose last.
 
     Raises:
         ValueError: the network does not take the 4 features or does not score one output per
-            action.
+            action (found by one call on a batch of zeros).
     """
 
-    def __init__(self, net: Net, actions=MOTOR_COMMANDS, greedy: bool = True,
+    def __init__(self, net: torch.nn.Module, actions=MOTOR_COMMANDS, greedy: bool = True,
                  generator: torch.Generator | None = None):
         self.net = net
         self.actions = np.asarray(actions, dtype=float)
-        if net.in_size != Features.size:
-            raise ValueError(f"the network takes {net.in_size} inputs, the robot's policy gives "
+        in_size = getattr(net, "in_size", Features.size)
+        if in_size != Features.size:
+            raise ValueError(f"the network takes {in_size} inputs, the robot's policy gives "
                              f"it the {Features.size} features")
-        if net.out_size != len(self.actions):
-            raise ValueError(f"the network scores {net.out_size} actions but "
+        with torch.no_grad():
+            try:
+                scores = net(torch.zeros(1, Features.size))
+            except RuntimeError as error:
+                raise ValueError(f"the network cannot take the {Features.size} features: "
+                                 f"{error}") from None
+        if tuple(scores.shape) != (1, len(self.actions)):
+            raise ValueError(f"the network scores {scores.shape[-1]} actions but "
                              f"{len(self.actions)} were given")
         self.greedy = require_flag("greedy", greedy)
         self.generator = generator
@@ -61,7 +70,7 @@ class NetworkPolicy:
         return float(self.actions[index])
 
 
-def chosen_probabilities(net: Net, episodes, last: int | None = None) -> np.ndarray:
+def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None) -> np.ndarray:
     """pi(chosen command | s) of a greedy policy of ``net`` at every step of recorded robot
     ``episodes`` (or only at each episode's ``last`` steps): float array (N,).
 

@@ -62,9 +62,10 @@ def survived(episode: Episode) -> bool:
 
 
 def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
-                 temperature: float = TEMPERATURE) -> list[Episode]:
+                 temperature: float = TEMPERATURE, greedy: bool = False) -> list[Episode]:
     """One seeded episode on each env, side by side, every action sampled from the tempered
-    policy with one network call per step for all envs still running.
+    policy (or, with ``greedy``, its most probable action) with one network call per step for all
+    envs still running.
 
     Returns one :class:`~sbrlib.episode.Episode` per env: observations float32 (T+1, in_size),
     action indices int64 (T,), rewards float (T,).
@@ -77,8 +78,12 @@ def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
     while running:
         inputs = torch.from_numpy(np.stack([seen[i][-1] for i in running]).astype(np.float32))
         with torch.no_grad():
-            probabilities = net.log_probabilities(inputs, temperature).exp()
-        chosen = torch.multinomial(probabilities, 1, generator=generator)[:, 0].tolist()
+            log_probabilities = net.log_probabilities(inputs, temperature)
+        if greedy:
+            chosen = log_probabilities.argmax(dim=1).tolist()
+        else:
+            chosen = torch.multinomial(log_probabilities.exp(), 1,
+                                       generator=generator)[:, 0].tolist()
         still = []
         for i, action in zip(running, chosen, strict=True):
             observation, reward, terminated[i], truncated, _ = envs[i].step(action)
@@ -205,17 +210,19 @@ class TrainingLog:
 def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = GAMMA,
           lr: float = LEARNING_RATE, temperature: float = TEMPERATURE,
           batch_episodes: int = BATCH_EPISODES, baseline=BASELINE, normalise: bool = NORMALISE,
-          max_grad_norm: float | None = MAX_GRAD_NORM, success=survived,
+          max_grad_norm: float | None = MAX_GRAD_NORM, greedy: bool = False, success=survived,
           success_streak: int = SUCCESS_STREAK, max_episodes: int = MAX_EPISODES,
           progress: bool = True) -> TrainingLog:
     """REINFORCE on envs from ``make_env()`` until ``success_streak`` successes in a row.
 
     Episodes run in batches of ``batch_episodes`` side by side, episode ``i`` seeded
     ``seed + i``; the action sampling is seeded with ``seed`` too, so a run is reproducible on one
-    machine. ``success(episode) -> bool`` judges an episode (default :func:`survived`). The streak
-    counts episodes in seed order, so it may span two batches; training stops at the end of the
-    batch in which it is reached, or after ``max_episodes``. The progress bar shows the mean
-    length of the last 100 episodes and the current streak.
+    machine. ``greedy`` takes the most probable action instead of sampling one (the homework's
+    loop; its gradient is then not the policy gradient, see Chapter 5). ``success(episode)``
+    judges an episode (default :func:`survived`). The streak counts episodes in seed order, so
+    it may span two batches; training stops at the end of the batch in which it is reached, or
+    after ``max_episodes``. The progress bar shows the mean length of the last 100 episodes and
+    the current streak.
     """
     batch_episodes = require_count("batch_episodes", batch_episodes)
     success_streak = require_count("success_streak", success_streak)
@@ -229,7 +236,7 @@ def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = G
     bar = tqdm(total=max_episodes, desc="REINFORCE", disable=not progress)
     while log.episodes < max_episodes and streak < success_streak:
         seeds = range(seed + log.episodes, seed + log.episodes + batch_episodes)
-        batch = run_episodes(net, envs, seeds, generator, temperature)
+        batch = run_episodes(net, envs, seeds, generator, temperature, greedy)
         for episode in batch:
             log.lengths.append(episode.steps)
             log.returns.append(episode.total_reward)

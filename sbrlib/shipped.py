@@ -71,11 +71,10 @@ def _network_policy(path: Path) -> NetworkPolicy:
 
 
 def _train_imitation(path: Path) -> None:
-    from sbrlib.imitation import dagger, write_loss_log
+    from sbrlib.imitation import dagger
 
-    net, _, losses = dagger(seed=0, progress=True)
+    net, _, _ = dagger(seed=0, progress=True)
     net.save(path)
-    write_loss_log(path.with_suffix(".loss.csv"), losses)
 
 
 def _train_improved(path: Path) -> None:
@@ -133,8 +132,7 @@ def main(argv: list[str] | None = None) -> int:
             retrained = model.figure(model.load(fresh))
             target = (args.out or MODELS) / model.file
             target.parent.mkdir(parents=True, exist_ok=True)
-            for produced in Path(scratch).glob(f"{Path(model.file).stem}.*"):
-                shutil.copy(produced, target.parent / produced.name)
+            shutil.copy(fresh, target)
             rows.append((model, shipped, retrained))
     print("\nmodel        shipped   retrained  promised   what")
     ok = True

@@ -180,12 +180,14 @@ def test_improve_policy_is_the_homework_name_of_one_step():
 
 
 def test_side_by_side_episodes_are_the_single_episodes():
-    # a temperature this low makes sampling greedy: each env of the batch must then replay the
-    # greedy single episode of its seed (run_episode), step for step
+    # greedy side-by-side episodes replay the greedy single episode of each seed (run_episode),
+    # step for step; so does sampling at a temperature so low that it is greedy in effect
     net = Net.from_checkpoint(MODELS / "imitation.pt")
     seeds = [3, 4, 5]
-    batch = run_episodes(net, [harder_robot() for _ in seeds], seeds,
-                         torch.Generator().manual_seed(0), temperature=1e-6)
+    generator = torch.Generator().manual_seed(0)
+    batch = run_episodes(net, [harder_robot() for _ in seeds], seeds, generator, greedy=True)
+    cold = run_episodes(net, [harder_robot() for _ in seeds], seeds, generator, temperature=1e-6)
+    assert batch == cold
     for seed, episode in zip(seeds, batch, strict=True):
         single = run_episode(NetworkPolicy(net), harder=True, seed=seed)
         assert episode.steps == single.steps and episode.terminated == single.terminated
