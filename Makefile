@@ -5,9 +5,15 @@ PYTHON ?= python3
 VENV   := .venv
 PY     := $(VENV)/bin/python
 READY  := $(VENV)/.ready
+ASSETS := book/_static/offline/MANIFEST.json
 BOOK   := $(VENV)/bin/jupyter-book build . --toc book/_toc.yml --config book/_config.yml
+# The browser tests run where Debian's chromium is installed (.ci/run installs it and sets
+# BROWSER=required, so that a missing browser fails instead of skipping).
+CHROMIUM ?= /usr/bin/chromium
+BROWSER  ?= if-installed
 
-.PHONY: setup book test unit nbval strict-book student student-check lab models benchmarks clean
+.PHONY: setup book test unit site-check browser nbval student lab lab-solutions models \
+	benchmarks clean
 
 $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -16,40 +22,62 @@ $(READY): requirements.txt pyproject.toml
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(READY)
 
-setup: $(READY)
+## MathJax and the widget manager, served from the site itself (pinned, integrity-checked).
+$(ASSETS): $(READY) book/_ext/offline_assets.py
+	$(PY) book/_ext/offline_assets.py
 
-## The static site, every notebook executed; a failing cell fails the build. Lands in _build/html.
+setup: $(READY) $(ASSETS)
+
+## The static site, every notebook executed (the one execution of a test run); a failing cell or
+## any warning fails the build. Lands in _build/html.
 book: setup
 	$(BOOK) --all -W --keep-going
 
-## Unit tests, nbval over every notebook, a strict book build, the student-edition check.
+## Lint and unit tests, the book, then what the build produced: the executed notebooks, the
+## student edition and the site in a real browser.
 test: setup
 	$(MAKE) --no-print-directory unit
-	$(MAKE) --no-print-directory nbval
-	$(MAKE) --no-print-directory strict-book
-	$(MAKE) --no-print-directory student-check
+	$(MAKE) --no-print-directory book
+	$(MAKE) --no-print-directory site-check
 
 unit: setup
-	$(VENV)/bin/ruff check sbrlib tests benchmarks notebooks
-	$(PY) -m pytest tests --ignore=tests/test_student_edition.py
+	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext
+	$(VENV)/bin/ruff check --line-length 88 notebooks
+	$(PY) -m pytest tests --ignore=tests/test_built_book.py \
+		--ignore=tests/test_student_edition.py --ignore=tests/test_browser.py \
+		--ignore=tests/test_lab.py
 
+## Checks of the built book (run after `make book`).
+site-check: student
+	$(PY) -m pytest tests/test_built_book.py tests/test_student_edition.py
+	@if [ -x "$(CHROMIUM)" ]; then $(MAKE) --no-print-directory browser; \
+	elif [ "$(BROWSER)" = required ]; then echo "no browser at $(CHROMIUM)"; exit 1; \
+	else echo "no browser at $(CHROMIUM): skipping the browser tests (apt-get install chromium)"; fi
+
+## The built site offline and the student edition in JupyterLab, in headless Chromium.
+browser: setup
+	$(PY) -m pytest tests/test_browser.py tests/test_lab.py
+
+## Each notebook under nbval, on its own (the book build is the test run's execution).
 nbval: setup
 	$(PY) -m pytest --nbval-lax notebooks
 
-strict-book: setup
-	$(BOOK) --all -W --keep-going
-
 ## The student edition: solution cells become stubs, model answers are removed.
-student: setup
+student: _build/student/.made
+
+_build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/student_edition.py
 	$(PY) -m sbrlib.student_edition notebooks _build/student
+	touch $@
 
-student-check: student
-	$(PY) -m pytest tests/test_student_edition.py
+## JupyterLab on the student edition (rebuilt when a notebook changed), for students.
+lab: student
+	$(VENV)/bin/jupyter lab _build/student
 
-lab: setup
+## JupyterLab on the solution edition, notebooks/, for instructors and authors.
+lab-solutions: setup
 	$(VENV)/bin/jupyter lab notebooks
 
-## Retrain the shipped models in sbrlib/models/ (seeded) and check each reaches its promised figure.
+## Retrain the shipped models in sbrlib/models/ (seeded) and check each reaches its figure.
 models: setup
 	$(PY) -m sbrlib.shipped
 

@@ -17,7 +17,7 @@ exclude_patterns:
 
 execute:
   execute_notebooks: force
-  timeout: 300
+  timeout: 600
   allow_errors: false
   stderr_output: remove-warn
 
@@ -28,11 +28,31 @@ parse:
     - amsmath
     - deflist
 
+bibtex_bibfiles:
+  - book/references.bib
+
 html:
   use_repository_button: false
   home_page_in_navbar: true
 
 sphinx:
+  # book/_ext, relative to this file: offline JavaScript, solution toggles, student downloads
+  local_extensions:
+    offline_assets: _ext
+    solutions: _ext
+    student_downloads: _ext
   config:
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
+    bibtex_reference_style: author_year
+    # Served from the site itself (fetched by `make setup` into book/_static/offline, with their
+    # licences): a reader offline sees rendered math and working widgets. Paths are relative to
+    # _static. Not a `_static` folder at the repository root: Jupyter Book would add every .js
+    # and .css file in it to every page.
+    html_static_path: [book/_static]
+    mathjax_path: offline/mathjax/tex-mml-chtml.js
+    nb_ipywidgets_js:
+      offline/html-manager/embed.js: {}
+    # the theme's first-visit mode; without it the theme logs "Got invalid theme mode"
+    html_context:
+      default_mode: auto

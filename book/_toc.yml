@@ -7,3 +7,5 @@ chapters:
   - file: notebooks/03_pid_expert
   - file: notebooks/04_imitation_learning
   - file: notebooks/05_policy_improvement
+  - file: book/instructors
+  - file: book/references

@@ -36,6 +36,7 @@ from tqdm.auto import tqdm
 from sbrlib.env import DISCRETE_ENV_ID
 from sbrlib.episode import Episode
 from sbrlib.networks import Net
+from sbrlib.progress import finish_early
 from sbrlib.returns import discounted_returns
 from sbrlib.validation import require_count, require_number
 
@@ -246,8 +247,7 @@ def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = G
         if streak < success_streak:
             reinforce_step(net, optimizer, batch, gamma, baseline=baseline, normalise=normalise,
                            temperature=temperature, max_grad_norm=max_grad_norm)
-    bar.total = bar.n  # a run that stops early ends as a full bar, not a failed one
-    bar.close()
+    finish_early(bar)
     log.seconds = time.perf_counter() - start
     log.solved = streak >= success_streak
     return log

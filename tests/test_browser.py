@@ -1,0 +1,208 @@
+"""The built site as a reader meets it: headless Chromium, offline, on every page of the book.
+
+Serves the built site (``SBR_SITE``, default ``_build/html``; build it first with ``make book``)
+on 127.0.0.1 and aborts every request to another host, so a page that needs the network fails
+here as it would for a reader offline. Needs the ``playwright`` package and Debian's
+``/usr/bin/chromium`` (``SBR_CHROMIUM`` to point elsewhere); playwright downloads no browser.
+"""
+
+from __future__ import annotations
+
+import functools
+import http.server
+import os
+import re
+import threading
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SITE = Path(os.environ.get("SBR_SITE", ROOT / "_build" / "html"))
+CHROMIUM = os.environ.get("SBR_CHROMIUM", "/usr/bin/chromium")
+ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+RAW_TEX = re.compile(r"\\\(|\\\[|\$\$|\\(gamma|frac|sum|le|text)\b")
+WIDGETS_RENDERED = """() => [...document.querySelectorAll(
+    'script[type="application/vnd.jupyter.widget-view+json"]')].every(
+    s => s.parentElement.querySelector('.jupyter-widgets'))"""
+# prose only: code cells may show TeX in strings (labels of plots)
+PROSE = """() => { const a = document.querySelector('article').cloneNode(true);
+    a.querySelectorAll('pre, code, script, .cell_input, mjx-container').forEach(e => e.remove());
+    return a.textContent; }"""
+# what a control box shows: its visible HTML outputs and images
+SHOWN = """box => [...box.querySelectorAll('.widget-html, img')]
+    .filter(e => e.offsetParent !== null)
+    .map(e => e.tagName === 'IMG' ? e.src.slice(-60) + e.alt : e.innerText).join('|')"""
+# html-manager's JSON-schema compiler (ajv) warns about its own schema on every widget page
+HARMLESS = ("strict mode: use allowUnionTypes",)
+
+
+def _pages() -> list[str]:
+    if os.environ.get("SBR_PAGES"):  # a small test book names its own pages
+        return os.environ["SBR_PAGES"].split()
+    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
+    return [f"{entry}.html" for entry in [toc["root"]] + [c["file"] for c in toc["chapters"]]]
+
+
+class _Quiet(http.server.SimpleHTTPRequestHandler):
+    def log_message(self, *args):
+        pass
+
+
+@pytest.fixture(scope="module")
+def base_url():
+    if not (SITE / "index.html").exists():
+        pytest.fail(f"no built site at {SITE}: run `make book` first")
+    server = http.server.ThreadingHTTPServer(
+        ("127.0.0.1", 0), functools.partial(_Quiet, directory=str(SITE)))
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    yield f"http://127.0.0.1:{server.server_address[1]}/"
+    server.shutdown()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    playwright = pytest.importorskip("playwright.sync_api")
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"no Chromium at {CHROMIUM}: apt-get install chromium")
+    with playwright.sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=CHROMIUM, args=ARGS)
+        yield chromium
+        chromium.close()
+
+
+class Visit:
+    """A page opened offline, with everything that went wrong on the way."""
+
+    def __init__(self, browser, base_url: str, path: str):
+        self.page = browser.new_page(viewport={"width": 1280, "height": 900})
+        self.foreign, self.errors, self.failed = [], [], []
+        self.page.route("**/*", self._route(base_url))
+        self.page.on("console", lambda m: m.type == "error" and self.errors.append(m.text))
+        self.page.on("pageerror", lambda e: self.errors.append(f"uncaught: {e}"))
+        self.page.on("requestfailed", lambda r: self.failed.append(f"{r.url} {r.failure}"))
+        self.page.on("response", lambda r: r.status >= 400 and self.failed.append(
+            f"{r.status} {r.url}"))
+        self.page.goto(base_url + path, wait_until="load")
+        # MathJax typesets asynchronously; the widget manager renders after "load"
+        self.page.evaluate("async () => { if (window.MathJax?.startup?.promise) "
+                           "await MathJax.startup.promise; }")
+        try:
+            self.page.wait_for_function(WIDGETS_RENDERED, timeout=15_000)
+        except Exception:  # noqa: BLE001 - test_every_widget_is_rendered_and_visible says which
+            pass
+        self.page.wait_for_timeout(300)
+
+    def _route(self, base_url: str):
+        def route(request_route):
+            url = request_route.request.url
+            if url.startswith(base_url) or url.startswith("data:"):
+                request_route.continue_()
+            else:
+                self.foreign.append(url)
+                request_route.abort()
+        return route
+
+    def close(self):
+        self.page.close()
+
+
+@pytest.fixture(params=_pages())
+def visit(request, browser, base_url):
+    opened = Visit(browser, base_url, request.param)
+    yield opened
+    opened.close()
+
+
+def test_nothing_is_requested_from_another_host(visit):
+    assert not visit.foreign, f"requests to another host: {visit.foreign}"
+
+
+def test_no_console_error_and_no_failed_request(visit):
+    errors = [e for e in visit.errors if not any(h in e for h in HARMLESS)]
+    assert not errors, errors
+    assert not visit.failed, visit.failed
+
+
+def test_math_is_rendered(visit):
+    text = visit.page.evaluate(PROSE)
+    assert not RAW_TEX.search(text), f"raw TeX on the page: {RAW_TEX.search(text).group()!r}"
+    if visit.page.locator("article .math").count():
+        assert visit.page.locator("article mjx-container").count() > 0
+
+
+def test_every_widget_is_rendered_and_visible(visit):
+    views = visit.page.locator('script[type="application/vnd.jupyter.widget-view+json"]')
+    for i in range(views.count()):
+        box = views.nth(i).locator("xpath=..").locator(".jupyter-widgets").first
+        assert box.count(), f"widget {i} was not rendered (no widget manager, or no state)"
+        size = box.bounding_box()
+        assert size and size["height"] > 5 and size["width"] > 5, f"widget {i} is empty"
+
+
+def test_images_load_and_have_alt_text(visit):
+    images = visit.page.evaluate("""() => [...document.querySelectorAll('article img')].map(
+        i => ({src: i.src.slice(0, 80), alt: i.alt, loaded: i.complete && i.naturalWidth > 0}))""")
+    for image in images:
+        assert image["loaded"], f"image did not load: {image['src']}"
+        assert image["alt"].strip(), f"image without alt text: {image['src']}"
+        assert not re.search(r"\.(png|gif|jpe?g|svg)$|_build|jupyter_execute", image["alt"]), \
+            f"alt text is a file path: {image['alt']}"
+
+
+def test_moving_a_slider_changes_what_it_labels(visit):
+    page = visit.page
+    sliders = page.locator(".widget-slider")
+    for i in range(sliders.count()):
+        slider = sliders.nth(i)
+        control = slider.locator("xpath=ancestor::div[contains(@class,'widget-vbox')][1]")
+        assert control.count(), f"slider {i} labels nothing (it is not in a control box)"
+
+        before, readout = control.evaluate(SHOWN), slider.locator(".widget-readout").inner_text()
+        handle = slider.locator(".noUi-handle")
+        handle.focus()
+        at_end = handle.get_attribute("aria-valuenow") == handle.get_attribute("aria-valuemax")
+        page.keyboard.press("ArrowLeft" if at_end else "ArrowRight")
+        page.wait_for_timeout(300)
+        assert slider.locator(".widget-readout").inner_text() != readout, f"slider {i} is stuck"
+        assert control.evaluate(SHOWN) != before, f"slider {i} moves and changes nothing"
+
+
+def test_search_finds_a_chapter(browser, base_url):
+    opened = Visit(browser, base_url, "search.html?q=discount")
+    try:
+        opened.page.wait_for_selector("#search-results ul.search li", timeout=10_000)
+        assert not opened.foreign and not opened.failed
+    finally:
+        opened.close()
+
+
+def test_dark_mode_toggle_works(browser, base_url):
+    opened = Visit(browser, base_url, _pages()[0])
+    try:
+        themes = []
+        for _ in range(2):
+            opened.page.locator(".theme-switch-button").first.click()
+            themes.append(opened.page.evaluate("document.documentElement.dataset.theme"))
+        assert "dark" in themes and "light" in themes, themes
+    finally:
+        opened.close()
+
+
+def test_solutions_are_behind_a_toggle(browser, base_url):
+    for path in _pages():
+        opened = Visit(browser, base_url, path)
+        try:
+            solutions = opened.page.locator("div.cell.tag_solution")
+            for i in range(solutions.count()):
+                cell = solutions.nth(i)
+                assert not cell.locator(".cell_input").is_visible(), f"{path}: solution {i} shows"
+                cell.locator("details > summary").first.click()
+                assert cell.locator(".cell_input").is_visible()
+            answers = opened.page.locator("details.sd-dropdown")
+            for i in range(answers.count()):
+                assert not answers.nth(i).evaluate("d => d.open"), f"{path}: answer {i} is open"
+        finally:
+            opened.close()

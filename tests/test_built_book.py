@@ -1,0 +1,81 @@
+"""What the book build produced (run after ``make book``): every notebook executed once, cleanly,
+with finished progress bars; pages of a bearable weight; downloads that are the student edition.
+
+The strict book build is the test run's one execution of the notebooks (myst-nb keeps the
+executed copies in ``_build/jupyter_execute``, with their widget state); these checks read them.
+"""
+
+from __future__ import annotations
+
+import re
+import zipfile
+from pathlib import Path
+
+import nbformat
+import pytest
+import yaml
+
+from sbrlib.student_edition import SOLUTION_TAG, problems
+
+ROOT = Path(__file__).resolve().parents[1]
+BUILD = ROOT / "_build"
+PAGE_LIMIT = 3_000_000  # bytes: HTML with its embedded widget state, plus the images it shows
+
+
+def _chapters() -> list[str]:
+    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
+    return [entry["file"] for entry in toc["chapters"] if entry["file"].startswith("notebooks/")]
+
+
+@pytest.fixture(params=_chapters(), ids=lambda c: c.split("/")[-1])
+def executed(request):
+    path = BUILD / "jupyter_execute" / f"{request.param}.ipynb"
+    if not path.exists():
+        pytest.fail(f"{path} is missing: run `make book` first")
+    return request.param, nbformat.read(path, as_version=4)
+
+
+def test_every_cell_ran_without_error_or_warning(executed):
+    name, notebook = executed
+    for index, cell in enumerate(notebook.cells):
+        if cell.cell_type != "code":
+            continue
+        assert cell.execution_count is not None, f"{name} cell {index} did not run"
+        for output in cell.outputs:
+            assert output.output_type != "error", f"{name} cell {index}: {output.get('ename')}"
+            if output.output_type == "stream" and output.name == "stderr":
+                pytest.fail(f"{name} cell {index} wrote to stderr: {output.text[:300]}")
+
+
+def test_progress_bars_end_finished(executed):
+    name, notebook = executed
+    state = notebook.metadata.get("widgets", {}).get(
+        "application/vnd.jupyter.widget-state+json", {}).get("state", {})
+    bars = [m["state"] for m in state.values() if m["model_name"] == "FloatProgressModel"]
+    for bar in bars:
+        assert bar.get("bar_style") == "success" and bar["value"] == bar["max"], \
+            f"{name}: a progress bar ends unfinished ({bar['value']}/{bar['max']})"
+
+
+@pytest.mark.parametrize("chapter", _chapters(), ids=lambda c: c.split("/")[-1])
+def test_pages_stay_light(chapter):
+    page = BUILD / "html" / f"{chapter}.html"
+    html = page.read_text()
+    images = set(re.findall(r'src="\.\./(_images/[^"]+)"', html))
+    weight = len(html.encode()) + sum((BUILD / "html" / image).stat().st_size for image in images)
+    assert weight < PAGE_LIMIT, f"{chapter}: {weight / 1e6:.1f} MB"
+
+
+def test_downloads_are_the_student_edition():
+    archive = zipfile.ZipFile(next((BUILD / "html").glob("*student-notebooks.zip")))
+    names = archive.namelist()
+    for chapter in _chapters():
+        original = nbformat.read(ROOT / f"{chapter}.ipynb", as_version=4)
+        for student in (nbformat.reads(archive.read(next(n for n in names if n.endswith(
+                f"/{Path(chapter).name}.ipynb"))).decode(), as_version=4),
+                        nbformat.read(BUILD / "html" / "_sources" / f"{chapter}.ipynb",
+                                      as_version=4)):
+            assert problems(original, student) == [], chapter
+            assert not any(SOLUTION_TAG in c.metadata.get("tags", []) and
+                           "NotImplementedError" not in c.source for c in student.cells)
+    assert len(names) == len(_chapters())  # every chapter once
