@@ -1,6 +1,31 @@
-"""Shared test settings: the course's networks are tiny, so torch runs them on one thread (faster
-than several, and unaffected by other work on the machine)."""
+"""Shared test settings and fixtures.
 
+The course's networks are tiny, so torch runs them on one thread (faster than several, and
+unaffected by other work on the machine). The browser tests share one headless Chromium: Debian's
+``/usr/bin/chromium`` (``SBR_CHROMIUM`` to point elsewhere), driven by playwright, which downloads
+no browser of its own.
+"""
+
+import os
+from pathlib import Path
+
+import pytest
 import torch
 
 torch.set_num_threads(1)
+
+CHROMIUM = os.environ.get("SBR_CHROMIUM", "/usr/bin/chromium")
+CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
+                 "--disable-background-networking", "--disable-component-update",
+                 "--disable-sync"]
+
+
+@pytest.fixture(scope="session")
+def browser():
+    playwright = pytest.importorskip("playwright.sync_api")
+    if not Path(CHROMIUM).exists():
+        pytest.fail(f"no Chromium at {CHROMIUM}: apt-get install chromium")
+    with playwright.sync_playwright() as p:
+        chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield chromium
+        chromium.close()

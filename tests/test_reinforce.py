@@ -40,6 +40,18 @@ def log_pi(net, state, action) -> float:
         return float(net.log_probabilities(torch.from_numpy(state[None]))[0, action])
 
 
+def assert_same_as_hand_step(net, reference, hand_loss, lr=0.01):
+    """One SGD step on ``reference`` with the loss worked out by hand must give ``net``'s
+    weights."""
+    reference.zero_grad()
+    hand_loss.backward()
+    with torch.no_grad():
+        for p in reference.parameters():
+            p -= lr * p.grad
+    for mine, hand in zip(net.parameters(), reference.parameters(), strict=True):
+        torch.testing.assert_close(mine.detach(), hand.detach())
+
+
 def sgd_step(net, episode, gamma=0.5, lr=0.01):
     optimizer = torch.optim.SGD(net.parameters(), lr=lr)
     return improve_policy(net, optimizer, episode, gamma, max_grad_norm=None)
@@ -100,13 +112,7 @@ def test_two_episode_batch_matches_hand_update():
     scale = np.sqrt(1.5)
     log_probs = reference.log_probabilities(torch.from_numpy(STATES))
     hand_loss = -(scale * log_probs[0, 2] + 0.0 * log_probs[1, 0] - scale * log_probs[0, 1]) / 3
-    reference.zero_grad()
-    hand_loss.backward()
-    with torch.no_grad():
-        for p in reference.parameters():
-            p -= lr * p.grad
-    for mine, hand in zip(net.parameters(), reference.parameters(), strict=True):
-        torch.testing.assert_close(mine.detach(), hand.detach())
+    assert_same_as_hand_step(net, reference, hand_loss, lr)
     assert log_pi(net, STATES[0], 2) > up_before
     assert log_pi(net, STATES[0], 1) < down_before
 
@@ -146,12 +152,7 @@ def test_explicit_baseline_is_subtracted():
     optimizer = torch.optim.SGD(net.parameters(), lr=0.01)
     reinforce_step(net, optimizer, episode, 0.5, max_grad_norm=None, baseline=np.array([3.0, -1.0]))
     hand_loss = -(2.0 * reference.log_probabilities(torch.from_numpy(STATES))[1, 0]) / 2
-    hand_loss.backward()
-    with torch.no_grad():
-        for p in reference.parameters():
-            p -= 0.01 * p.grad
-    for mine, hand in zip(net.parameters(), reference.parameters(), strict=True):
-        torch.testing.assert_close(mine.detach(), hand.detach())
+    assert_same_as_hand_step(net, reference, hand_loss, 0.01)
     with pytest.raises(ValueError, match="baseline"):
         reinforce_step(net, optimizer, episode, 0.5, baseline=np.array([1.0]))
 
@@ -167,12 +168,7 @@ def test_geron_mean_baseline_and_no_baseline_by_hand():
                        baseline=baseline, max_grad_norm=None)
         log_probs = reference.log_probabilities(torch.from_numpy(STATES))
         hand_loss = -(weights[0] * log_probs[0, 2] + weights[1] * log_probs[1, 1]) / 2
-        hand_loss.backward()
-        with torch.no_grad():
-            for p in reference.parameters():
-                p -= 0.01 * p.grad
-        for mine, hand in zip(net.parameters(), reference.parameters(), strict=True):
-            torch.testing.assert_close(mine.detach(), hand.detach())
+        assert_same_as_hand_step(net, reference, hand_loss, 0.01)
 
 
 def test_improve_policy_is_the_homework_name_of_one_step():
