@@ -2,7 +2,7 @@
 CartPole-v1, both made with gymnasium.make (same wrappers) and driven by random actions in the
 same run. The three are measured in turn, ROUNDS times, and the best round of each is kept, since
 this shared machine's speed drifts by tens of percent within a minute. Prints the rates and their
-ratio (aim: at least 0.5x CartPole-v1).
+ratio (aim: at least 0.8x CartPole-v1, for both robots).
 """
 
 import time

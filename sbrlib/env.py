@@ -86,12 +86,18 @@ class SelfBalancingRobotEnv(gymnasium.Env):
         super().reset(seed=seed)
         if self.features is not None:
             self.features.reset()
-        return self._observe(self.robot.reset(self.np_random)), {}
+        sensors = self.robot.reset(self.np_random)
+        return (sensors.astype(np.float32) if self.features is None
+                else self.features(sensors)), {}
 
     def step(self, action):
         """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
-        observation, fallen = self.robot.step(self._command(action))
-        return self._observe(observation), self.robot.reward, fallen, self.robot.truncated, {}
+        if self.features is None:  # the float32 array straight from the robot
+            observation, fallen = self.robot.step(self._command(action), np.float32)
+        else:  # the features of the float64 readings, exactly as a NetworkPolicy computes them
+            observation, fallen = self.robot.step(self._command(action))
+            observation = self.features(observation)
+        return observation, self.robot.reward, fallen, self.robot.truncated, {}
 
     def render(self) -> np.ndarray | None:
         """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""
@@ -102,11 +108,6 @@ class SelfBalancingRobotEnv(gymnasium.Env):
     def _command(self, action):
         """The motor command for an action of this env's action space."""
         return action
-
-    def _observe(self, sensors: np.ndarray) -> np.ndarray:
-        if self.features is None:
-            return sensors.astype(np.float32)
-        return self.features(sensors)
 
 
 class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):

@@ -50,6 +50,12 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
+
+# For a robot this small, pymunk's Python layer costs more than chipmunk's own work (Space.step
+# adds half a sub-step's cost to each sub-step, a property access costs 2-4 C calls), so steps
+# and resets call chipmunk through pymunk's cffi module. That module is private to pymunk: hence
+# the exact pin in requirements.txt, and tests/test_robot_reference.py, which replays episodes
+# through pymunk's public API and compares them bit for bit.
 from pymunk._chipmunk import lib as _chipmunk
 
 from sbrlib.validation import require_flag
@@ -89,7 +95,9 @@ class Robot:
     """One simulated robot: the shared physics behind :class:`CartPole` and the gymnasium env.
 
     See the module docstring for the specification. ``reset(rng)`` must come before ``step``;
-    the pymunk space is rebuilt at every reset, so a seeded reset gives a bit-identical episode.
+    ``harder`` and ``params`` take effect there. A seeded reset gives a bit-identical episode
+    whatever ran before: the robot keeps one pymunk space, and a reset returns it exactly to the
+    state of a freshly built one.
 
     Args:
         harder: the harder robot of the module docstring.
@@ -102,6 +110,8 @@ class Robot:
         self.steps = 0
         self.fallen = False
         self._space = None
+        self._built_from = None  # the params the space was built from
+        self._episode_steps = 0  # step() refuses until a reset
 
     # --- episode --------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator, tilt: float | None = None) -> np.ndarray:
@@ -121,36 +131,46 @@ class Robot:
         self._noise = None
         if self.harder:
             mass *= rng.uniform(*p.mass_scale)
-            self._noise = rng.normal(0.0, p.sensor_noise_cm, size=(p.episode_steps + 1, 2))
-        self._build_space(tilt, mass)
+            noise = rng.normal(0.0, p.sensor_noise_cm, size=(p.episode_steps + 1, 2))
+            # flat: the noise of step k's sensors is [2k], [2k + 1], read as Python floats
+            self._noise = memoryview(noise.reshape(-1))
+        if self._built_from is not p:
+            self._build_space()
+        self._start(tilt, mass)
+        self._rad_per_s_per_unit = math.radians(
+            p.harder_motor_unit_deg_per_s if self.harder else p.motor_unit_deg_per_s)
+        self._episode_steps = p.episode_steps
         self.steps = 0
         self.fallen = False
         self.last_action = 0.0
         return self.observation()
 
-    def step(self, action) -> tuple[np.ndarray, bool]:
+    def step(self, action, dtype=np.float64) -> tuple[np.ndarray, bool]:
         """Apply a motor command for one control step; returns (observation, fallen).
+
+        Args:
+            action: the motor command (see :func:`motor_command`).
+            dtype: the observation array's dtype (the gymnasium env asks for float32).
 
         Raises:
             ValueError: the action is not a finite number (nothing changes).
-            RuntimeError: the episode is over (fallen or 800 steps); call reset() first.
+            RuntimeError: no reset yet, or the episode is over (fallen or 800 steps).
         """
-        if self._space is None:
-            raise RuntimeError("call reset() before step()")
-        if self.done:
-            raise RuntimeError(f"the episode is over ({self._end_reason()}); call reset() to "
+        if self.fallen or self.steps >= self._episode_steps:
+            raise RuntimeError("call reset() before step()" if self._space is None else
+                               f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
-        command = motor_command(action, self.params.max_motor_speed)
-        p = self.params
+        command = motor_command(action, self._max_command)
         self.last_action = command
-        self._motor.rate = command * self._rad_per_s_per_unit
-        # Space.step adds Python bookkeeping (deferred adds, callbacks) this robot never uses;
-        # stepping the C space directly is the same physics at half the cost per sub-step.
-        for _ in range(p.substeps):
-            _chipmunk.cpSpaceStep(self._space._space, self._dt)
+        _chipmunk.cpSimpleMotorSetRate(self._cp_motor, command * self._rad_per_s_per_unit)
+        # (what Space.step adds, deferred adds and removes and post-step callbacks, is unused here)
+        cp_step, cp_space, dt = _chipmunk.cpSpaceStep, self._cp_space, self._dt
+        for _ in self._substeps:
+            cp_step(cp_space, dt)
         self.steps += 1
-        self.fallen = abs(self._chassis.angle) > self._max_tilt
-        return self.observation(), self.fallen
+        angle = _chipmunk.cpBodyGetAngle(self._cp_chassis)
+        self.fallen = fallen = abs(angle) > self._max_tilt
+        return np.array(self._observe(angle), dtype), fallen
 
     @property
     def reward(self) -> float:
@@ -173,23 +193,33 @@ class Robot:
     # --- state ----------------------------------------------------------------------------
     def observation(self) -> np.ndarray:
         """(left_sensor cm, right_sensor cm, motor_encoder deg): a float array of shape (3,)."""
-        left, right = self.sensor_readings()
+        return np.array(self._observe(_chipmunk.cpBodyGetAngle(self._cp_chassis)))
+
+    def _observe(self, angle: float) -> tuple[float, float, float]:
+        """The observation's three numbers, given the chassis angle (read once per step)."""
+        left, right = self._true_readings(angle)
         if self._noise is not None:
-            noise = self._noise[self.steps]
-            left += noise[0]
-            right += noise[1]
-        top = self.params.sensor_range_cm
-        return np.array([min(max(left, 0.0), top), min(max(right, 0.0), top), self.encoder()])
+            k = 2 * self.steps
+            left += self._noise[k]
+            right += self._noise[k + 1]
+        top = self._sensor_range_cm
+        # min(max(reading, 0.0), top) without the cost of two calls
+        return (0.0 if left < 0.0 else top if left > top else left,
+                0.0 if right < 0.0 else top if right > top else right,
+                math.degrees(angle - _chipmunk.cpBodyGetAngle(self._cp_wheel)))
 
     def sensor_readings(self) -> tuple[float, float]:
         """The true (noise-free) distances in cm from the two sensors to the floor."""
-        angle = self._chassis.angle
+        return self._true_readings(_chipmunk.cpBodyGetAngle(self._cp_chassis))
+
+    def _true_readings(self, angle: float) -> tuple[float, float]:
+        """:meth:`sensor_readings`, given the chassis angle."""
         cos, sin = math.cos(angle), math.sin(angle)
-        centre_y = self._chassis.position.y
-        half_w, half_h = self.params.chassis_width / 2, self.params.chassis_height / 2
+        centre_y = _chipmunk.cpBodyGetPosition(self._cp_chassis).y
         # sensor at chassis-local (-+half_w, -half_h); its height over cos = range along "down"
-        left = (centre_y - half_w * sin - half_h * cos) / cos
-        right = (centre_y + half_w * sin - half_h * cos) / cos
+        across, down = self._half_width * sin, self._half_height * cos
+        left = (centre_y - across - down) / cos
+        right = (centre_y + across - down) / cos
         return 100.0 * left, 100.0 * right
 
     def encoder(self) -> float:
@@ -212,7 +242,8 @@ class Robot:
         return -self._wheel.angle
 
     # --- physics --------------------------------------------------------------------------
-    def _build_space(self, tilt: float, chassis_mass: float) -> None:
+    def _build_space(self) -> None:
+        """The space, its bodies, shapes and joints; :meth:`_start` places them."""
         p = self.params
         space = pymunk.Space()
         space.gravity = (0.0, -p.gravity)
@@ -222,27 +253,73 @@ class Robot:
 
         r = p.wheel_radius
         wheel = pymunk.Body(p.wheel_mass, pymunk.moment_for_circle(p.wheel_mass, 0.0, r))
-        wheel.position = (0.0, r)
-        wheel.angle = -tilt  # the encoder reads 0 at reset
         tyre = pymunk.Circle(wheel, r)
         tyre.friction = p.friction
 
         # The chassis never touches anything before it counts as fallen: it needs no shape.
         size = (p.chassis_width, p.chassis_height)
-        chassis = pymunk.Body(chassis_mass, pymunk.moment_for_box(chassis_mass, size))
-        chassis.angle = -tilt
-        chassis.position = (p.chassis_lift * math.sin(tilt), r + p.chassis_lift * math.cos(tilt))
+        chassis = pymunk.Body(p.chassis_mass, pymunk.moment_for_box(p.chassis_mass, size))
 
-        pivot = pymunk.PivotJoint(chassis, wheel, (0.0, r))
+        pivot = pymunk.PivotJoint(chassis, wheel, (0.0, r))  # its anchors are set at reset
         motor = pymunk.SimpleMotor(chassis, wheel, 0.0)  # chassis.w - wheel.w = rate
         motor.max_force = p.motor_max_torque
         space.add(floor, wheel, tyre, chassis, pivot, motor)
 
         self._space, self._wheel, self._chassis, self._motor = space, wheel, chassis, motor
+        # chipmunk's pointers to them, for the calls that bypass pymunk's Python layer
+        self._cp_space, self._cp_wheel, self._cp_tyre, self._cp_chassis = (
+            space._space, wheel._body, tyre._shape, chassis._body)
+        self._cp_pivot, self._cp_motor = pivot._constraint, motor._constraint
         self._dt = p.control_dt / p.substeps
-        self._rad_per_s_per_unit = math.radians(
-            p.harder_motor_unit_deg_per_s if self.harder else p.motor_unit_deg_per_s)
+        self._substeps = range(p.substeps)
+        self._max_command = p.max_motor_speed
         self._max_tilt = math.radians(p.max_tilt_deg)
+        self._half_width, self._half_height = p.chassis_width / 2, p.chassis_height / 2
+        self._sensor_range_cm = p.sensor_range_cm
+        self._built_from = p
+
+    def _start(self, tilt: float, chassis_mass: float) -> None:
+        """Put the robot at rest at ``tilt``, in a space left exactly as a new build would be.
+
+        Every number chipmunk carries from one step to the next is reset: through its setter
+        (positions, angles, velocities, the chassis' mass; the pivot's anchors, which a new joint
+        computes from where the bodies are), or else by one step taken with the tyre out of the
+        space and the joints at max_force 0. Taking the tyre out drops its cached contact, so the
+        step adds no contact impulses; the step zeroes the forces and the contact bias velocities
+        as it integrates; and max_force 0 clamps the joints' accumulated impulses to zero (the
+        pivot's to a zero of either sign, which changes no later velocity). Rebuilding the space
+        costs ~6x as much, and a robot falling under random actions resets every ~25 steps.
+        """
+        p, cp = self.params, _chipmunk
+        space, wheel, chassis, pivot, motor = (
+            self._cp_space, self._cp_wheel, self._cp_chassis, self._cp_pivot, self._cp_motor)
+        cp.cpSpaceRemoveShape(space, self._cp_tyre)
+        try:
+            cp.cpConstraintSetMaxForce(pivot, 0.0)
+            cp.cpConstraintSetMaxForce(motor, 0.0)
+            cp.cpSpaceStep(space, self._dt)
+            cp.cpConstraintSetMaxForce(pivot, math.inf)
+            cp.cpConstraintSetMaxForce(motor, p.motor_max_torque)
+            cp.cpSimpleMotorSetRate(motor, 0.0)
+
+            # in the order a new build sets them, which can matter to the last bit
+            r = p.wheel_radius
+            cp.cpBodySetPosition(wheel, (0.0, r))
+            cp.cpBodySetAngle(wheel, -tilt)  # the encoder reads 0 at reset
+            cp.cpBodySetVelocity(wheel, (0.0, 0.0))
+            cp.cpBodySetAngularVelocity(wheel, 0.0)
+            cp.cpBodySetMass(chassis, chassis_mass)
+            cp.cpBodySetMoment(chassis, cp.cpMomentForBox(chassis_mass, p.chassis_width,
+                                                          p.chassis_height))
+            cp.cpBodySetAngle(chassis, -tilt)
+            cp.cpBodySetPosition(chassis, (p.chassis_lift * math.sin(tilt),
+                                           r + p.chassis_lift * math.cos(tilt)))
+            cp.cpBodySetVelocity(chassis, (0.0, 0.0))
+            cp.cpBodySetAngularVelocity(chassis, 0.0)
+            cp.cpPivotJointSetAnchorA(pivot, cp.cpBodyWorldToLocal(chassis, (0.0, r)))
+            cp.cpPivotJointSetAnchorB(pivot, cp.cpBodyWorldToLocal(wheel, (0.0, r)))
+        finally:  # pymunk never saw the tyre leave: it must be back whatever happens
+            cp.cpSpaceAddShape(space, self._cp_tyre)
 
 
 def reward(fallen: bool) -> float:
@@ -260,15 +337,23 @@ def motor_command(action, limit: float = PARAMS.max_motor_speed) -> float:
             array of another size).
     """
     if type(action) is not float:
-        values = np.asarray(action) if not isinstance(action, str | bytes) else None
-        if values is None or values.dtype.kind not in "iuf":
-            raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
-                             f"got {action!r}")
-        values = values.astype(float).reshape(-1)
-        if values.size != 1:
-            raise ValueError(f"the action must be one number, got shape {np.shape(action)}")
-        action = float(values[0])
+        # the common cases first, gymnasium's float32 array of shape (1,) and numpy floats:
+        # .item() turns a numpy number into a Python one, a float exactly
+        one_number = (type(action) is np.ndarray and action.size == 1
+                      or isinstance(action, np.generic))
+        item = action.item() if one_number else None
+        if type(item) is float:
+            action = item
+        else:
+            values = np.asarray(action) if not isinstance(action, str | bytes) else None
+            if values is None or values.dtype.kind not in "iuf":  # bools, strings, None, objects
+                raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
+                                 f"got {action!r}")
+            values = values.astype(float).reshape(-1)
+            if values.size != 1:
+                raise ValueError(f"the action must be one number, got shape {np.shape(action)}")
+            action = float(values[0])
     if not math.isfinite(action):
         raise ValueError(f"the action must be a finite number in [-{limit:g}, {limit:g}], "
                          f"got {action!r}")
-    return min(max(action, -limit), limit)
+    return -limit if action < -limit else limit if action > limit else action
