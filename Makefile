@@ -43,6 +43,7 @@ test: setup
 unit: setup
 	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext
 	$(VENV)/bin/ruff check --line-length 88 notebooks
+	$(VENV)/bin/ruff format --check --line-length 88 notebooks
 	$(PY) -m pytest tests --ignore=tests/test_built_book.py \
 		--ignore=tests/test_student_edition.py --ignore=tests/test_browser.py \
 		--ignore=tests/test_lab.py

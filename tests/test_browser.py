@@ -138,6 +138,13 @@ def test_images_load_and_have_alt_text(visit):
             f"alt text is a file path: {image['alt']}"
 
 
+def test_code_and_printed_lines_fit_the_column(visit):
+    wide = visit.page.evaluate("""() => [...document.querySelectorAll('article pre')]
+        .filter(p => p.offsetParent !== null && p.scrollWidth > p.clientWidth + 1)
+        .map(p => p.textContent.split('\\n').reduce((a, b) => a.length > b.length ? a : b))""")
+    assert not wide, f"lines wider than the column (a horizontal scrollbar): {wide[:3]}"
+
+
 def test_moving_a_slider_changes_what_it_labels(visit):
     page = visit.page
     sliders = page.locator(".widget-slider")
