@@ -6,6 +6,11 @@ fell, the ball was caught, the goal was reached) rather than being cut off by a 
 Domain records add what their chapters plot: :class:`sbrlib.evaluation.RobotEpisode` (tilts and
 positions) and :class:`sbrlib.gridworld.GridEpisode` (grid states); they are declared with
 ``@dataclass(frozen=True, kw_only=True, eq=False)`` so that they keep this equality.
+
+:func:`run_env_episode` records one seeded episode of any gymnasium env driven by a callable
+policy (the ball chase of Chapter 6, for instance); it is the course's one such loop. (Batches of
+network episodes for REINFORCE run in :func:`sbrlib.reinforce.run_episodes`; the robot's own
+loop, with tilts and positions, is :func:`sbrlib.evaluation.run_episode`.)
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from sbrlib.returns import discounted_returns
+from sbrlib.validation import require_flag
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -56,3 +62,42 @@ class Episode:
     def returns(self, gamma: float) -> np.ndarray:
         """G_t for every step, float (T,): :func:`sbrlib.returns.discounted_returns`."""
         return discounted_returns(self.rewards, gamma)
+
+
+def reset_policy(policy) -> None:
+    """Call ``policy.reset()`` if the policy has one (start of an episode)."""
+    reset = getattr(policy, "reset", None)
+    if callable(reset):
+        reset()
+
+
+def run_env_episode(policy, env, seed: int, render: bool = False) -> Episode:
+    """Run ``policy(observation) -> action`` on the gymnasium ``env`` for one episode from
+    ``env.reset(seed=seed)`` until it terminates or is truncated, and record it.
+
+    The policy's ``reset()``, if it has one, is called first. ``render`` records ``env.render()``
+    before the first step and after every step, and needs an env made with
+    ``render_mode="rgb_array"``.
+
+    Raises:
+        ValueError: ``render`` is not True or False, or it is True for an env that does not
+            render to arrays (before the episode starts).
+    """
+    render = require_flag("render", render)
+    if render and env.render_mode != "rgb_array":
+        raise ValueError("render=True needs an env made with render_mode='rgb_array'")
+    reset_policy(policy)
+    observation, _ = env.reset(seed=seed)
+    observations, actions, rewards = [observation], [], []
+    frames = [env.render()] if render else []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        action = policy(observation)
+        observation, reward, terminated, truncated, _ = env.step(action)
+        observations.append(observation)
+        actions.append(action)
+        rewards.append(float(reward))
+        if render:
+            frames.append(env.render())
+    return Episode(observations=np.array(observations), actions=np.array(actions),
+                   rewards=np.array(rewards), terminated=bool(terminated), frames=frames)

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sbrlib.episode import Episode
+from sbrlib.episode import Episode, reset_policy
 from sbrlib.rendering import draw_frame, is_recorded_step
 from sbrlib.robot import PARAMS, Robot
 from sbrlib.validation import require_count, require_flag
@@ -76,10 +76,3 @@ def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -
     for all 800 steps."""
     count = require_count("episodes", episodes)
     return sum(run_episode(policy, harder, seed + i).balanced for i in range(count))
-
-
-def reset_policy(policy) -> None:
-    """Call ``policy.reset()`` if the policy has one (start of an episode)."""
-    reset = getattr(policy, "reset", None)
-    if callable(reset):
-        reset()
