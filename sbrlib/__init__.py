@@ -3,7 +3,8 @@
 Every chapter notebook imports it; it holds the reference implementation of what the chapters
 build. Names are imported on first use (``sbrlib.Net`` imports torch, ``sbrlib.GridWorld`` does
 not), so the grid-world chapters start without loading torch. Importing sbrlib registers its
-gymnasium environments (``gymnasium.make("sbrlib/SelfBalancingRobot-v0")``).
+gymnasium environments (``gymnasium.make("sbrlib/SelfBalancingRobot-v0")``,
+``gymnasium.make("sbrlib/BallChase-v0")``).
 """
 
 from __future__ import annotations
@@ -40,6 +41,14 @@ _HOMES = {
     "reinforce_step": "sbrlib.reinforce",
     "batch_mean_returns": "sbrlib.reinforce",
     "load_policy": "sbrlib.shipped",
+    # Chapter 6: the omni robot chases a ball
+    "BallChaseEnv": "sbrlib.ballchase",
+    "OmniArena": "sbrlib.omni",
+    "body_velocity": "sbrlib.omni",
+    "run_env_episode": "sbrlib.episode",
+    "TablePolicy": "sbrlib.discretisers",
+    "q_update": "sbrlib.qlearning",
+    "steps_to_catch": "sbrlib.steps_to_catch",
 }
 
 __all__ = sorted(_HOMES)
@@ -59,9 +68,11 @@ def __dir__() -> list[str]:
 
 
 def _register_envs() -> None:
+    from sbrlib.ballchase import register as register_ballchase
     from sbrlib.env import register
 
     register()
+    register_ballchase()
 
 
 _register_envs()  # gymnasium.make("sbrlib/...") works after import sbrlib
