@@ -4,7 +4,10 @@
 
 - ``"imitation"``: Chapter 4's DAgger network, a :class:`~sbrlib.policies.NetworkPolicy`;
 - ``"improved"``: Chapter 5's network, the imitation network improved by REINFORCE on the harder
-  robot.
+  robot;
+- ``"ballchase-fixed"``, ``"ballchase-moving"``: Chapter 6's Q tables for ``sbrlib/BallChase-v0``
+  with ``moving_ball`` False / True, each a :class:`~sbrlib.discretisers.TablePolicy`,
+  ``policy(observation) -> action index`` on the env's default ("absolute") observation.
 
 ``python -m sbrlib.shipped [NAME ...] [--out DIR]`` (``make models``) retrains the named models
 (all by default) with their seeded recipes, writes them (to ``sbrlib/models/`` or ``DIR``) and
@@ -89,6 +92,37 @@ def _train_improved(path: Path) -> None:
     net.save(path)
 
 
+# --- Chapter 6: the ball chase -----------------------------------------------------------------
+#: The ball-chase models are scored on test seeds 0..49, which no training (100_000 and up) used.
+BALLCHASE_TEST_SEED = 0
+BALLCHASE_EPISODES = 50
+
+
+def _table_policy(path: Path):
+    from sbrlib.discretisers import TablePolicy
+
+    return TablePolicy.load(path)
+
+
+def _train_table(name: str):
+    def train(path: Path) -> None:
+        from sbrlib import qlearning
+
+        policy, log = qlearning.train_shipped(name)
+        policy.save(path, env_kwargs=qlearning.SHIPPED[name][0], episodes=log.episodes,
+                    seed=qlearning.SEED, learning_rate=qlearning.LEARNING_RATE,
+                    discount_factor=qlearning.DISCOUNT_FACTOR)
+    return train
+
+
+def _catches(**env_kwargs):
+    def figure(policy) -> int:
+        from sbrlib.ballchase import catches
+
+        return catches(policy, BALLCHASE_EPISODES, BALLCHASE_TEST_SEED, **env_kwargs)
+    return figure
+
+
 MODELS_SHIPPED = {model.name: model for model in (
     Model("imitation", "imitation.pt", _network_policy, _train_imitation,
           lambda policy: held_out_successes(policy, harder=False), 250, 245,
@@ -96,6 +130,12 @@ MODELS_SHIPPED = {model.name: model for model in (
     Model("improved", "improved.pt", _network_policy, _train_improved,
           lambda policy: held_out_successes(policy, harder=True), 250, 225,
           "held-out harder episodes balanced"),
+    Model("ballchase-fixed", "ballchase_fixed.npz", _table_policy,
+          _train_table("ballchase-fixed"), _catches(moving_ball=False), BALLCHASE_EPISODES, 48,
+          "test fixed balls caught"),
+    Model("ballchase-moving", "ballchase_moving.npz", _table_policy,
+          _train_table("ballchase-moving"), _catches(moving_ball=True), BALLCHASE_EPISODES, 45,
+          "test moving balls caught"),
 )}
 
 

@@ -1,5 +1,6 @@
 """The shipped models: the registry, loading, and the retraining command's report."""
 
+import gymnasium
 import numpy as np
 import pytest
 
@@ -39,3 +40,15 @@ def test_retraining_reports_each_figure_against_its_promise(tmp_path, monkeypatc
     assert "250/250" in out and "244/250" in out and "BELOW" in out
     assert np.array_equal(np.frombuffer((tmp_path / model.file).read_bytes(), np.uint8),
                           np.frombuffer(model.path.read_bytes(), np.uint8))
+
+
+def test_the_ball_chase_tables_are_registered():
+    from sbrlib.discretisers import TablePolicy
+
+    env = gymnasium.make("sbrlib/BallChase-v0")
+    observation, _ = env.reset(seed=0)
+    for name in ("ballchase-fixed", "ballchase-moving"):
+        policy = sbrlib.load_policy(name)
+        assert isinstance(policy, TablePolicy) and policy.q.shape == (24, 27)
+        assert env.action_space.contains(policy(observation))
+        assert MODELS_SHIPPED[name].out_of == 50
