@@ -319,3 +319,92 @@ def check_episode_returns(episode_returns) -> None:
     _check_returns_function(episode_returns, "episode_returns", cases, symbol="G")
     print(f"✓ episode_returns agrees with sbrlib.discounted_returns on {len(cases)} robot "
           "episodes, a balanced 800-step one included.")
+
+
+# --- Chapter 6: Q-learning, the omni robot chases a ball ---------------------------------------
+def check_body_velocity(body_velocity) -> None:
+    """Check ``body_velocity(wheel_speeds) -> (vx, vy, omega)`` against sbrlib.omni.body_velocity
+    on all 27 actions and 200 random wheel speeds in [-1, 1]."""
+    from sbrlib.omni import ACTIONS, PARAMS
+    from sbrlib.omni import body_velocity as reference
+
+    rng = np.random.default_rng(0)
+    cases = [np.array(a) for a in ACTIONS] + list(rng.uniform(-1, 1, size=(200, 3)))
+    for wheels in cases:
+        got = body_velocity(wheels.copy())
+        assert got is not None, "body_velocity returned None: did you forget `return`?"
+        got = np.asarray(got, dtype=float)
+        assert got.shape == (3,), (
+            f"return the three numbers (vx, vy, omega), got shape {got.shape}")
+        want = reference(wheels)
+        if np.allclose(got, want, atol=1e-9):
+            continue
+        shown = np.round(wheels, 3).tolist()
+        hint = ("Hint: solve s * u_i = -sin(a_i) vx + cos(a_i) vy + L omega for the three "
+                f"wheels, with s = {PARAMS.wheel_speed_scale} m/s, L = {PARAMS.wheel_distance} m "
+                "and a_i = 0, 120, 240 degrees.")
+        if np.allclose(got, -want, atol=1e-9):
+            hint = ("Every sign is flipped: positive wheel speeds turn the robot "
+                    "counter-clockwise.")
+        elif np.allclose(got * PARAMS.wheel_speed_scale, want, atol=1e-9):
+            hint = (f"Off by the wheel-speed scale: speed 1 moves a rim at "
+                    f"{PARAMS.wheel_speed_scale} m/s.")
+        elif np.allclose(got[[1, 0, 2]], want, atol=1e-9):
+            hint = "vx and vy are swapped: vx is forward (along the heading), vy to the left."
+        elif np.allclose(got[:2], want[:2], atol=1e-9):
+            ratio = got[2] / want[2] if abs(want[2]) > 1e-9 else float("nan")
+            hint = (f"vx and vy are right but omega is off by a factor {ratio:.3g}: omega = "
+                    f"s (u0 + u1 + u2) / (3 L), L = {PARAMS.wheel_distance} m.")
+        raise AssertionError(f"wheel speeds {shown}: expected (vx, vy, omega) = "
+                             f"{np.round(want, 4).tolist()}, got {np.round(got, 4).tolist()}. "
+                             f"{hint}")
+    print(f"✓ body_velocity agrees with sbrlib.omni.body_velocity on {len(cases)} wheel speeds, "
+          "all 27 actions included.")
+
+
+def check_q_update(q_update) -> None:
+    """Check ``q_update(q, state, action, reward, next_state, terminated, alpha, gamma)``, which
+    changes the table ``q`` in place, against sbrlib.qlearning.q_update."""
+    from sbrlib.qlearning import q_update as reference
+
+    rng = np.random.default_rng(1)
+    cases = [(np.array([[0.0, 0.0], [1.0, 3.0]]), 0, 1, -1.0, 1, False, 0.5, 0.9),
+             (np.array([[0.0, 0.0], [1.0, 3.0]]), 0, 1, 10.0, 1, True, 0.5, 0.9),
+             (np.array([[2.0, -1.0], [-4.0, -2.0]]), 1, 0, -0.01, 1, False, 0.1, 0.99)]
+    cases += [(rng.normal(size=(6, 4)), int(rng.integers(6)), int(rng.integers(4)),
+               float(rng.normal()), int(rng.integers(6)), bool(rng.random() < 0.3),
+               float(rng.uniform(0.05, 1)), float(rng.uniform(0, 1))) for _ in range(30)]
+    for q, s, a, r, s2, terminated, alpha, gamma in cases:
+        got, want = q.copy(), q.copy()
+        returned = q_update(got, s, a, r, s2, terminated, alpha, gamma)
+        reference(want, s, a, r, s2, terminated, alpha, gamma)
+        if np.allclose(got, want, atol=1e-9):
+            continue
+        where = (f"Q = {np.round(q, 3).tolist()}, s = {s}, a = {a}, r = {r:.3g}, s' = {s2}, "
+                 f"terminated = {terminated}, alpha = {alpha:.3g}, gamma = {gamma:.3g}")
+        if np.array_equal(got, q):
+            hint = ("the table did not change: update q[state, action] in place (q[s, a] += ...)"
+                    + (", do not return a new table" if returned is not None else ""))
+        else:
+            changed = np.argwhere(~np.isclose(got, q))
+            bootstrap = r + gamma * q[s2].max()
+            wrong_terminal = q[s, a] + alpha * (bootstrap - q[s, a])
+            sarsa_like = q[s, a] + alpha * (r + gamma * q[s2, a] - q[s, a])
+            if len(changed) > 1 or (len(changed) == 1 and tuple(changed[0]) != (s, a)):
+                hint = "only Q[state, action] may change"
+            elif terminated and np.isclose(got[s, a], wrong_terminal):
+                hint = ("after a terminal step nothing follows: the target is just r, without "
+                        "gamma * max Q[s']")
+            elif np.isclose(got[s, a], sarsa_like):
+                hint = ("the target uses the best next action, max over a' of Q[s', a'], not "
+                        "Q[s', a] of the action just taken")
+            elif np.isclose(got[s, a], r + (0 if terminated else gamma * q[s2].max())):
+                hint = ("you set Q[s, a] to the target; move it only a step alpha of the way: "
+                        "Q[s, a] += alpha * (target - Q[s, a])")
+            else:
+                hint = ("Q[s, a] += alpha * (target - Q[s, a]) with target = r + gamma * "
+                        "max(Q[s']) (just r if terminated)")
+        raise AssertionError(f"with {where}: expected Q[{s}, {a}] = {want[s, a]:.6g}, got "
+                             f"{got[s, a]:.6g}. Hint: {hint}.")
+    print(f"✓ q_update agrees with sbrlib.qlearning.q_update on {len(cases)} updates, terminal "
+          "steps included.")

@@ -169,3 +169,65 @@ def test_check_episode_returns_passes_a_correct_answer(capsys):
 def test_check_episode_returns_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
         checks.check_episode_returns(function)
+
+
+# --- Chapter 6: kinematics and the Q-learning update --------------------------------------------
+def _good_body_velocity(u):
+    s, length = 2.0, 0.12
+    return np.array([s * (u[2] - u[1]) / math.sqrt(3), s * (2 * u[0] - u[1] - u[2]) / 3,
+                     s * (u[0] + u[1] + u[2]) / (3 * length)])
+
+
+def test_body_velocity_checker_passes_a_correct_answer(capsys):
+    checks.check_body_velocity(_good_body_velocity)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+@pytest.mark.parametrize("wrong, hint", [
+    (lambda u: -_good_body_velocity(u), "sign is flipped"),
+    (lambda u: _good_body_velocity(u)[[1, 0, 2]], "swapped"),
+    (lambda u: _good_body_velocity(u) * [1, 1, 0.12], "omega is off by a factor 0.12"),
+    (lambda u: _good_body_velocity(u) / 2, "wheel-speed scale"),
+    (lambda u: None, "forget `return`"),
+])
+def test_body_velocity_checker_hints(wrong, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_body_velocity(wrong)
+
+
+def _good_q_update(q, s, a, r, s2, terminated, alpha, gamma):
+    target = r if terminated else r + gamma * q[s2].max()
+    q[s, a] += alpha * (target - q[s, a])
+
+
+def test_q_update_checker_passes_a_correct_answer(capsys):
+    checks.check_q_update(_good_q_update)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+def _no_terminal(q, s, a, r, s2, terminated, alpha, gamma):
+    q[s, a] += alpha * (r + gamma * q[s2].max() - q[s, a])
+
+
+def _sarsa_like(q, s, a, r, s2, terminated, alpha, gamma):
+    target = r if terminated else r + gamma * q[s2, a]
+    q[s, a] += alpha * (target - q[s, a])
+
+
+def _no_alpha(q, s, a, r, s2, terminated, alpha, gamma):
+    q[s, a] = r if terminated else r + gamma * q[s2].max()
+
+
+def _returns_a_copy(q, s, a, r, s2, terminated, alpha, gamma):
+    q = q.copy()
+    _good_q_update(q, s, a, r, s2, terminated, alpha, gamma)
+    return q
+
+
+@pytest.mark.parametrize("wrong, hint", [
+    (_no_terminal, "nothing follows"), (_sarsa_like, "best next action"),
+    (_no_alpha, "step alpha of the way"), (_returns_a_copy, "in place"),
+])
+def test_q_update_checker_hints(wrong, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_q_update(wrong)
