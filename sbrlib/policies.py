@@ -3,7 +3,8 @@
 The network sees :class:`sbrlib.sensing.Features` of the observation (the memory of the rate and
 the integral lives there), scores every command of ``actions`` and the policy takes the most
 probable one (greedy) or samples one. The shipped networks are loaded by
-:func:`sbrlib.shipped.load_policy`.
+:func:`sbrlib.shipped.load_policy`. :class:`GreedyNetworkPolicy` is the plain case for any env
+whose observation (or a view of it) is the network's input: Chapter 6's ball chase.
 """
 
 from __future__ import annotations
@@ -85,3 +86,24 @@ def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None
     with torch.no_grad():
         probabilities = net(torch.from_numpy(np.array(rows))).exp()
     return probabilities.max(dim=1).values.numpy()
+
+
+class GreedyNetworkPolicy:
+    """``policy(observation) -> action index``: the most probable action of a network over an
+    env's ``Discrete`` actions, for any env (Chapter 6's ball chase, for one).
+
+    The network (a :class:`~sbrlib.networks.Net` or a module with its contract) scores
+    ``view(observation)``, a float vector of ``net.in_size``; ``view`` (default: the observation
+    itself) lets a network trained on one observation drive an env that reports another, e.g.
+    :func:`sbrlib.ballchase.relative_view` from the ball chase's default observation.
+    """
+
+    def __init__(self, net: torch.nn.Module, view=None):
+        self.net = net
+        self.view = view
+
+    def __call__(self, observation) -> int:
+        seen = observation if self.view is None else self.view(observation)
+        inputs = torch.from_numpy(np.asarray(seen, dtype=np.float32))
+        with torch.no_grad():
+            return int(torch.argmax(self.net(inputs)))

@@ -7,7 +7,10 @@
   robot;
 - ``"ballchase-fixed"``, ``"ballchase-moving"``: Chapter 6's Q tables for ``sbrlib/BallChase-v0``
   with ``moving_ball`` False / True, each a :class:`~sbrlib.discretisers.TablePolicy`,
-  ``policy(observation) -> action index`` on the env's default ("absolute") observation.
+  ``policy(observation) -> action index`` on the env's default ("absolute") observation;
+- ``"ballchase-network"``: Chapter 6's policy network for the moving ball, trained by REINFORCE
+  on ``observation="relative"`` (the ball seen from the robot), a
+  :class:`~sbrlib.policies.GreedyNetworkPolicy` that takes the default observation too.
 
 ``python -m sbrlib.shipped [NAME ...] [--out DIR]`` (``make models``) retrains the named models
 (all by default) with their seeded recipes, writes them (to ``sbrlib/models/`` or ``DIR``) and
@@ -123,6 +126,41 @@ def _catches(**env_kwargs):
     return figure
 
 
+#: Chapter 6's REINFORCE recipe for the ball chase (the notebook trains with it too): the
+#: hyperparameters of :func:`sbrlib.reinforce.train` besides the budget and the success rule.
+CHASER_REINFORCE = {"gamma": 0.98, "lr": 3e-3, "temperature": 1.0, "batch_episodes": 16,
+                    "baseline": "batch_mean", "normalise": True, "max_grad_norm": 1.0}
+CHASER_EPISODES = 2400  # training episodes of the shipped network (seeds 100_000 and up)
+CHASER_SIZES = {"hidden_size": 64, "hidden_layers": 2}
+
+
+def caught(episode) -> bool:
+    """Success for the ball chase: the episode ended with a catch."""
+    return episode.terminated
+
+
+def _chaser_policy(path: Path):
+    from sbrlib.ballchase import relative_view
+    from sbrlib.policies import GreedyNetworkPolicy
+
+    return GreedyNetworkPolicy(Net.from_checkpoint(path, in_size=4), view=relative_view)
+
+
+def _train_chaser(path: Path) -> None:
+    import gymnasium
+
+    from sbrlib.ballchase import ENV_ID
+    from sbrlib.reinforce import train
+
+    torch.set_num_threads(1)
+    torch.manual_seed(0)  # the network's first weights
+    net = Net(4, 27, **CHASER_SIZES)
+    train(net, lambda: gymnasium.make(ENV_ID, moving_ball=True, observation="relative"),
+          **CHASER_REINFORCE, success=caught, success_streak=CHASER_EPISODES,
+          max_episodes=CHASER_EPISODES)
+    net.save(path)
+
+
 MODELS_SHIPPED = {model.name: model for model in (
     Model("imitation", "imitation.pt", _network_policy, _train_imitation,
           lambda policy: held_out_successes(policy, harder=False), 250, 245,
@@ -136,6 +174,8 @@ MODELS_SHIPPED = {model.name: model for model in (
     Model("ballchase-moving", "ballchase_moving.npz", _table_policy,
           _train_table("ballchase-moving"), _catches(moving_ball=True), BALLCHASE_EPISODES, 45,
           "test moving balls caught"),
+    Model("ballchase-network", "ballchase_network.pt", _chaser_policy, _train_chaser,
+          _catches(moving_ball=True), BALLCHASE_EPISODES, 45, "test moving balls caught"),
 )}
 
 
