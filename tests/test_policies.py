@@ -53,3 +53,21 @@ def test_chosen_probabilities_replay_the_features():
     assert probabilities.shape == (50,)
     np.testing.assert_allclose(probabilities, np.e**5 / (np.e**5 + 22), rtol=1e-5)
     assert chosen_probabilities(_net_preferring(3), [episode]).shape == (800,)
+
+
+def test_greedy_network_policy_takes_the_most_probable_action_of_its_view():
+    from sbrlib.policies import GreedyNetworkPolicy
+
+    net = Net(2, 27, hidden_size=4, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[0].weight[0, 0] = 1.0  # hidden unit 0: the first input if positive
+        net.layers[0].weight[1, 0] = -1.0  # hidden unit 1: minus it if negative
+        net.layers[-2].weight[11, 0] = 1.0  # action 11 when the first input is positive
+        net.layers[-2].weight[15, 1] = 1.0  # action 15 when it is negative
+    policy = GreedyNetworkPolicy(net)
+    assert policy(np.array([2.0, 0.0])) == 11 and policy(np.array([-2.0, 0.0])) == 15
+    seen = []
+    flipped = GreedyNetworkPolicy(net, view=lambda o: seen.append(o) or -np.asarray(o[:2]))
+    assert flipped(np.array([2.0, 0.0, 9.0])) == 15 and len(seen) == 1

@@ -52,3 +52,12 @@ def test_the_ball_chase_tables_are_registered():
         assert isinstance(policy, TablePolicy) and policy.q.shape == (24, 27)
         assert env.action_space.contains(policy(observation))
         assert MODELS_SHIPPED[name].out_of == 50
+
+
+def test_the_ball_chase_network_takes_the_default_observation():
+    from sbrlib.ballchase import catches
+    from sbrlib.policies import GreedyNetworkPolicy
+
+    policy = sbrlib.load_policy("ballchase-network")
+    assert isinstance(policy, GreedyNetworkPolicy) and policy.net.in_size == 4
+    assert catches(policy, episodes=3, moving_ball=True) == 3
