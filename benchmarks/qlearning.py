@@ -1,0 +1,95 @@
+"""Q-learning on the ball chase: training time and test catches of the shipped tables, and the
+report's Q1 (4 states) and Q2 (45 states) runs side by side with the report's own figures.
+
+Every test runs the greedy policy (epsilon 0) for 50 episodes on seeds 0..49, which no training
+or tuning run used (training uses seeds 100_000 and up; the discretisers were chosen on seeds
+50_000 and up). Test returns are the env's unshaped task reward (+10 for the catch, -0.01 a step,
+1000 steps at most), whatever the training reward was, so that every row is scored alike. The
+report's rows are its own printed figures, scored by its own test loop (see the chapter on why
+they are not comparable one to one). Training times: wall and CPU seconds.
+"""
+
+import time
+
+import gymnasium
+import numpy as np
+import torch
+
+import sbrlib
+from sbrlib.discretisers import ReportFortyFive, ReportFourStates, TablePolicy
+from sbrlib.episode import run_env_episode
+from sbrlib.qlearning import SHIPPED, train, train_shipped
+from sbrlib.shipped import MODELS_SHIPPED
+
+TEST_SEEDS = range(50)
+REPORT_EPISODES = 300  # epsilon reaches 0.01 after 228 of them
+REPORT = {  # the report's printed test figures: mean, std, catches of 50, max, worst
+    "Q1": (51.29, 221.73, "3", 1000.0, -11.81),
+    "Q2": (-514.68, 1969.40, "?", 34.77, -10000.0),
+}
+
+
+def test(policy, moving_ball: bool) -> dict:
+    env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving_ball)
+    episodes = [run_env_episode(policy, env, seed) for seed in TEST_SEEDS]
+    returns = np.array([e.total_reward for e in episodes])
+    return {"mean": returns.mean(), "std": returns.std(), "caught": sum(e.terminated for e in
+                                                                          episodes),
+            "max": returns.max(), "worst": returns.min(),
+            "steps": np.mean([e.steps for e in episodes])}
+
+
+def row(name: str, figures: dict, seconds: tuple[float, float] | None = None) -> str:
+    took = "" if seconds is None else f"{seconds[0]:7.1f} s {seconds[1]:6.1f} s"
+    return (f"{name:<44} {figures['mean']:9.2f} {figures['std']:8.2f} {figures['caught']:>5}/50"
+            f" {figures['max']:8.2f} {figures['worst']:9.2f} {figures['steps']:7.1f} {took}")
+
+
+HEADER = (f"{'':<44} {'mean':>9} {'std':>8} {'caught':>8} {'max':>8} {'worst':>9} "
+          f"{'steps':>7} {'train wall':>10} {'cpu':>7}")
+
+
+def main() -> None:
+    torch.set_num_threads(1)
+    print("== The shipped tables (python -m sbrlib.shipped ballchase-fixed ballchase-moving), "
+          "retrained and tested")
+    print(HEADER)
+    for name in SHIPPED:
+        cpu = time.process_time()
+        policy, log = train_shipped(name, progress=False)
+        cpu = time.process_time() - cpu
+        same = np.array_equal(policy.q, TablePolicy.load(MODELS_SHIPPED[name].path).q)
+        moving = SHIPPED[name][0]["moving_ball"]
+        shipped = test(sbrlib.load_policy(name), moving)
+        label = f"{name} ({log.episodes} episodes, {policy.discretiser.n_states} states)"
+        print(row(label, shipped, (log.seconds, cpu)))
+        print(f"    {log.steps} training steps; retrained table equals the shipped one bit for "
+              f"bit: {same}")
+
+    print(f"\n== The report's runs ({REPORT_EPISODES} training episodes, the report's epsilon "
+          "decay, alpha 0.1, gamma 0.99)")
+    print(HEADER)
+    runs = {
+        "Q1": [("Q1 as printed (deg - rad), shaped", ReportFourStates(as_printed=True), True),
+               ("Q1 as printed (deg - rad), unshaped", ReportFourStates(as_printed=True), False),
+               ("Q1 as described (bearing), shaped", ReportFourStates(), True),
+               ("Q1 as described (bearing), unshaped", ReportFourStates(), False)],
+        "Q2": [("Q2 45 states, shaped", ReportFortyFive(), True),
+               ("Q2 45 states, unshaped", ReportFortyFive(), False),
+               ("Q2 4 states (bearing), unshaped", ReportFourStates(), False)],
+    }
+    for question, variants in runs.items():
+        mean, std, caught, best, worst = REPORT[question]
+        print(f"{'the report, ' + question + ' (its own test loop)':<44} {mean:9.2f} {std:8.2f} "
+              f"{caught:>5}/50 {best:8.2f} {worst:9.2f} {'':>7}")
+        moving = question == "Q2"
+        for name, discretiser, shaping in variants:
+            env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving, shaping=shaping)
+            start, cpu = time.perf_counter(), time.process_time()
+            log = train(env, discretiser, episodes=REPORT_EPISODES, progress=False)
+            seconds = (time.perf_counter() - start, time.process_time() - cpu)
+            print(row(name, test(TablePolicy(log.q, discretiser), moving), seconds))
+
+
+if __name__ == "__main__":
+    main()
