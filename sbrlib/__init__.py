@@ -47,6 +47,7 @@ _HOMES = {
     "body_velocity": "sbrlib.omni",
     "run_env_episode": "sbrlib.episode",
     "TablePolicy": "sbrlib.discretisers",
+    "GreedyNetworkPolicy": "sbrlib.policies",
     "q_update": "sbrlib.qlearning",
     "steps_to_catch": "sbrlib.steps_to_catch",
 }
