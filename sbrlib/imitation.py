@@ -33,6 +33,7 @@ from sbrlib.evaluation import reset_policy
 from sbrlib.networks import Net
 from sbrlib.pid import Pid
 from sbrlib.policies import NetworkPolicy
+from sbrlib.progress import finish_early
 from sbrlib.robot import Robot
 from sbrlib.sensing import Features
 from sbrlib.validation import require_count
@@ -104,8 +105,9 @@ def fit(net: torch.nn.Module, data: LabelledStates, lr: float = LEARNING_RATE,
     # The net outputs log-probabilities; log_softmax leaves them unchanged, so this is their NLL.
     loss_fn = torch.nn.CrossEntropyLoss(label_smoothing=label_smoothing)
     losses: list[float] = []
-    bar = tqdm(range(max_epochs), desc="fitting", disable=not progress)
-    for _ in bar:
+    # a bar that is updated, not iterated: breaking out of a tqdm iterator marks it failed
+    bar = tqdm(total=max_epochs, desc="fitting", disable=not progress)
+    for _ in range(max_epochs):
         order = torch.randperm(len(y), generator=generator)
         total = 0.0
         for start in range(0, len(y), batch_size):
@@ -116,9 +118,11 @@ def fit(net: torch.nn.Module, data: LabelledStates, lr: float = LEARNING_RATE,
             optimizer.step()
             total += loss.item() * len(batch)
         losses.append(total / len(y))
+        bar.update(1)
         bar.set_postfix(loss=f"{losses[-1]:.3f}")
         if losses[-1] < loss_threshold:
             break
+    finish_early(bar)  # a bar that stopped below the threshold ends finished, not red
     if log_path is not None:
         _write_loss_log(log_path, losses)
     return losses
