@@ -62,6 +62,11 @@ def _register_envs() -> None:
     from sbrlib.env import register
 
     register()
+    # Glue until the Chapter 6 port lands: sbrlib.qlearning (copied unchanged from the ch6 branch,
+    # used by Chapter 7) and its tests expect import sbrlib to register sbrlib/BallChase-v0.
+    from sbrlib.ballchase import register as register_ballchase
+
+    register_ballchase()
 
 
 _register_envs()  # gymnasium.make("sbrlib/...") works after import sbrlib

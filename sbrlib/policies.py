@@ -8,6 +8,8 @@ probable one (greedy) or samples one. The shipped networks are loaded by
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import torch
 
@@ -85,3 +87,11 @@ def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None
     with torch.no_grad():
         probabilities = net(torch.from_numpy(np.array(rows))).exp()
     return probabilities.max(dim=1).values.numpy()
+
+
+# --- Glue for Chapter 6's sbrlib.qlearning, which Chapter 7 uses as the ch6 branch has it -----
+# sbrlib/qlearning.py (copied unchanged from the ch6 branch) imports this name to know where its
+# ball-chase tables go; the Chapter 6 port registers those tables in sbrlib.shipped instead and
+# drops this dict.
+CHECKPOINTS = {name: Path(__file__).parent / "models" / file for name, file in (
+    ("ballchase-fixed", "ballchase_fixed.npz"), ("ballchase-moving", "ballchase_moving.npz"))}

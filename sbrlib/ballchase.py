@@ -1,0 +1,197 @@
+"""The ball chase as a gymnasium environment, registered as ``sbrlib/BallChase-v0``.
+
+The physics, its units and every number are specified in :mod:`sbrlib.omni` (a square arena 4 m
+wide, a three-wheeled omni robot, a ball of radius 5 cm, 10 Hz control); this is its gymnasium
+face, in gymnasium's order:
+
+Action space: ``Discrete(27)``; action ``a`` sets the three wheel speeds to
+``sbrlib.omni.ACTIONS[a]``, every wheel at -0.5, 0 or 0.5 in ``itertools.product`` order (the
+report's order): 0 = (-0.5, -0.5, -0.5), 13 = (0, 0, 0) stands still, 26 = (0.5, 0.5, 0.5) spins
+on the spot, 11 = (0, -0.5, 0.5) drives straight ahead at 1.15 m/s. An action that is not an
+integer in [0, 26] raises ``ValueError`` and changes nothing.
+
+Observation space, a float32 ``Box``:
+
+- ``observation="absolute"`` (default), shape (7,): robot x, y (m, in [-2, 2]), robot heading
+  (rad, [-pi, pi), 0 facing +x), ball x, y (m, [-2, 2]), ball vx, vy (m/s, [-0.7, 0.7]; 0 for a
+  fixed ball). The origin is the arena's centre, x to the right, y up.
+- ``observation="relative"``, shape (4,): the ball as the robot sees it, in the robot's own frame
+  (forward, to its left): the ball's position (m, [-5.66, 5.66], the arena's diagonal) and its
+  velocity (m/s, [-0.7, 0.7]; the ball's own velocity turned into that frame, not the velocity
+  relative to the robot). Same physics; only what the policy sees changes.
+
+Rewards: +10 on the step that catches the ball, -0.01 on every other step (the report's). So a
+catch after T steps returns ``10 - 0.01 (T - 1)`` and an episode cut off at 1000 steps returns
+-10. ``shaping=True`` replaces them with the report's shaped rewards, which, as in its code, are
+a chain: the first that applies is paid.
+
+- fixed ball (the report's Q1): +10 for the catch; else -0.01 if the action differs from the
+  previous step's (not on the first step); else +0.1 if the distance to the ball shrank; else
+  -0.01. (The "turn penalty" is the step cost itself: changing the action only forgoes the bonus.)
+- moving ball (Q2): +10 for the catch; else +0.1 if the robot's speed towards the ball rose (its
+  displacement over the step divided by 0.1 s, along the line to the ball); else -0.01. The
+  report's -10 for leaving the arena has no counterpart here: the walls keep the robot in.
+
+Neither is potential-based shaping: +0.1 for coming closer and -0.01 for backing off pays +0.09
+for every two steps of dithering, so shaping can change which policy is best.
+
+Start state: robot and ball uniform in the arena, at least 0.5 m apart, random heading; a moving
+ball rolls at 0.3 to 0.7 m/s (:mod:`sbrlib.omni` has the details). Drawn from ``self.np_random``.
+
+Episode end: ``terminated`` on the step the robot catches the ball (their centres within 20 cm;
+``info["caught"]`` is True on that step only), ``truncated`` after 1000 steps (the registered
+``max_episode_steps``, and the env itself stops there too).
+
+``render_mode="rgb_array"``: ``render()`` returns a (308, 308, 3) uint8 top view
+(:mod:`sbrlib.omni_drawing`); show episodes with ``sbrlib.show_gif(frames)``.
+
+    env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=True, render_mode="rgb_array")
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from sbrlib.omni import ACTIONS, PARAMS, OmniArena, OmniParams
+from sbrlib.omni_drawing import draw_frame
+
+ENV_ID = "sbrlib/BallChase-v0"
+OBSERVATIONS = ("absolute", "relative")
+
+
+class BallChaseEnv(gymnasium.Env):
+    """The omni robot chases a ball; see the module docstring.
+
+    Args:
+        moving_ball: the ball rolls and bounces off the walls (False: it lies still).
+        shaping: the report's shaped rewards instead of +10 / -0.01.
+        observation: "absolute" (7 numbers) or "relative" (4, in the robot's frame).
+        render_mode: None or "rgb_array".
+        params: the simulation's numbers (default :data:`sbrlib.omni.PARAMS`).
+
+    Raises:
+        ValueError: a flag that is not a real bool, an unknown observation or render mode.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / PARAMS.control_dt)}
+
+    def __init__(self, moving_ball: bool = False, shaping: bool = False,
+                 observation: str = "absolute", render_mode: str | None = None,
+                 params: OmniParams = PARAMS):
+        for name, flag in (("moving_ball", moving_ball), ("shaping", shaping)):
+            if type(flag) is not bool:
+                raise ValueError(f"{name} must be True or False, got {flag!r}")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.moving_ball, self.shaping, self.observation = moving_ball, shaping, observation
+        self.render_mode = render_mode
+        self.params = params
+        self.arena = OmniArena(moving_ball, params)
+        self._moves = [self.arena.move_for(wheels) for wheels in ACTIONS]
+        self.action_space = spaces.Discrete(len(ACTIONS))
+        speed = params.ball_speed[1]
+        if observation == "absolute":
+            h = params.half
+            high = np.array([h, h, math.pi, h, h, speed, speed], dtype=np.float32)
+        else:
+            far = params.arena_size * math.sqrt(2)
+            high = np.array([far, far, speed, speed], dtype=np.float32)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self._previous_action: int | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode from a random start drawn from ``self.np_random``.
+
+        ``options`` may fix the start: ``{"robot_pose": (x, y, heading), "ball_position": (x, y),
+        "ball_velocity": (vx, vy)}`` (any of them; see :meth:`sbrlib.omni.OmniArena.reset`).
+        """
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"robot_pose", "ball_position", "ball_velocity"})
+        if unknown:
+            raise ValueError(f"unknown reset options {unknown}; use robot_pose, ball_position, "
+                             "ball_velocity")
+        self.arena.reset(self.np_random, **options)
+        self._previous_action = None
+        self._toward = 0.0
+        return self._observe(self.arena.state()), {"caught": False}
+
+    def step(self, action):
+        """One 0.1 s control step: (observation, reward, terminated, truncated, info)."""
+        index = _check_action(action)
+        arena = self.arena
+        if self.shaping:
+            before = arena.state()
+        caught = arena.advance(self._moves[index])
+        state = arena.state()
+        if caught:
+            reward = self.params.catch_reward
+        elif self.shaping:
+            reward = self._shaped_reward(before, state, index)
+        else:
+            reward = self.params.step_reward
+        self._previous_action = index
+        return (self._observe(state), reward, caught, arena.truncated, {"caught": caught})
+
+    def _shaped_reward(self, before, after, index: int) -> float:
+        """The report's chain for a step that did not catch the ball (module docstring)."""
+        step, bonus = self.params.step_reward, self.params.approach_reward
+        rx, ry, _, bx, by = after[:5]
+        distance = math.hypot(bx - rx, by - ry)
+        if not self.moving_ball:
+            if self._previous_action is not None and index != self._previous_action:
+                return step
+            was = math.hypot(before[3] - before[0], before[4] - before[1])
+            return bonus if distance < was else step
+        toward = ((rx - before[0]) * (bx - rx) + (ry - before[1]) * (by - ry)) / (
+            distance * self.params.control_dt)
+        rose, self._toward = toward > self._toward, toward
+        return bonus if rose else step
+
+    def _observe(self, state) -> np.ndarray:
+        if self.observation == "absolute":
+            return np.array(state, dtype=np.float32)
+        return np.array(relative_view(state), dtype=np.float32)
+
+    def render(self) -> np.ndarray | None:
+        """The current top view, uint8 array (308, 308, 3), in render_mode "rgb_array"."""
+        if self.render_mode != "rgb_array":
+            return None
+        return draw_frame(self.arena)
+
+
+def relative_view(state) -> tuple[float, float, float, float]:
+    """An absolute observation (7,) -> the relative one: (ball forward, left m, ball velocity
+    forward, left m/s) in the robot's frame."""
+    x, y, heading, bx, by, vx, vy = (float(v) for v in state)
+    cos, sin = math.cos(heading), math.sin(heading)
+    dx, dy = bx - x, by - y
+    return (cos * dx + sin * dy, -sin * dx + cos * dy, cos * vx + sin * vy, -sin * vx + cos * vy)
+
+
+def _check_action(action) -> int:
+    """The action as an int in [0, 26]; ValueError otherwise (before anything changes)."""
+    if type(action) is int or isinstance(action, np.integer):
+        index = int(action)
+    elif isinstance(action, np.ndarray) and action.shape == () and \
+            np.issubdtype(action.dtype, np.integer):
+        index = int(action)
+    else:
+        raise ValueError(f"the action must be an integer in [0, {len(ACTIONS) - 1}] (an index "
+                         f"into sbrlib.omni.ACTIONS), got {action!r}")
+    if not 0 <= index < len(ACTIONS):
+        raise ValueError(f"the action must be an integer in [0, {len(ACTIONS) - 1}], got {index}")
+    return index
+
+
+def register() -> None:
+    """Register ``ENV_ID`` with gymnasium (done once by ``import sbrlib``)."""
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(id=ENV_ID, entry_point="sbrlib.ballchase:BallChaseEnv",
+                           max_episode_steps=PARAMS.episode_steps)
