@@ -40,6 +40,8 @@ _HOMES = {
     "reinforce_step": "sbrlib.reinforce",
     "batch_mean_returns": "sbrlib.reinforce",
     "load_policy": "sbrlib.shipped",
+    # Chapter 7
+    "QNet": "sbrlib.networks",
 }
 
 __all__ = sorted(_HOMES)

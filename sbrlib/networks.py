@@ -1,4 +1,5 @@
-"""Small MLPs and their checkpoints: the policy network ``Net`` of the homework.
+"""Small MLPs and their checkpoints: the policy network ``Net`` of the homework, and ``QNet``, the
+Q-network of DQN (:mod:`sbrlib.dqn`).
 
 A network maps inputs of shape (batch, in_size), or one input of shape (in_size,), through
 ``hidden_layers`` ReLU layers of width ``hidden_size`` to ``out_size`` outputs. Checkpoints are
@@ -140,6 +141,17 @@ class Net(MLP):
         """
         temperature = require_number("temperature", temperature, 0.0, include_low=False)
         return torch.log_softmax(self(inputs) / temperature, dim=-1)
+
+
+class QNet(MLP):
+    """DQN's Q-network: an MLP with a plain linear output, one estimated return Q(s, a) per action.
+
+    ``forward`` maps observations of shape (batch, in_size) to Q-values of shape
+    (batch, out_size). A Q-value is any real number (CartPole-v1's discounted returns approach
+    1 / (1 - gamma) = 100 for gamma = 0.99), so it passes through no softmax. Same arguments as
+    :class:`Net`; its checkpoints have the same keys, so what a file holds is said by the model
+    that ships it (:mod:`sbrlib.shipped`).
+    """
 
 
 def read_checkpoint(path) -> dict[str, torch.Tensor]:

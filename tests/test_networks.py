@@ -143,3 +143,21 @@ def test_bad_sizes(kwargs):
     sizes = {"in_size": 4, "out_size": 7, "hidden_size": 8} | kwargs
     with pytest.raises(ValueError, match="must be an integer"):
         Net(**sizes)
+
+
+def test_qnet_outputs_plain_q_values_and_round_trips(tmp_path):
+    from sbrlib.networks import QNet
+
+    torch.manual_seed(0)
+    net = QNet(4, 2, hidden_size=8, hidden_layers=2)
+    assert [type(m).__name__ for m in net.layers] == ["Linear", "ReLU", "Linear", "ReLU",
+                                                      "Linear"]
+    assert net.in_size == 4 and net.out_size == 2
+    with torch.no_grad():
+        net.layers[-1].bias.fill_(100.0)  # Q-values are any numbers: no softmax squashes them
+    assert net(torch.randn(3, 4)).min() > 50
+    net.save(tmp_path / "q.pt")
+    rebuilt = QNet.from_checkpoint(tmp_path / "q.pt", in_size=4, out_size=2)
+    assert isinstance(rebuilt, QNet) and rebuilt.same_weights(net)
+    with pytest.raises(ValueError, match="has 2 outputs, 3 are needed"):
+        QNet.from_checkpoint(tmp_path / "q.pt", out_size=3)
