@@ -42,6 +42,7 @@ _HOMES = {
     "load_policy": "sbrlib.shipped",
     # Chapter 7
     "QNet": "sbrlib.networks",
+    "run_env_episode": "sbrlib.evaluation",
 }
 
 __all__ = sorted(_HOMES)

@@ -1,9 +1,11 @@
-"""Running policies on the robot: one recorded episode, or a success count over seeded episodes.
+"""Running policies on the robot: one recorded episode, or a success count over seeded episodes;
+and one recorded episode of any gymnasium env (:func:`run_env_episode`).
 
 A policy is any callable ``policy(observation) -> motor command`` (observation: float array (3,),
 ``(left_sensor cm, right_sensor cm, motor_encoder deg)``); if it has a ``reset()`` method, that is
 called at the start of every episode. Episode ``i`` of a run with ``seed`` uses seed ``seed + i``,
 the same start as ``CartPole().reset(seed=seed + i)`` or ``env.reset(seed=seed + i)``.
+On a gymnasium env the policy maps the env's observation to one of its actions.
 """
 
 from __future__ import annotations
@@ -83,3 +85,37 @@ def reset_policy(policy) -> None:
     reset = getattr(policy, "reset", None)
     if callable(reset):
         reset()
+
+
+def run_env_episode(policy, env, seed: int, render: bool = False) -> Episode:
+    """Run ``policy(observation) -> action`` on the gymnasium ``env`` for one episode from
+    ``env.reset(seed=seed)`` until it terminates or is truncated, and record it (``reset_policy``
+    first). ``render`` records ``env.render()`` after the reset and after every step; it needs an
+    env made with ``render_mode="rgb_array"``.
+
+    Returns an :class:`~sbrlib.episode.Episode`: observations (T+1, ...), actions (T, ...),
+    rewards float (T,), terminated (the task ended it: the robot fell, the pole fell); on the
+    robot's envs a balanced episode is one that did not terminate.
+
+    Raises:
+        ValueError: a seed that is not an integer >= 0, ``render`` not True or False or without
+            an rgb_array env, or (from the env) an action outside its action space.
+    """
+    seed = require_count("seed", seed, least=0)
+    if require_flag("render", render) and env.render_mode != "rgb_array":
+        raise ValueError("render=True needs an env made with render_mode='rgb_array'")
+    reset_policy(policy)
+    observation, _ = env.reset(seed=seed)
+    observations, actions, rewards = [observation], [], []
+    frames = [env.render()] if render else []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        action = policy(observation)
+        observation, reward, terminated, truncated, _ = env.step(action)
+        observations.append(observation)
+        actions.append(action)
+        rewards.append(float(reward))
+        if render:
+            frames.append(env.render())
+    return Episode(observations=np.array(observations), actions=np.array(actions),
+                   rewards=np.array(rewards), terminated=bool(terminated), frames=frames)

@@ -1,11 +1,13 @@
-"""Running policies: recorded episodes, success counts, seeds shared with CartPole and the env."""
+"""Running policies: recorded episodes, success counts, seeds shared with CartPole and the env;
+recorded episodes of any gymnasium env."""
 
 import gymnasium
 import numpy as np
 import pytest
 
 import sbrlib  # noqa: F401  (registers the env)
-from sbrlib.evaluation import evaluate, run_episode
+from sbrlib.env import DISCRETE_ENV_ID
+from sbrlib.evaluation import evaluate, run_env_episode, run_episode
 from sbrlib.homework import CartPole
 from sbrlib.pid import Pid
 
@@ -55,3 +57,38 @@ def test_evaluate_needs_a_positive_episode_count(bad):
 def test_a_policy_that_answers_a_bool_is_refused():
     with pytest.raises(ValueError, match="action must be a number"):
         run_episode(lambda observation: True)
+
+
+def test_run_env_episode_records_a_gymnasium_episode():
+    class Counting:  # pushes right; counts its resets
+        resets = 0
+
+        def reset(self):
+            self.resets += 1
+
+        def __call__(self, observation):
+            return 1
+
+    policy, env = Counting(), gymnasium.make("CartPole-v1")
+    episode = run_env_episode(policy, env, seed=3)
+    assert policy.resets == 1 and episode.terminated and episode.frames == []
+    assert episode.observations.shape == (episode.steps + 1, 4)
+    assert episode.actions.tolist() == [1] * episode.steps
+    assert episode.rewards.tolist() == [1.0] * episode.steps  # CartPole pays the last step too
+    np.testing.assert_array_equal(episode.observations[0], env.reset(seed=3)[0])
+    assert run_env_episode(policy, env, seed=3) == episode
+    for kwargs, message in (({"seed": -1}, "seed must be an integer >= 0"),
+                            ({"seed": 0, "render": True}, "render_mode='rgb_array'"),
+                            ({"seed": 0, "render": "yes"}, "render must be True or False")):
+        with pytest.raises(ValueError, match=message):
+            run_env_episode(policy, env, **kwargs)
+
+
+def test_run_env_episode_on_the_robot_env_is_run_episode():
+    env = gymnasium.make(DISCRETE_ENV_ID, render_mode="rgb_array")
+    episode = run_env_episode(lambda observation: 11, env, seed=4, render=True)  # motor off
+    robot = run_episode(still, seed=4)
+    assert episode.steps == robot.steps and episode.terminated == robot.terminated
+    np.testing.assert_array_equal(episode.rewards, robot.rewards)
+    np.testing.assert_array_equal(episode.observations, robot.observations.astype(np.float32))
+    assert len(episode.frames) == episode.steps + 1 and episode.frames[0].shape == (200, 400, 3)
