@@ -42,6 +42,7 @@ _HOMES = {
     "load_policy": "sbrlib.shipped",
     # Chapter 7
     "QNet": "sbrlib.networks",
+    "GreedyPolicy": "sbrlib.policies",
     "run_env_episode": "sbrlib.evaluation",
 }
 

@@ -2,7 +2,9 @@
 
 The network sees :class:`sbrlib.sensing.Features` of the observation (the memory of the rate and
 the integral lives there), scores every command of ``actions`` and the policy takes the most
-probable one (greedy) or samples one. The shipped networks are loaded by
+probable one (greedy) or samples one. On a gymnasium env that observes what the network reads
+(CartPole-v1, the discrete robot env's features), :class:`GreedyPolicy` takes the index of the
+action the network scores highest. The shipped networks are loaded by
 :func:`sbrlib.shipped.load_policy`.
 """
 
@@ -70,6 +72,30 @@ class NetworkPolicy:
                                               generator=self.generator))
         self.last_index = index
         return float(self.actions[index])
+
+
+class GreedyPolicy:
+    """``policy(observation) -> action index``: the action a network scores highest, on a
+    gymnasium env whose observation is the network's input (CartPole-v1's 4 numbers; the discrete
+    robot env made with ``observation="features"``). For a :class:`~sbrlib.networks.QNet` that is
+    argmax_a Q(s, a), for a :class:`~sbrlib.networks.Net` its most probable action; the same
+    choice as :func:`sbrlib.reinforce.run_episodes` with ``greedy=True``. It has no memory.
+
+    Raises:
+        ValueError: (when called) an observation that is not ``net.in_size`` numbers.
+    """
+
+    def __init__(self, net: torch.nn.Module):
+        self.net = net
+        self.in_size = net.in_size
+
+    def __call__(self, observation) -> int:
+        inputs = torch.as_tensor(np.asarray(observation, dtype=np.float32))
+        if inputs.shape != (self.in_size,):
+            raise ValueError(f"this policy reads observations of {self.in_size} numbers, got "
+                             f"shape {tuple(inputs.shape)}")
+        with torch.no_grad():  # as a batch of one, like the batched episodes
+            return int(torch.argmax(self.net(inputs[None])[0]))
 
 
 def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None) -> np.ndarray:

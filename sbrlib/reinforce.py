@@ -62,11 +62,16 @@ def survived(episode: Episode) -> bool:
     return not episode.terminated
 
 
-def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
+def run_episodes(net: Net, envs, seeds, generator: torch.Generator | None,
                  temperature: float = TEMPERATURE, greedy: bool = False) -> list[Episode]:
     """One seeded episode on each env, side by side, every action sampled from the tempered
     policy (or, with ``greedy``, its most probable action) with one network call per step for all
     envs still running.
+
+    With ``greedy`` the action is the one the network scores highest, so any network scoring the
+    actions will do: a :class:`~sbrlib.networks.Net` (its most probable action, whatever the
+    temperature) or a :class:`~sbrlib.networks.QNet` (its largest Q-value; DQN's validation
+    episodes run here); ``generator`` is then not used and may be None.
 
     Returns one :class:`~sbrlib.episode.Episode` per env: observations float32 (T+1, in_size),
     action indices int64 (T,), rewards float (T,).
@@ -79,12 +84,11 @@ def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
     while running:
         inputs = torch.from_numpy(np.stack([seen[i][-1] for i in running]).astype(np.float32))
         with torch.no_grad():
-            log_probabilities = net.log_probabilities(inputs, temperature)
-        if greedy:
-            chosen = log_probabilities.argmax(dim=1).tolist()
-        else:
-            chosen = torch.multinomial(log_probabilities.exp(), 1,
-                                       generator=generator)[:, 0].tolist()
+            if greedy:  # softmax and temperature keep the order of the scores
+                chosen = net(inputs).argmax(dim=1).tolist()
+            else:
+                chosen = torch.multinomial(net.log_probabilities(inputs, temperature).exp(), 1,
+                                           generator=generator)[:, 0].tolist()
         still = []
         for i, action in zip(running, chosen, strict=True):
             observation, reward, terminated[i], truncated, _ = envs[i].step(action)

@@ -53,3 +53,18 @@ def test_chosen_probabilities_replay_the_features():
     assert probabilities.shape == (50,)
     np.testing.assert_allclose(probabilities, np.e**5 / (np.e**5 + 22), rtol=1e-5)
     assert chosen_probabilities(_net_preferring(3), [episode]).shape == (800,)
+
+
+def test_greedy_policy_returns_the_index_of_the_highest_score():
+    from sbrlib.networks import QNet
+    from sbrlib.policies import GreedyPolicy
+
+    net = QNet(4, 3, hidden_size=2, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-1].bias.copy_(torch.tensor([0.5, -2.0, 0.7]))
+    policy = GreedyPolicy(net)
+    assert policy(np.zeros(4)) == 2 and type(policy(np.zeros(4))) is int
+    with pytest.raises(ValueError, match="observations of 4 numbers"):
+        policy(np.zeros(3))

@@ -214,3 +214,16 @@ def test_train_stops_after_the_streak():
     assert log.returns == [800.0, 800.0]
     with pytest.raises(ValueError, match="batch_episodes"):
         train(net, batch_episodes=0, max_episodes=1, progress=False)
+
+
+# --- Chapter 7: CartPole-v1, and greedy episodes of any network scoring the actions -------------
+def test_greedy_episodes_take_the_highest_score_of_a_q_network_too():
+    from sbrlib.networks import QNet
+
+    net = QNet(4, 2, hidden_size=2, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-1].bias.copy_(torch.tensor([-3.0, 5.0]))  # always action 1: push right
+    [episode] = run_episodes(net, [gymnasium.make("CartPole-v1")], [0], None, greedy=True)
+    assert set(episode.actions.tolist()) == {1} and episode.terminated and episode.steps < 60
