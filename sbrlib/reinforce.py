@@ -21,6 +21,8 @@ without normalisation). Baselines (``baseline=``):
 
 The hyperparameters below are Chapter 5's: the imitation network improved on the harder robot
 (``sbrlib/SelfBalancingRobotDiscrete-v0``, ``harder=True``, ``observation="features"``).
+Chapter 7's, for gymnasium's CartPole-v1, follow them: :data:`CARTPOLE` (what solves it, the
+shipped ``cartpole-reinforce``) and :data:`LECTURE` (the lecture's run, exactly as given).
 """
 
 from __future__ import annotations
@@ -57,8 +59,31 @@ def harder_robot() -> gymnasium.Env:
     return gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
 
 
+def cartpole() -> gymnasium.Env:
+    """Chapter 7's first env, gymnasium's CartPole-v1 (4 numbers observed, 2 actions, +1 a step,
+    at most 500 steps)."""
+    return gymnasium.make("CartPole-v1")
+
+
+#: What solves CartPole-v1 (the shipped ``cartpole-reinforce``): ``Net(**CARTPOLE_NET)`` from
+#: torch seed 0, then ``train(net, cartpole, **CARTPOLE)``. A wider network than the lecture's,
+#: a larger step, a longer horizon (gamma 0.99: ~100 steps, 2 s, ahead) and Chapter 5's baseline;
+#: it stops after 10 episodes in a row that run to the 500-step limit (about 600-800 episodes).
+CARTPOLE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 32, "hidden_layers": 1}
+CARTPOLE = {"gamma": 0.99, "lr": 0.01, "batch_episodes": 10, "baseline": "batch_mean",
+            "normalise": True, "max_grad_norm": None, "success_streak": 10,
+            "max_episodes": 3000}
+#: The lecture's run (Geron's variant of REINFORCE): 4 hidden units, 25 iterations of 5
+#: episodes, Adam with lr 0.002, Geron's normalised returns (the mean baseline, normalised) with
+#: gamma 0.95, no early stop (a streak longer than the run).
+LECTURE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 4, "hidden_layers": 1}
+LECTURE = {"gamma": 0.95, "lr": 0.002, "batch_episodes": 5, "baseline": "mean",
+           "normalise": True, "max_grad_norm": None, "success_streak": 126, "max_episodes": 125}
+
+
 def survived(episode: Episode) -> bool:
-    """Success for balancing tasks: the episode ran to its step limit without terminating."""
+    """Success for balancing tasks: the episode ran to its step limit without terminating (the
+    robot's 800 steps, CartPole-v1's 500)."""
     return not episode.terminated
 
 

@@ -227,3 +227,17 @@ def test_greedy_episodes_take_the_highest_score_of_a_q_network_too():
         net.layers[-1].bias.copy_(torch.tensor([-3.0, 5.0]))  # always action 1: push right
     [episode] = run_episodes(net, [gymnasium.make("CartPole-v1")], [0], None, greedy=True)
     assert set(episode.actions.tolist()) == {1} and episode.terminated and episode.steps < 60
+
+
+def test_the_cartpole_recipes_train_with_train():
+    from sbrlib.reinforce import CARTPOLE, CARTPOLE_NET, LECTURE, LECTURE_NET, cartpole
+
+    # the lecture's run, exactly: 25 gradient steps on batches of 5, no early stop
+    log = train(Net(**LECTURE_NET), cartpole, progress=False, **LECTURE)
+    assert log.episodes == 125 and not log.solved
+    assert LECTURE["success_streak"] > LECTURE["max_episodes"]
+    # the solving recipe, cut short: CartPole-v1's full episodes are successes (truncated at 500)
+    torch.manual_seed(0)
+    short = train(Net(**CARTPOLE_NET), cartpole, progress=False,
+                  **(CARTPOLE | {"max_episodes": 20}))
+    assert short.episodes == 20 and short.returns == [float(n) for n in short.lengths]
