@@ -44,6 +44,8 @@ _HOMES = {
     "QNet": "sbrlib.networks",
     "GreedyPolicy": "sbrlib.policies",
     "run_env_episode": "sbrlib.evaluation",
+    "draw_cartpole": "sbrlib.cartpole_drawing",
+    "cartpole_frames": "sbrlib.cartpole_drawing",
 }
 
 __all__ = sorted(_HOMES)
