@@ -319,3 +319,57 @@ def check_episode_returns(episode_returns) -> None:
     _check_returns_function(episode_returns, "episode_returns", cases, symbol="G")
     print(f"✓ episode_returns agrees with sbrlib.discounted_returns on {len(cases)} robot "
           "episodes, a balanced 800-step one included.")
+
+
+# --- Chapter 7: deep RL on CartPole -----------------------------------------------------------
+def check_action_values(action_values) -> None:
+    """Check ``action_values(rewards, gamma)``, the lecture's V(A_i) = r_i + gamma V(A_(i+1)), on
+    CartPole-v1 episodes (every step pays 1) and on other rewards, against
+    sbrlib.discounted_returns (Chapter 1's returns)."""
+    cases = [([1.0] * 12, 0.9), ([1.0] * 500, 0.99), ([1.0, 0.0, 2.0], 0.5), ([1.0], 0.9),
+             ([3.0, -1.0, 1.0], 1.0), ([1.0, 1.0], 0.0)]
+    _check_returns_function(action_values, "action_values", cases, symbol="V")
+    print(f"✓ action_values agrees with sbrlib.discounted_returns on {len(cases)} episodes: the "
+          "lecture's action values are Chapter 1's discounted returns.")
+
+
+def check_td_target(td_target) -> None:
+    """Check ``td_target(rewards, next_q_values, terminated, gamma)`` (torch tensors of shapes
+    (B,), (B, actions), (B,)) against sbrlib.dqn.td_target on hand-made and random batches."""
+    import torch
+
+    from sbrlib.dqn import td_target as reference
+
+    generator = torch.Generator().manual_seed(0)
+    cases = [(torch.tensor([1.0, 1.0, 0.5]), torch.tensor([[1.0, 3.0], [2.0, -1.0], [5.0, 4.0]]),
+              torch.tensor([0.0, 1.0, 0.0]), 0.9)]
+    for batch, actions, gamma in ((64, 2, 0.99), (5, 23, 0.5), (1, 3, 0.0)):
+        cases.append((torch.randint(0, 2, (batch,), generator=generator).float(),
+                      torch.randn(batch, actions, generator=generator) * 10,
+                      (torch.rand(batch, generator=generator) < 0.3).float(), gamma))
+    for rewards, next_q, terminated, gamma in cases:
+        got = td_target(rewards.clone(), next_q.clone(), terminated.clone(), gamma)
+        assert got is not None, "td_target returned None: did you forget `return`?"
+        want = reference(rewards, next_q, terminated, gamma)
+        got = torch.as_tensor(got, dtype=torch.float32)
+        assert tuple(got.shape) == tuple(want.shape), (
+            f"for a batch of {len(rewards)} expected one target per transition, shape "
+            f"{tuple(want.shape)}, got {tuple(got.shape)}. Hint: max over the actions is "
+            "next_q_values.max(dim=1).values")
+        if torch.allclose(got, want, atol=1e-5):
+            continue
+        best = next_q.max(dim=1).values
+        hint = "Hint: y = r + gamma * (1 - terminated) * max over a' of Q_target(s', a')."
+        if torch.allclose(got, rewards + gamma * best, atol=1e-5):
+            hint = ("A terminal next state has no future: multiply the bootstrap term by "
+                    "(1 - terminated).")
+        elif torch.allclose(got, rewards + gamma * (1 - terminated) * next_q.mean(dim=1),
+                            atol=1e-5):
+            hint = "Take the best next action (max over dim=1), not the average."
+        elif torch.allclose(got, rewards + (1 - terminated) * best, atol=1e-5):
+            hint = "The future is discounted: multiply by gamma."
+        raise AssertionError(f"on a batch of {len(rewards)} with gamma = {gamma}: expected "
+                             f"{_preview(np.round(want.numpy(), 4))}, got "
+                             f"{_preview(np.round(got.detach().numpy(), 4))}. {hint}")
+    print(f"✓ td_target agrees with sbrlib.dqn.td_target on {len(cases)} batches, terminal "
+          "transitions included.")

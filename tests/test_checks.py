@@ -169,3 +169,33 @@ def test_check_episode_returns_passes_a_correct_answer(capsys):
 def test_check_episode_returns_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
         checks.check_episode_returns(function)
+
+
+# --- Chapter 7 -------------------------------------------------------------------------------
+def test_check_action_values_passes_discounted_returns_and_catches_forward_sums(capsys):
+    from sbrlib import discounted_returns
+
+    checks.check_action_values(discounted_returns)
+    assert capsys.readouterr().out.startswith("✓ action_values")
+    with pytest.raises(AssertionError, match="work backwards"):
+        checks.check_action_values(lambda rewards, gamma: np.cumsum(rewards))
+
+
+@pytest.mark.parametrize(("function", "hint"), [
+    (lambda r, q, t, g: r + g * q.max(dim=1).values, "no future"),
+    (lambda r, q, t, g: r + g * (1 - t) * q.mean(dim=1), "not the average"),
+    (lambda r, q, t, g: r + (1 - t) * q.max(dim=1).values, "multiply by gamma"),
+    (lambda r, q, t, g: r[:, None] + g * (1 - t[:, None]) * q, "one target per transition"),
+    (lambda r, q, t, g: None, "forget `return`"),
+])
+def test_check_td_target_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check_td_target(function)
+
+
+def test_check_td_target_passes_sbrlib_and_a_numpy_answer(capsys):
+    from sbrlib.dqn import td_target
+
+    checks.check_td_target(td_target)
+    assert capsys.readouterr().out.startswith("✓ td_target")
+    checks.check_td_target(lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())
