@@ -23,6 +23,14 @@ specification is the docstring of :mod:`sbrlib.robot`):
 - ``harder=True``: a slower gearbox, sensor noise and a varied payload;
 - ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
 
+For a learner from outside the course: a learner for discrete actions (DQN) takes the Discrete
+env; one that expects actions in [-1, 1] takes the other wrapped in
+``gymnasium.wrappers.RescaleAction(env, -1.0, 1.0)``; either needs ``observation="features"``
+(or memory of its own) to see the tilt rate. Another history of the raw readings is a wrapper
+away (``gymnasium.wrappers.FrameStackObservation(env, 4)``), but with PPO it balanced few
+episodes when it was measured: normalising the drifting encoder hides its small differences.
+``benchmarks/dqn_robot.py`` and ``benchmarks/sb3_ppo_robot.py`` measure two such learners.
+
     env = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", harder=True,
                          observation="features")
 """
@@ -112,7 +120,9 @@ class SelfBalancingRobotEnv(gymnasium.Env):
 
 class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
     """The self-balancing robot with ``Discrete(23)`` actions, indices into
-    :data:`sbrlib.actions.MOTOR_COMMANDS`; otherwise as :class:`SelfBalancingRobotEnv`.
+    :data:`sbrlib.actions.MOTOR_COMMANDS`; otherwise as :class:`SelfBalancingRobotEnv`. An index
+    may come as a Python or numpy integer or an integer array of shape (1,) (what some learners
+    hand a single env).
 
     Raises:
         ValueError: (in ``step``) an action that is not an integer index in [0, 22].
@@ -125,11 +135,11 @@ class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
 
     def _command(self, action) -> float:
         index = np.asarray(action)
-        if index.shape != () or index.dtype.kind not in "iu" \
-                or not 0 <= int(index) < len(MOTOR_COMMANDS):
+        if index.shape not in ((), (1,)) or index.dtype.kind not in "iu" \
+                or not 0 <= int(index.reshape(-1)[0]) < len(MOTOR_COMMANDS):
             raise ValueError(f"the action must be an integer index in [0, "
                              f"{len(MOTOR_COMMANDS) - 1}] into MOTOR_COMMANDS, got {action!r}")
-        return float(MOTOR_COMMANDS[int(index)])
+        return float(MOTOR_COMMANDS[int(index.reshape(-1)[0])])
 
 
 def register() -> None:

@@ -136,3 +136,73 @@ def test_bad_kwargs_are_refused(kwargs, message):
     for env_id in (ENV_ID, DISCRETE_ENV_ID):
         with pytest.raises(ValueError, match=message):
             gymnasium.make(env_id, **kwargs)
+
+
+# --- taken over from the Chapter 7 branch -----------------------------------------------------
+@pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
+def test_both_envs_keep_their_defaults(env_id):
+    env = gymnasium.make(env_id)
+    assert env.unwrapped.observation == "sensors" and env.unwrapped.harder is False
+    assert env.observation_space.shape == (3,)
+    assert gymnasium.make(env_id, observation="features").observation_space.shape == (4,)
+
+
+def test_discrete_actions_may_be_numpy_integers_or_one_element_arrays():
+    discrete, continuous = gymnasium.make(DISCRETE_ENV_ID), gymnasium.make(ENV_ID)
+    discrete.reset(seed=6)
+    continuous.reset(seed=6)
+    for action in (np.int64(7), np.array([19]), np.uint8(11), np.array(3)):
+        a = discrete.step(action)
+        b = continuous.step(np.array([MOTOR_COMMANDS[int(np.asarray(action).reshape(-1)[0])]]))
+        np.testing.assert_array_equal(a[0], b[0])
+    assert discrete.unwrapped.robot.last_action == MOTOR_COMMANDS[3]
+
+
+@pytest.mark.parametrize("bad", [1.5, None, np.array([1.0]), np.array([[2]])])
+def test_discrete_env_refuses_these_too(bad):
+    env = gymnasium.make(DISCRETE_ENV_ID)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"integer index in \[0, 22\]"):
+        env.step(bad)
+
+
+def test_features_observation_is_worked_out_from_the_sensors():
+    """error = (left - right) / 3 cm, integral = sum(error_cm * 0.02) / 0.5, rate = the error's
+    change over 20 ms / 30 cm/s (0 at reset), encoder / 1000 deg."""
+    sensors = gymnasium.make(DISCRETE_ENV_ID)
+    features = gymnasium.make(DISCRETE_ENV_ID, observation="features")
+    raw, got = [sensors.reset(seed=2)[0]], [features.reset(seed=2)[0]]
+    for index in [14, 14, 8, 11]:
+        raw.append(sensors.step(index)[0])
+        got.append(features.step(index)[0])
+    raw, got = np.array(raw, dtype=float), np.array(got)
+    error = raw[:, 0] - raw[:, 1]
+    want = np.stack([error / 3.0, np.cumsum(error * 0.02) / 0.5,
+                     np.concatenate([[0.0], np.diff(error) / 0.02]) / 30.0, raw[:, 2] / 1000],
+                    axis=1)
+    np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-6)
+    assert got.dtype == np.float32
+    np.testing.assert_array_equal(features.reset(seed=2)[0], got[0])  # reset clears the memory
+
+
+def test_discrete_env_is_seeded_like_the_robot():
+    env = gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
+
+    def rollout(seed):
+        observations, done, i = [env.reset(seed=seed)[0]], False, 0
+        while not done:
+            observation, _, terminated, truncated, _ = env.step(10 + i % 3)
+            observations.append(observation)
+            done, i = terminated or truncated, i + 1
+        return np.array(observations)
+
+    first = rollout(9)
+    np.testing.assert_array_equal(first, rollout(9))
+    assert not np.array_equal(first[:2], rollout(10)[:2])
+
+
+@pytest.mark.filterwarnings("ignore:.*not in the possible render_modes:UserWarning")
+@pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
+def test_a_bad_render_mode_is_refused_through_make(env_id):
+    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+        gymnasium.make(env_id, render_mode="video")
