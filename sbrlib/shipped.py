@@ -4,7 +4,11 @@
 
 - ``"imitation"``: Chapter 4's DAgger network, a :class:`~sbrlib.policies.NetworkPolicy`;
 - ``"improved"``: Chapter 5's network, the imitation network improved by REINFORCE on the harder
-  robot.
+  robot;
+- ``"cartpole-reinforce"`` and ``"cartpole-dqn"``: Chapter 7's CartPole-v1 networks (REINFORCE,
+  DQN), and ``"robot-dqn"``: Chapter 7's DQN on ``sbrlib/SelfBalancingRobotDiscrete-v0`` made with
+  ``observation="features"``; each a :class:`~sbrlib.policies.GreedyPolicy`, a callable on its
+  env's observation returning an action index (0 or 1 on CartPole-v1).
 
 ``python -m sbrlib.shipped [NAME ...] [--out DIR]`` (``make models``) retrains the named models
 (all by default) with their seeded recipes, writes them (to ``sbrlib/models/`` or ``DIR``) and
@@ -24,11 +28,14 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+import gymnasium
+import numpy as np
 import torch
 
-from sbrlib.evaluation import evaluate
-from sbrlib.networks import Net
-from sbrlib.policies import NetworkPolicy
+from sbrlib.env import DISCRETE_ENV_ID
+from sbrlib.evaluation import evaluate, run_env_episode
+from sbrlib.networks import Net, QNet
+from sbrlib.policies import GreedyPolicy, NetworkPolicy
 
 MODELS = Path(__file__).parent / "models"
 #: Seeds of the held-out episodes every shipped robot model is scored on: five ranges of 50,
@@ -37,10 +44,31 @@ HELD_OUT_SEEDS = (10_000, 20_000, 30_000, 40_000, 50_000)
 HELD_OUT_EPISODES = 50
 
 
+#: Seeds of the 100 held-out CartPole-v1 episodes the CartPole models are scored on (training
+#: and validation use seeds from 100_000 on).
+CARTPOLE_HELD_OUT_SEEDS = range(10_000, 10_100)
+
+
 def held_out_successes(policy, harder: bool) -> int:
     """Balanced episodes of ``policy`` over the 250 held-out seeds (5 ranges of 50)."""
     return sum(evaluate(policy, HELD_OUT_EPISODES, harder=harder, seed=seed)
                for seed in HELD_OUT_SEEDS)
+
+
+def cartpole_held_out_mean(policy) -> float:
+    """The mean return of ``policy`` (CartPole-v1 observation -> 0 or 1) over the 100 held-out
+    CartPole-v1 episodes; CartPole-v1 counts as solved at 475."""
+    env = gymnasium.make("CartPole-v1")
+    return float(np.mean([run_env_episode(policy, env, seed).total_reward
+                          for seed in CARTPOLE_HELD_OUT_SEEDS]))
+
+
+def discrete_robot_held_out_successes(policy) -> int:
+    """Balanced episodes of ``policy`` (the discrete robot env's features observation -> action
+    index) over the 250 held-out normal seeds, the same starts as :func:`held_out_successes`."""
+    env = gymnasium.make(DISCRETE_ENV_ID, observation="features")
+    return sum(not run_env_episode(policy, env, seed + i).terminated
+               for seed in HELD_OUT_SEEDS for i in range(HELD_OUT_EPISODES))
 
 
 @dataclass(frozen=True)
@@ -48,17 +76,17 @@ class Model:
     """One shipped model: its file, how to load and retrain it, and the figure it promises.
 
     ``train(path)`` writes a retrained model to ``path``; ``load(path)`` makes the policy;
-    ``figure(policy)`` is the success count it is judged by, out of ``out_of``; a retrained model
-    must reach ``minimum``.
+    ``figure(policy)`` is the number it is judged by (a success count, or CartPole-v1's mean
+    return), out of ``out_of``; a retrained model must reach ``minimum``.
     """
 
     name: str
     file: str
     load: Callable[[Path], Callable]
     train: Callable[[Path], None]
-    figure: Callable[[Callable], int]
-    out_of: int
-    minimum: int
+    figure: Callable[[Callable], float]
+    out_of: float
+    minimum: float
     what: str
 
     @property
@@ -89,6 +117,39 @@ def _train_improved(path: Path) -> None:
     net.save(path)
 
 
+def _greedy_policy(path: Path) -> GreedyPolicy:
+    return GreedyPolicy(Net.from_checkpoint(path))
+
+
+def _greedy_q_policy(path: Path) -> GreedyPolicy:
+    return GreedyPolicy(QNet.from_checkpoint(path))
+
+
+def _train_cartpole_reinforce(path: Path) -> None:
+    from sbrlib.reinforce import CARTPOLE, CARTPOLE_NET, cartpole, train
+
+    torch.set_num_threads(1)
+    torch.manual_seed(0)
+    net = Net(**CARTPOLE_NET)
+    log = train(net, cartpole, **CARTPOLE)
+    if not log.solved:
+        print(f"cartpole-reinforce: REINFORCE did not reach its streak in {log.episodes} "
+              "episodes")
+    net.save(path)
+
+
+def _train_dqn(preset: str) -> Callable[[Path], None]:
+    def retrain(path: Path) -> None:
+        from sbrlib import dqn
+
+        torch.set_num_threads(1)
+        q_net, log = dqn.train(getattr(dqn, preset))
+        print(f"{log.steps} steps in {log.seconds:.0f} s, best validation mean "
+              f"{log.best_validation:g} at step {log.best_step}")
+        q_net.save(path)
+    return retrain
+
+
 MODELS_SHIPPED = {model.name: model for model in (
     Model("imitation", "imitation.pt", _network_policy, _train_imitation,
           lambda policy: held_out_successes(policy, harder=False), 250, 245,
@@ -96,6 +157,14 @@ MODELS_SHIPPED = {model.name: model for model in (
     Model("improved", "improved.pt", _network_policy, _train_improved,
           lambda policy: held_out_successes(policy, harder=True), 250, 225,
           "held-out harder episodes balanced"),
+    Model("cartpole-reinforce", "cartpole-reinforce.pt", _greedy_policy,
+          _train_cartpole_reinforce, cartpole_held_out_mean, 500, 475,
+          "mean return, 100 held-out CartPole-v1 episodes"),
+    Model("cartpole-dqn", "cartpole-dqn.pt", _greedy_q_policy, _train_dqn("CARTPOLE"),
+          cartpole_held_out_mean, 500, 475, "mean return, 100 held-out CartPole-v1 episodes"),
+    Model("robot-dqn", "robot-dqn.pt", _greedy_q_policy, _train_dqn("ROBOT"),
+          discrete_robot_held_out_successes, 250, 225,
+          "held-out normal episodes balanced (discrete env, features)"),
 )}
 
 
@@ -134,14 +203,14 @@ def main(argv: list[str] | None = None) -> int:
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(fresh, target)
             rows.append((model, shipped, retrained))
-    print("\nmodel        shipped   retrained  promised   what")
+    print("\nmodel                shipped   retrained  promised   what")
     ok = True
     for model, shipped, retrained in rows:
         passed = retrained >= model.minimum
         ok &= passed
-        before = "-" if shipped is None else f"{shipped}/{model.out_of}"
-        print(f"{model.name:<12} {before:>9} {retrained:>5}/{model.out_of:<5} "
-              f">= {model.minimum:<5} {model.what}: {'within tolerance' if passed else 'BELOW'}")
+        before = "-" if shipped is None else f"{shipped:g}/{model.out_of:g}"
+        print(f"{model.name:<18} {before:>11} {retrained:>7g}/{model.out_of:<5g} "
+              f">= {model.minimum:<5g} {model.what}: {'within tolerance' if passed else 'BELOW'}")
     print("Retrained files differ from the shipped ones bit for bit on another processor; "
           "what is promised is the figure above." if ok else
           "A retrained model is below its promised figure.")

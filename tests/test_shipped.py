@@ -39,3 +39,42 @@ def test_retraining_reports_each_figure_against_its_promise(tmp_path, monkeypatc
     assert "250/250" in out and "244/250" in out and "BELOW" in out
     assert np.array_equal(np.frombuffer((tmp_path / model.file).read_bytes(), np.uint8),
                           np.frombuffer(model.path.read_bytes(), np.uint8))
+
+
+@pytest.mark.parametrize("name", ["cartpole-reinforce", "cartpole-dqn"])
+def test_the_shipped_cartpole_policies_return_an_action_and_balance(name):
+    import gymnasium
+
+    from sbrlib.evaluation import run_env_episode
+
+    policy = load_policy(name)
+    assert policy(np.zeros(4, dtype=np.float32)) in (0, 1)
+    env = gymnasium.make("CartPole-v1")  # three of the held-out seeds the figure is taken on
+    assert all(run_env_episode(policy, env, seed).total_reward >= 400
+               for seed in shipped.CARTPOLE_HELD_OUT_SEEDS[:3])
+
+
+def test_the_shipped_robot_dqn_balances_the_discrete_robot():
+    import gymnasium
+
+    from sbrlib.env import DISCRETE_ENV_ID
+    from sbrlib.evaluation import run_env_episode
+
+    env = gymnasium.make(DISCRETE_ENV_ID, observation="features")
+    policy = load_policy("robot-dqn")
+    assert all(not run_env_episode(policy, env, shipped.HELD_OUT_SEEDS[0] + i).terminated
+               for i in range(2))
+    with pytest.raises(ValueError, match="observations of 4 numbers"):
+        policy(np.zeros(3))  # the sensors observation is not what it reads
+
+
+def test_a_mean_return_is_reported_against_its_promise(tmp_path, monkeypatch, capsys):
+    model = MODELS_SHIPPED["cartpole-dqn"]
+    figures = iter([496.42, 474.5])
+    fake = shipped.Model(model.name, model.file, model.load,
+                         lambda path: path.write_bytes(model.path.read_bytes()),
+                         lambda policy: next(figures), model.out_of, model.minimum, model.what)
+    monkeypatch.setitem(MODELS_SHIPPED, "cartpole-dqn", fake)
+    assert shipped.main(["cartpole-dqn", "--out", str(tmp_path)]) == 1
+    out = capsys.readouterr().out
+    assert "496.42/500" in out and "474.5/500" in out and ">= 475" in out and "BELOW" in out
