@@ -7,5 +7,6 @@ chapters:
   - file: notebooks/03_pid_expert
   - file: notebooks/04_imitation_learning
   - file: notebooks/05_policy_improvement
+  - file: notebooks/07_deep_rl_cartpole
   - file: book/instructors
   - file: book/references
