@@ -22,7 +22,7 @@ import torch
 import sbrlib
 from sbrlib.ballchase import ENV_ID, catches
 from sbrlib.networks import Net
-from sbrlib.policies import GreedyNetworkPolicy
+from sbrlib.policies import GreedyPolicy
 from sbrlib.reinforce import train
 from sbrlib.shipped import CHASER_EPISODES, CHASER_REINFORCE, CHASER_SIZES, caught
 
@@ -50,13 +50,13 @@ def main() -> None:
     for observation in ("position", "relative"):
         net, seconds, cpu, steps, sampled = trained(observation, False, NOTEBOOK_BUDGET,
                                                     NOTEBOOK_CAP)
-        test = catches(GreedyNetworkPolicy(net), observation=observation)
+        test = catches(GreedyPolicy(net), observation=observation)
         label = (f"fixed ball, {observation} ({NOTEBOOK_BUDGET} episodes <= {NOTEBOOK_CAP} "
                  "steps)")
         print(f"{label:<58} {seconds:7.1f} {cpu:6.1f} {steps:8d} {test:>4}/50   (sampled, "
               f"last 100 training episodes: {sampled:.0%} caught)")
     net, seconds, cpu, steps, _ = trained("relative", True, CHASER_EPISODES, None)
-    test = catches(GreedyNetworkPolicy(net), moving_ball=True, observation="relative")
+    test = catches(GreedyPolicy(net), moving_ball=True, observation="relative")
     label = f"moving ball, relative ({CHASER_EPISODES} episodes, the shipped recipe)"
     print(f"{label:<58} {seconds:7.1f} {cpu:6.1f} {steps:8d} {test:>4}/50")
     for name in ("ballchase-network", "ballchase-moving"):

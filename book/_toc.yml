@@ -8,5 +8,6 @@ chapters:
   - file: notebooks/04_imitation_learning
   - file: notebooks/05_policy_improvement
   - file: notebooks/06_q_learning
+  - file: notebooks/07_deep_rl_cartpole
   - file: book/instructors
   - file: book/references

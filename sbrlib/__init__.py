@@ -47,9 +47,13 @@ _HOMES = {
     "body_velocity": "sbrlib.omni",
     "run_env_episode": "sbrlib.episode",
     "TablePolicy": "sbrlib.discretisers",
-    "GreedyNetworkPolicy": "sbrlib.policies",
+    "GreedyPolicy": "sbrlib.policies",
     "q_update": "sbrlib.qlearning",
     "steps_to_catch": "sbrlib.steps_to_catch",
+    # Chapter 7
+    "QNet": "sbrlib.networks",
+    "draw_cartpole": "sbrlib.cartpole_drawing",
+    "cartpole_frames": "sbrlib.cartpole_drawing",
 }
 
 __all__ = sorted(_HOMES)

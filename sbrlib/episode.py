@@ -20,7 +20,7 @@ from dataclasses import dataclass, field, fields
 import numpy as np
 
 from sbrlib.returns import discounted_returns
-from sbrlib.validation import require_flag
+from sbrlib.validation import require_count, require_flag
 
 
 @dataclass(frozen=True, kw_only=True, eq=False)
@@ -79,10 +79,16 @@ def run_env_episode(policy, env, seed: int, render: bool = False) -> Episode:
     before the first step and after every step, and needs an env made with
     ``render_mode="rgb_array"``.
 
+    Returns an :class:`Episode`: observations (T+1, ...), actions (T, ...), rewards float (T,),
+    terminated (the task ended it: the robot fell, the pole fell, the ball was caught); on the
+    robot's envs a balanced episode is one that did not terminate.
+
     Raises:
-        ValueError: ``render`` is not True or False, or it is True for an env that does not
-            render to arrays (before the episode starts).
+        ValueError: a seed that is not an integer >= 0, ``render`` not True or False, or True for
+            an env that does not render to arrays (before the episode starts); (from the env) an
+            action outside its action space.
     """
+    seed = require_count("seed", seed, least=0)
     render = require_flag("render", render)
     if render and env.render_mode != "rgb_array":
         raise ValueError("render=True needs an env made with render_mode='rgb_array'")

@@ -2,9 +2,10 @@
 
 The network sees :class:`sbrlib.sensing.Features` of the observation (the memory of the rate and
 the integral lives there), scores every command of ``actions`` and the policy takes the most
-probable one (greedy) or samples one. The shipped networks are loaded by
-:func:`sbrlib.shipped.load_policy`. :class:`GreedyNetworkPolicy` is the plain case for any env
-whose observation (or a view of it) is the network's input: Chapter 6's ball chase.
+probable one (greedy) or samples one. On a gymnasium env whose observation (or a view of it) is
+what the network reads (Chapter 6's ball chase, CartPole-v1, the discrete robot env's features),
+:class:`GreedyPolicy` takes the index of the action the network scores highest. The shipped
+networks are loaded by :func:`sbrlib.shipped.load_policy`.
 """
 
 from __future__ import annotations
@@ -88,22 +89,31 @@ def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None
     return probabilities.max(dim=1).values.numpy()
 
 
-class GreedyNetworkPolicy:
-    """``policy(observation) -> action index``: the most probable action of a network over an
-    env's ``Discrete`` actions, for any env (Chapter 6's ball chase, for one).
+class GreedyPolicy:
+    """``policy(observation) -> action index``: the action a network scores highest, on a
+    gymnasium env with ``Discrete`` actions. For a :class:`~sbrlib.networks.QNet` that is
+    argmax_a Q(s, a), for a :class:`~sbrlib.networks.Net` its most probable action; the same
+    choice as :func:`sbrlib.reinforce.run_episodes` with ``greedy=True``. It has no memory.
 
-    The network (a :class:`~sbrlib.networks.Net` or a module with its contract) scores
-    ``view(observation)``, a float vector of ``net.in_size``; ``view`` (default: the observation
-    itself) lets a network trained on one observation drive an env that reports another, e.g.
-    :func:`sbrlib.ballchase.relative_view` from the ball chase's default observation.
+    The network scores ``view(observation)``, a float vector of ``net.in_size`` numbers;
+    ``view`` (default: the observation itself) lets a network trained on one observation drive an
+    env that reports another, e.g. :func:`sbrlib.ballchase.relative_view` from the ball chase's
+    default observation.
+
+    Raises:
+        ValueError: (when called) a viewed observation that is not ``net.in_size`` numbers.
     """
 
     def __init__(self, net: torch.nn.Module, view=None):
         self.net = net
         self.view = view
+        self.in_size = net.in_size
 
     def __call__(self, observation) -> int:
         seen = observation if self.view is None else self.view(observation)
-        inputs = torch.from_numpy(np.asarray(seen, dtype=np.float32))
-        with torch.no_grad():
-            return int(torch.argmax(self.net(inputs)))
+        inputs = torch.as_tensor(np.asarray(seen, dtype=np.float32))
+        if inputs.shape != (self.in_size,):
+            raise ValueError(f"this policy reads observations of {self.in_size} numbers, got "
+                             f"shape {tuple(inputs.shape)}")
+        with torch.no_grad():  # as a batch of one, like the batched episodes
+            return int(torch.argmax(self.net(inputs[None])[0]))

@@ -21,6 +21,8 @@ without normalisation). Baselines (``baseline=``):
 
 The hyperparameters below are Chapter 5's: the imitation network improved on the harder robot
 (``sbrlib/SelfBalancingRobotDiscrete-v0``, ``harder=True``, ``observation="features"``).
+Chapter 7's, for gymnasium's CartPole-v1, follow them: :data:`CARTPOLE` (what solves it, the
+shipped ``cartpole-reinforce``) and :data:`LECTURE` (the lecture's run, exactly as given).
 """
 
 from __future__ import annotations
@@ -57,16 +59,44 @@ def harder_robot() -> gymnasium.Env:
     return gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
 
 
+def cartpole() -> gymnasium.Env:
+    """Chapter 7's first env, gymnasium's CartPole-v1 (4 numbers observed, 2 actions, +1 a step,
+    at most 500 steps)."""
+    return gymnasium.make("CartPole-v1")
+
+
+#: What solves CartPole-v1 (the shipped ``cartpole-reinforce``): ``Net(**CARTPOLE_NET)`` from
+#: torch seed 0, then ``train(net, cartpole, **CARTPOLE)``. A wider network than the lecture's,
+#: a larger step, a longer horizon (gamma 0.99: ~100 steps, 2 s, ahead) and Chapter 5's baseline;
+#: it stops after 10 episodes in a row that run to the 500-step limit (about 600-800 episodes).
+CARTPOLE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 32, "hidden_layers": 1}
+CARTPOLE = {"gamma": 0.99, "lr": 0.01, "batch_episodes": 10, "baseline": "batch_mean",
+            "normalise": True, "max_grad_norm": None, "success_streak": 10,
+            "max_episodes": 3000}
+#: The lecture's run (Geron's variant of REINFORCE): 4 hidden units, 25 iterations of 5
+#: episodes, Adam with lr 0.002, Geron's normalised returns (the mean baseline, normalised) with
+#: gamma 0.95, no early stop (a streak longer than the run).
+LECTURE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 4, "hidden_layers": 1}
+LECTURE = {"gamma": 0.95, "lr": 0.002, "batch_episodes": 5, "baseline": "mean",
+           "normalise": True, "max_grad_norm": None, "success_streak": 126, "max_episodes": 125}
+
+
 def survived(episode: Episode) -> bool:
-    """Success for balancing tasks: the episode ran to its step limit without terminating."""
+    """Success for balancing tasks: the episode ran to its step limit without terminating (the
+    robot's 800 steps, CartPole-v1's 500)."""
     return not episode.terminated
 
 
-def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
+def run_episodes(net: Net, envs, seeds, generator: torch.Generator | None,
                  temperature: float = TEMPERATURE, greedy: bool = False) -> list[Episode]:
     """One seeded episode on each env, side by side, every action sampled from the tempered
     policy (or, with ``greedy``, its most probable action) with one network call per step for all
     envs still running.
+
+    With ``greedy`` the action is the one the network scores highest, so any network scoring the
+    actions will do: a :class:`~sbrlib.networks.Net` (its most probable action, whatever the
+    temperature) or a :class:`~sbrlib.networks.QNet` (its largest Q-value; DQN's validation
+    episodes run here); ``generator`` is then not used and may be None.
 
     Returns one :class:`~sbrlib.episode.Episode` per env: observations float32 (T+1, in_size),
     action indices int64 (T,), rewards float (T,).
@@ -79,12 +109,11 @@ def run_episodes(net: Net, envs, seeds, generator: torch.Generator,
     while running:
         inputs = torch.from_numpy(np.stack([seen[i][-1] for i in running]).astype(np.float32))
         with torch.no_grad():
-            log_probabilities = net.log_probabilities(inputs, temperature)
-        if greedy:
-            chosen = log_probabilities.argmax(dim=1).tolist()
-        else:
-            chosen = torch.multinomial(log_probabilities.exp(), 1,
-                                       generator=generator)[:, 0].tolist()
+            if greedy:  # softmax and temperature keep the order of the scores
+                chosen = net(inputs).argmax(dim=1).tolist()
+            else:
+                chosen = torch.multinomial(net.log_probabilities(inputs, temperature).exp(), 1,
+                                           generator=generator)[:, 0].tolist()
         still = []
         for i, action in zip(running, chosen, strict=True):
             observation, reward, terminated[i], truncated, _ = envs[i].step(action)

@@ -1,4 +1,5 @@
-"""Running policies: recorded episodes, success counts, seeds shared with CartPole and the env."""
+"""Running policies on the robot: recorded episodes, success counts, seeds shared with CartPole and
+the env."""
 
 import gymnasium
 import numpy as np

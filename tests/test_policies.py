@@ -56,7 +56,7 @@ def test_chosen_probabilities_replay_the_features():
 
 
 def test_greedy_network_policy_takes_the_most_probable_action_of_its_view():
-    from sbrlib.policies import GreedyNetworkPolicy
+    from sbrlib.policies import GreedyPolicy
 
     net = Net(2, 27, hidden_size=4, hidden_layers=1)
     with torch.no_grad():
@@ -66,8 +66,21 @@ def test_greedy_network_policy_takes_the_most_probable_action_of_its_view():
         net.layers[0].weight[1, 0] = -1.0  # hidden unit 1: minus it if negative
         net.layers[-2].weight[11, 0] = 1.0  # action 11 when the first input is positive
         net.layers[-2].weight[15, 1] = 1.0  # action 15 when it is negative
-    policy = GreedyNetworkPolicy(net)
+    policy = GreedyPolicy(net)
     assert policy(np.array([2.0, 0.0])) == 11 and policy(np.array([-2.0, 0.0])) == 15
     seen = []
-    flipped = GreedyNetworkPolicy(net, view=lambda o: seen.append(o) or -np.asarray(o[:2]))
+    flipped = GreedyPolicy(net, view=lambda o: seen.append(o) or -np.asarray(o[:2]))
     assert flipped(np.array([2.0, 0.0, 9.0])) == 15 and len(seen) == 1
+def test_greedy_policy_returns_the_index_of_the_highest_score():
+    from sbrlib.networks import QNet
+    from sbrlib.policies import GreedyPolicy
+
+    net = QNet(4, 3, hidden_size=2, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-1].bias.copy_(torch.tensor([0.5, -2.0, 0.7]))
+    policy = GreedyPolicy(net)
+    assert policy(np.zeros(4)) == 2 and type(policy(np.zeros(4))) is int
+    with pytest.raises(ValueError, match="observations of 4 numbers"):
+        policy(np.zeros(3))
