@@ -37,7 +37,7 @@ def trained(observation: str, moving_ball: bool, episodes: int, cap: int | None)
     start, cpu = time.perf_counter(), time.process_time()
     log = train(net, lambda: gymnasium.make(ENV_ID, moving_ball=moving_ball,
                                             observation=observation, **extra),
-                **CHASER_REINFORCE, success=caught, success_streak=episodes,
+                **CHASER_REINFORCE, success=caught, success_streak=None,
                 max_episodes=episodes, progress=False)
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     sampled = np.mean(np.array(log.returns[-100:]) > 0) if cap else float("nan")

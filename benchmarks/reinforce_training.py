@@ -1,7 +1,9 @@
-"""REINFORCE on the harder robot, from the shipped imitation network: the seconds and episodes
-each training seed takes to reach its stopping rule, and the success of the result on the 250
-held-out harder episodes (sbrlib.shipped.HELD_OUT_SEEDS, greedy; never used for training), next
-to the imitation network, the shipped improved network and the PID expert.
+"""REINFORCE on the harder robot, from the shipped imitation network, under two stopping rules:
+the homework's (stop after sbrlib.reinforce.SUCCESS_STREAK balanced episodes in a row) and the
+shipped network's fixed budget (sbrlib.shipped.IMPROVED_EPISODES episodes). For each training
+seed it prints the seconds and episodes each rule takes and the success of the result on the 250
+held-out harder and normal episodes (sbrlib.shipped.HELD_OUT_SEEDS, greedy; never used for
+training), next to the imitation network, the shipped improved network and the PID expert.
 
     .venv/bin/python benchmarks/reinforce_training.py [SEED ...]   (default: three seeds)
 """
@@ -14,19 +16,28 @@ from sbrlib.networks import Net
 from sbrlib.pid import Pid
 from sbrlib.policies import NetworkPolicy
 from sbrlib.reinforce import SEED, train
-from sbrlib.shipped import HELD_OUT_EPISODES, HELD_OUT_SEEDS, MODELS, held_out_successes
+from sbrlib.shipped import (
+    HELD_OUT_EPISODES,
+    HELD_OUT_SEEDS,
+    IMPROVED_EPISODES,
+    MODELS,
+    held_out_successes,
+)
 
 HELD_OUT = HELD_OUT_EPISODES * len(HELD_OUT_SEEDS)
 
 
-def train_once(seed: int) -> NetworkPolicy:
-    """REINFORCE from the shipped imitation network with training seed ``seed``; prints its time
-    and episodes and returns the improved policy."""
+RULES = {"streak": {}, "fixed budget": {"success_streak": None,
+                                          "max_episodes": IMPROVED_EPISODES}}
+
+
+def train_once(seed: int, rule: str) -> NetworkPolicy:
+    """REINFORCE from the shipped imitation network with training seed ``seed`` and the stopping
+    ``rule`` of RULES; prints its time and episodes and returns the improved policy."""
     net = Net.from_checkpoint(MODELS / "imitation.pt")
-    log = train(net, seed=seed, progress=False)
-    status = "reached" if log.solved else "did NOT reach"
-    print(f"seed {seed}: training {status} its stopping rule: {log.seconds:.1f} s, "
-          f"{log.episodes} episodes")
+    log = train(net, seed=seed, progress=False, **RULES[rule])
+    print(f"seed {seed}, {rule}: {log.seconds:.1f} s, {log.episodes} episodes"
+          + ("" if rule != "streak" or log.solved else " (streak NOT reached)"))
     return NetworkPolicy(net)
 
 
@@ -36,13 +47,13 @@ def main() -> None:
     rows = [("PID expert", Pid()),
             ("imitation (shipped)", NetworkPolicy(Net.from_checkpoint(MODELS / "imitation.pt"))),
             ("improved (shipped)", NetworkPolicy(Net.from_checkpoint(MODELS / "improved.pt")))]
-    rows += [(f"improved (seed {seed})", train_once(seed)) for seed in seeds]
+    rows += [(f"{rule}, seed {seed}", train_once(seed, rule)) for seed in seeds for rule in RULES]
     for name, policy in rows:
         harder = held_out_successes(policy, harder=True)
         normal = held_out_successes(policy, harder=False)
-        print(f"{name:>24}: {harder}/{HELD_OUT} held-out harder ({harder / HELD_OUT:.0%}), "
+        print(f"{name:>26}: {harder}/{HELD_OUT} held-out harder ({harder / HELD_OUT:.0%}), "
               f"{normal}/{HELD_OUT} normal")
-    print("aims: improved >= 95% harder (shipped), >= 90% for every training seed")
+    print("aims: the fixed budget >= 94% harder for every training seed (the shipped promise)")
 
 
 if __name__ == "__main__":

@@ -27,6 +27,7 @@ shipped ``cartpole-reinforce``) and :data:`LECTURE` (the lecture's run, exactly 
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 
@@ -75,10 +76,10 @@ CARTPOLE = {"gamma": 0.99, "lr": 0.01, "batch_episodes": 10, "baseline": "batch_
             "max_episodes": 3000}
 #: The lecture's run (Geron's variant of REINFORCE): 4 hidden units, 25 iterations of 5
 #: episodes, Adam with lr 0.002, Geron's normalised returns (the mean baseline, normalised) with
-#: gamma 0.95, no early stop (a streak longer than the run).
+#: gamma 0.95, no early stop.
 LECTURE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 4, "hidden_layers": 1}
 LECTURE = {"gamma": 0.95, "lr": 0.002, "batch_episodes": 5, "baseline": "mean",
-           "normalise": True, "max_grad_norm": None, "success_streak": 126, "max_episodes": 125}
+           "normalise": True, "max_grad_norm": None, "success_streak": None, "max_episodes": 125}
 
 
 def survived(episode: Episode) -> bool:
@@ -241,9 +242,10 @@ def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = G
           lr: float = LEARNING_RATE, temperature: float = TEMPERATURE,
           batch_episodes: int = BATCH_EPISODES, baseline=BASELINE, normalise: bool = NORMALISE,
           max_grad_norm: float | None = MAX_GRAD_NORM, greedy: bool = False, success=survived,
-          success_streak: int = SUCCESS_STREAK, max_episodes: int = MAX_EPISODES,
+          success_streak: int | None = SUCCESS_STREAK, max_episodes: int = MAX_EPISODES,
           progress: bool = True) -> TrainingLog:
-    """REINFORCE on envs from ``make_env()`` until ``success_streak`` successes in a row.
+    """REINFORCE on envs from ``make_env()`` until ``success_streak`` successes in a row, or
+    for ``max_episodes`` episodes.
 
     Episodes run in batches of ``batch_episodes`` side by side, episode ``i`` seeded
     ``seed + i``; the action sampling is seeded with ``seed`` too, so a run is reproducible on one
@@ -251,11 +253,14 @@ def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = G
     loop; its gradient is then not the policy gradient, see Chapter 5). ``success(episode)``
     judges an episode (default :func:`survived`). The streak counts episodes in seed order, so
     it may span two batches; training stops at the end of the batch in which it is reached, or
-    after ``max_episodes``. The progress bar shows the mean length of the last 100 episodes and
-    the current streak.
+    after ``max_episodes`` (rounded up to whole batches). ``success_streak=None`` never stops
+    early: a fixed budget of ``max_episodes``, and ``solved`` stays False. The progress bar shows
+    the mean length of the last 100 episodes and the current streak.
     """
     batch_episodes = require_count("batch_episodes", batch_episodes)
-    success_streak = require_count("success_streak", success_streak)
+    if success_streak is not None:
+        success_streak = require_count("success_streak", success_streak)
+    target = math.inf if success_streak is None else success_streak
     max_episodes = require_count("max_episodes", max_episodes)
     generator = torch.Generator().manual_seed(seed)
     optimizer = torch.optim.Adam(net.parameters(), lr=lr)
@@ -264,7 +269,7 @@ def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = G
     streak = 0
     start = time.perf_counter()
     bar = tqdm(total=max_episodes, desc="REINFORCE", disable=not progress)
-    while log.episodes < max_episodes and streak < success_streak:
+    while log.episodes < max_episodes and streak < target:
         seeds = range(seed + log.episodes, seed + log.episodes + batch_episodes)
         batch = run_episodes(net, envs, seeds, generator, temperature, greedy)
         for episode in batch:
@@ -273,10 +278,10 @@ def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = G
             streak = streak + 1 if success(episode) else 0
         bar.update(len(batch))
         bar.set_postfix(length=f"{np.mean(log.lengths[-100:]):.0f}", streak=streak)
-        if streak < success_streak:
+        if streak < target:
             reinforce_step(net, optimizer, batch, gamma, baseline=baseline, normalise=normalise,
                            temperature=temperature, max_grad_norm=max_grad_norm)
     finish_early(bar)
     log.seconds = time.perf_counter() - start
-    log.solved = streak >= success_streak
+    log.solved = streak >= target
     return log

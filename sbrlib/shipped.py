@@ -112,15 +112,20 @@ def _train_imitation(path: Path) -> None:
     net.save(path)
 
 
+#: The shipped ``improved`` network is Chapter 5's REINFORCE (sbrlib.reinforce's defaults) run
+#: for this fixed budget instead of to the homework's streak: ten successes in a row end a run at
+#: a lucky batch as often as at a good policy, while by this budget the training length has
+#: levelled off (benchmarks/reinforce_training.py scores both rules on the held-out seeds).
+IMPROVED_EPISODES = 6000
+
+
 def _train_improved(path: Path) -> None:
     from sbrlib.reinforce import train
 
     torch.set_num_threads(1)
     start = path.with_name("imitation.pt")  # retrained alongside, or else the shipped one
     net = Net.from_checkpoint(start if start.is_file() else MODELS / "imitation.pt")
-    log = train(net)
-    if not log.solved:
-        print(f"improved: REINFORCE did not reach its streak in {log.episodes} episodes")
+    train(net, success_streak=None, max_episodes=IMPROVED_EPISODES)
     net.save(path)
 
 
@@ -185,7 +190,7 @@ def _train_chaser(path: Path) -> None:
     torch.manual_seed(0)  # the network's first weights
     net = Net(4, 27, **CHASER_SIZES)
     train(net, lambda: gymnasium.make(ENV_ID, moving_ball=True, observation="relative"),
-          **CHASER_REINFORCE, success=caught, success_streak=CHASER_EPISODES,
+          **CHASER_REINFORCE, success=caught, success_streak=None,
           max_episodes=CHASER_EPISODES)
     net.save(path)
 
@@ -228,7 +233,7 @@ MODELS_SHIPPED = {model.name: model for model in (
           lambda policy: held_out_successes(policy, harder=False), 250, 245,
           "held-out normal episodes balanced"),
     Model("improved", "improved.pt", _network_policy, _train_improved,
-          lambda policy: held_out_successes(policy, harder=True), 250, 225,
+          lambda policy: held_out_successes(policy, harder=True), 250, 235,
           "held-out harder episodes balanced"),
     Model("ballchase-fixed", "ballchase_fixed.npz", _table_policy,
           _train_table("ballchase-fixed"), _catches(moving_ball=False), BALLCHASE_EPISODES, 48,

@@ -216,6 +216,19 @@ def test_train_stops_after_the_streak():
         train(net, batch_episodes=0, max_episodes=1, progress=False)
 
 
+def test_train_without_a_streak_runs_the_whole_budget():
+    # the same all-balanced batches: without a streak rule all 3 batches of 2 run (6 >= 5 episodes,
+    # whole batches) and the log is not marked solved
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    normal = lambda: gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0",  # noqa: E731
+                                    observation="features")
+    log = train(net, normal, success_streak=None, batch_episodes=2, max_episodes=5,
+                progress=False)
+    assert not log.solved and log.episodes == 6
+    with pytest.raises(ValueError, match="success_streak"):
+        train(net, success_streak=0, max_episodes=1, progress=False)
+
+
 # --- Chapter 7: CartPole-v1, and greedy episodes of any network scoring the actions -------------
 def test_greedy_episodes_take_the_highest_score_of_a_q_network_too():
     from sbrlib.networks import QNet
@@ -235,7 +248,6 @@ def test_the_cartpole_recipes_train_with_train():
     # the lecture's run, exactly: 25 gradient steps on batches of 5, no early stop
     log = train(Net(**LECTURE_NET), cartpole, progress=False, **LECTURE)
     assert log.episodes == 125 and not log.solved
-    assert LECTURE["success_streak"] > LECTURE["max_episodes"]
     # the solving recipe, cut short: CartPole-v1's full episodes are successes (truncated at 500)
     torch.manual_seed(0)
     short = train(Net(**CARTPOLE_NET), cartpole, progress=False,
