@@ -1,18 +1,25 @@
-"""Headless environment throughput: steps/s of sbrlib/SelfBalancingRobot-v0 next to gymnasium's
-CartPole-v1, both made with gymnasium.make (same wrappers) and driven by random actions in the
-same run. The three are measured in turn, ROUNDS times, and the best round of each is kept, since
-this shared machine's speed drifts by tens of percent within a minute. Prints the rates and their
-ratio (aim: at least 0.8x CartPole-v1, for both robots).
+"""Headless environment throughput: steps/s of the course's envs next to gymnasium's CartPole-v1,
+all made with gymnasium.make (same wrappers) and driven by pre-sampled random actions in the same
+run. Each is measured in turn, ROUNDS times, and the best round of each is kept, since this shared
+machine's speed drifts by tens of percent within a minute. Prints the rates and their ratios to
+CartPole-v1 (aims: at least 0.8x for both robots, 0.5x for the ball chase).
 """
 
 import time
 
 import gymnasium
 
-import sbrlib  # noqa: F401  (registers the env)
+import sbrlib  # noqa: F401  (registers the envs)
 
 STEPS = 20_000
 ROUNDS = 5
+RUNS = {"CartPole-v1": ("CartPole-v1", {}),
+        "SelfBalancingRobot-v0": ("sbrlib/SelfBalancingRobot-v0", {}),
+        "SelfBalancingRobot-v0 harder": ("sbrlib/SelfBalancingRobot-v0", {"harder": True}),
+        "BallChase-v0 fixed ball": ("sbrlib/BallChase-v0", {}),
+        "BallChase-v0 moving ball": ("sbrlib/BallChase-v0", {"moving_ball": True}),
+        "BallChase-v0 moving, relative": ("sbrlib/BallChase-v0",
+                                          {"moving_ball": True, "observation": "relative"})}
 
 
 def steps_per_second(env_id: str, **kwargs) -> float:
@@ -29,16 +36,14 @@ def steps_per_second(env_id: str, **kwargs) -> float:
 
 
 def main() -> None:
-    runs = {"cartpole": ("CartPole-v1", {}), "robot": ("sbrlib/SelfBalancingRobot-v0", {}),
-            "harder": ("sbrlib/SelfBalancingRobot-v0", {"harder": True})}
-    best = dict.fromkeys(runs, 0.0)
+    best = dict.fromkeys(RUNS, 0.0)
     for _ in range(ROUNDS):
-        for name, (env_id, kwargs) in runs.items():
+        for name, (env_id, kwargs) in RUNS.items():
             best[name] = max(best[name], steps_per_second(env_id, **kwargs))
-    cartpole, robot, harder = best["cartpole"], best["robot"], best["harder"]
-    print(f"CartPole-v1:                  {cartpole:10,.0f} steps/s")
-    print(f"SelfBalancingRobot-v0:        {robot:10,.0f} steps/s  ratio {robot / cartpole:.2f}x")
-    print(f"SelfBalancingRobot-v0 harder: {harder:10,.0f} steps/s  ratio {harder / cartpole:.2f}x")
+    cartpole = best["CartPole-v1"]
+    for name, rate in best.items():
+        ratio = "" if name == "CartPole-v1" else f"  ratio {rate / cartpole:.2f}x"
+        print(f"{name:<31} {rate:10,.0f} steps/s{ratio}")
 
 
 if __name__ == "__main__":

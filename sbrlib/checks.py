@@ -408,6 +408,8 @@ def check_q_update(q_update) -> None:
                              f"{got[s, a]:.6g}. Hint: {hint}.")
     print(f"✓ q_update agrees with sbrlib.qlearning.q_update on {len(cases)} updates, terminal "
           "steps included.")
+
+
 # --- Chapter 7: deep RL on CartPole -----------------------------------------------------------
 def check_action_values(action_values) -> None:
     """Check ``action_values(rewards, gamma)``, the lecture's V(A_i) = r_i + gamma V(A_(i+1)), on

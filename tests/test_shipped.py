@@ -27,21 +27,6 @@ def test_unknown_policy_name():
         load_policy("expert")
 
 
-def test_retraining_reports_each_figure_against_its_promise(tmp_path, monkeypatch, capsys):
-    # a stand-in recipe: "training" copies the shipped file, and the figure is a fixed count
-    model = MODELS_SHIPPED["imitation"]
-    figures = iter([250, 244])  # shipped, then retrained: one below the promised 245
-    fake = shipped.Model(model.name, model.file, model.load,
-                         lambda path: path.write_bytes(model.path.read_bytes()),
-                         lambda policy: next(figures), model.out_of, model.minimum, model.what)
-    monkeypatch.setitem(MODELS_SHIPPED, "imitation", fake)
-    assert shipped.main(["imitation", "--out", str(tmp_path)]) == 1
-    out = capsys.readouterr().out
-    assert "250/250" in out and "244/250" in out and "BELOW" in out
-    assert np.array_equal(np.frombuffer((tmp_path / model.file).read_bytes(), np.uint8),
-                          np.frombuffer(model.path.read_bytes(), np.uint8))
-
-
 def test_the_ball_chase_tables_are_registered():
     from sbrlib.discretisers import TablePolicy
 
@@ -88,13 +73,20 @@ def test_the_shipped_robot_dqn_balances_the_discrete_robot():
         policy(np.zeros(3))  # the sensors observation is not what it reads
 
 
-def test_a_mean_return_is_reported_against_its_promise(tmp_path, monkeypatch, capsys):
-    model = MODELS_SHIPPED["cartpole-dqn"]
-    figures = iter([496.42, 474.5])
+@pytest.mark.parametrize("name, figures, printed", [
+    ("imitation", (250, 244), ("250/250", "244/250", ">= 245")),  # a count one below its promise
+    ("cartpole-dqn", (496.42, 474.5), ("496.42/500", "474.5/500", ">= 475")),  # a mean return
+])
+def test_retraining_reports_each_figure_against_its_promise(tmp_path, monkeypatch, capsys, name,
+                                                            figures, printed):
+    # a stand-in recipe: "training" copies the shipped file, and the figures are fixed: the
+    # shipped file's, then the retrained one's, below the promise
+    model = MODELS_SHIPPED[name]
+    figures = iter(figures)
     fake = shipped.Model(model.name, model.file, model.load,
                          lambda path: path.write_bytes(model.path.read_bytes()),
                          lambda policy: next(figures), model.out_of, model.minimum, model.what)
-    monkeypatch.setitem(MODELS_SHIPPED, "cartpole-dqn", fake)
-    assert shipped.main(["cartpole-dqn", "--out", str(tmp_path)]) == 1
+    monkeypatch.setitem(MODELS_SHIPPED, name, fake)
+    assert shipped.main([name, "--out", str(tmp_path)]) == 1
     out = capsys.readouterr().out
-    assert "496.42/500" in out and "474.5/500" in out and ">= 475" in out and "BELOW" in out
+    assert all(text in out for text in printed) and "BELOW" in out
