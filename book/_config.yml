@@ -1,5 +1,6 @@
 # Jupyter Book 1 configuration. Built from the repository root:
 #   jupyter-book build . --toc book/_toc.yml --config book/_config.yml
+# (make book runs it through book/build.py, which reads the chapters in parallel)
 title: Learning to Balance
 author: The Learning to Balance authors
 copyright: "2026"
@@ -36,8 +37,10 @@ html:
   home_page_in_navbar: true
 
 sphinx:
-  # book/_ext, relative to this file: offline JavaScript, solution toggles, student downloads
+  # book/_ext, relative to this file: chapters read in parallel, offline JavaScript, solution
+  # toggles, student downloads
   local_extensions:
+    parallel_reading: _ext
     offline_assets: _ext
     solutions: _ext
     student_downloads: _ext
@@ -51,6 +54,8 @@ sphinx:
     # and .css file in it to every page.
     html_static_path: [book/_static]
     mathjax_path: offline/mathjax/tex-mml-chtml.js
+    # code and outputs that fit the column (see the file)
+    html_css_files: [course.css]
     nb_ipywidgets_js:
       offline/html-manager/embed.js: {}
     # the theme's first-visit mode; without it the theme logs "Got invalid theme mode"
