@@ -6,7 +6,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 READY  := $(VENV)/.ready
 ASSETS := book/_static/offline/MANIFEST.json
-BOOK   := $(VENV)/bin/jupyter-book build . --toc book/_toc.yml --config book/_config.yml
+BOOK   := $(PY) book/build.py . --toc book/_toc.yml --config book/_config.yml
 # The browser tests run where Debian's chromium is installed (.ci/run installs it and sets
 # BROWSER=required, so that a missing browser fails instead of skipping).
 CHROMIUM ?= /usr/bin/chromium
@@ -41,7 +41,7 @@ test: setup
 	$(MAKE) --no-print-directory site-check
 
 unit: setup
-	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext
+	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext book/build.py
 	$(VENV)/bin/ruff check --line-length 88 notebooks
 	$(VENV)/bin/ruff format --check --line-length 88 notebooks
 	$(PY) -m pytest tests --ignore=tests/test_built_book.py \
