@@ -29,17 +29,3 @@ def browser():
         chromium = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
         yield chromium
         chromium.close()
-
-
-# --- Until the Chapter 6 port lands ------------------------------------------------------------
-# tests/test_discretisers.py comes unchanged from the ch6 branch (Chapter 7 uses its Grid); its
-# last test loads the shipped ball-chase tables through load_policy(name, greedy=...), which the
-# Chapter 6 port registers in sbrlib.shipped. Skipped here, with that reason, until then.
-_NEEDS_CHAPTER_6 = "tests/test_discretisers.py::test_shipped_tables_catch_the_ball"
-
-
-def pytest_collection_modifyitems(config, items):
-    for item in items:
-        if item.nodeid.startswith(_NEEDS_CHAPTER_6):
-            item.add_marker(pytest.mark.skip(
-                reason="needs Chapter 6's shipped ball-chase tables (the Chapter 6 port)"))

@@ -95,7 +95,9 @@ class Visit:
         self.page.close()
 
 
-@pytest.fixture(params=_pages())
+# One visit per page for all the checks below (pytest runs them page by page); the slider test,
+# which moves the controls, comes last.
+@pytest.fixture(scope="module", params=_pages())
 def visit(request, browser, base_url):
     opened = Visit(browser, base_url, request.param)
     yield opened

@@ -55,7 +55,10 @@ def lab(tmp_path_factory):
         (settings / name).parent.mkdir(parents=True, exist_ok=True)
         (settings / name).write_text(json.dumps(value))
     port = _free_port()
+    # a workspace of its own, so that no notebook opened before (by a user or the other test)
+    # is restored into the page beside the one under test
     env = os.environ | {"JUPYTERLAB_SETTINGS_DIR": str(settings),
+                        "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path_factory.mktemp("workspaces")),
                         "JUPYTER_RUNTIME_DIR": str(tmp_path_factory.mktemp("runtime"))}
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
@@ -91,7 +94,7 @@ def _open(browser, base: str, path: str) -> dict:
 
     page.route("**/*", route)
     try:
-        page.goto(base + "lab/tree/" + path, wait_until="load")
+        page.goto(base + "lab/tree/" + path + "?reset", wait_until="load")  # only this notebook
         page.wait_for_selector(".jp-MarkdownCell aside.myst-admonition", timeout=90_000,
                                state="attached")
         page.wait_for_timeout(2000)
