@@ -53,7 +53,7 @@ def main() -> None:
         normal = held_out_successes(policy, harder=False)
         print(f"{name:>26}: {harder}/{HELD_OUT} held-out harder ({harder / HELD_OUT:.0%}), "
               f"{normal}/{HELD_OUT} normal")
-    print("aims: the fixed budget >= 94% harder for every training seed (the shipped promise)")
+    print("aims: the fixed budget >= 95% harder for every training seed (the shipped promise)")
 
 
 if __name__ == "__main__":

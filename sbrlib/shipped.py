@@ -233,7 +233,7 @@ MODELS_SHIPPED = {model.name: model for model in (
           lambda policy: held_out_successes(policy, harder=False), 250, 245,
           "held-out normal episodes balanced"),
     Model("improved", "improved.pt", _network_policy, _train_improved,
-          lambda policy: held_out_successes(policy, harder=True), 250, 235,
+          lambda policy: held_out_successes(policy, harder=True), 250, 238,
           "held-out harder episodes balanced"),
     Model("ballchase-fixed", "ballchase_fixed.npz", _table_policy,
           _train_table("ballchase-fixed"), _catches(moving_ball=False), BALLCHASE_EPISODES, 48,
