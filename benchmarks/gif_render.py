@@ -6,8 +6,9 @@ Aim: under 1 s and under 1 MB, at 25 frames per second of robot time (every seco
 import time
 
 from sbrlib.evaluation import run_episode
+from sbrlib.gif import GIF_FPS, gif_bytes
 from sbrlib.pid import Pid
-from sbrlib.rendering import FRAME_HEIGHT, FRAME_SKIP, FRAME_WIDTH, GIF_FPS, gif_bytes
+from sbrlib.rendering import FRAME_HEIGHT, FRAME_SKIP, FRAME_WIDTH
 
 
 def main() -> None:
