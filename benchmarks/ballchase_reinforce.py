@@ -1,5 +1,5 @@
 """What must a policy see? REINFORCE (sbrlib.reinforce.train, the course's one) on the ball
-chase with Chapter 6's recipe (sbrlib.shipped.CHASER_REINFORCE), greedy catches on the 50 test
+chase with Chapter 6's recipe (sbrlib.reinforce.CHASER_REINFORCE), greedy catches on the 50 test
 seeds 0..49, which no training used (training seeds are 100_000 and up).
 
 - The notebook's comparison: the fixed ball, 480 training episodes cut off at 200 steps, the
@@ -20,11 +20,11 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.ballchase import ENV_ID, catches
+from sbrlib.ballchase import ENV_ID, catches, caught
 from sbrlib.networks import Net
 from sbrlib.policies import GreedyPolicy
-from sbrlib.reinforce import train
-from sbrlib.shipped import CHASER_EPISODES, CHASER_REINFORCE, CHASER_SIZES, caught
+from sbrlib.reinforce import CHASER_REINFORCE, CHASER_SIZES, train
+from sbrlib.shipped import CHASER_EPISODES
 
 NOTEBOOK_BUDGET, NOTEBOOK_CAP = 480, 200
 SIZES = {"position": 2, "relative": 4}

@@ -16,12 +16,12 @@ import numpy as np
 import torch
 
 import sbrlib
+from sbrlib.ballchase import TEST_SEEDS
 from sbrlib.discretisers import ReportFortyFive, ReportFourStates, TablePolicy
 from sbrlib.episode import run_env_episode
 from sbrlib.qlearning import SHIPPED, train, train_shipped
 from sbrlib.shipped import MODELS_SHIPPED
 
-TEST_SEEDS = range(50)
 REPORT_EPISODES = 300  # epsilon reaches 0.01 after 228 of them
 REPORT = {  # the report's printed test figures: mean, std, catches of 50, max, worst
     "Q1": (51.29, 221.73, "3", 1000.0, -11.81),

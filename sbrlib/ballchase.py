@@ -61,9 +61,9 @@ import numpy as np
 from gymnasium import spaces
 
 from sbrlib.episode import run_env_episode
-from sbrlib.omni import ACTIONS, PARAMS, OmniArena, OmniParams
+from sbrlib.omni import ACTIONS, PARAMS, OmniArena, OmniParams, relative_view
 from sbrlib.omni_drawing import draw_frame
-from sbrlib.validation import require_count, require_flag
+from sbrlib.validation import require_count, require_flag, require_index
 
 ENV_ID = "sbrlib/BallChase-v0"
 OBSERVATIONS = ("absolute", "relative", "position")
@@ -176,34 +176,26 @@ class BallChaseEnv(gymnasium.Env):
         return draw_frame(self.arena)
 
 
-def relative_view(state) -> tuple[float, float, float, float]:
-    """An absolute observation (7,) -> the relative one: (ball forward, left m, ball velocity
-    forward, left m/s) in the robot's frame."""
-    x, y, heading, bx, by, vx, vy = (float(v) for v in state)
-    cos, sin = math.cos(heading), math.sin(heading)
-    dx, dy = bx - x, by - y
-    return (cos * dx + sin * dy, -sin * dx + cos * dy, cos * vx + sin * vy, -sin * vx + cos * vy)
-
-
 def _check_action(action) -> int:
     """The action as an int in [0, 26]; ValueError otherwise (before anything changes)."""
-    if type(action) is int or isinstance(action, np.integer):
-        index = int(action)
-    elif isinstance(action, np.ndarray) and action.shape == () and \
-            np.issubdtype(action.dtype, np.integer):
-        index = int(action)
-    else:
-        raise ValueError(f"the action must be an integer in [0, {len(ACTIONS) - 1}] (an index "
-                         f"into sbrlib.omni.ACTIONS), got {action!r}")
-    if not 0 <= index < len(ACTIONS):
-        raise ValueError(f"the action must be an integer in [0, {len(ACTIONS) - 1}], got {index}")
-    return index
+    return require_index("the action", action, len(ACTIONS), "sbrlib.omni.ACTIONS")
 
 
-def catches(policy, episodes: int = 50, seed: int = 0, **env_kwargs) -> int:
-    """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...) ``policy(observation)
-    -> action index`` ends by catching the ball; ``env_kwargs`` go to ``gymnasium.make`` (e.g.
-    ``moving_ball=True``)."""
+#: The seeds of the test episodes every ball-chase figure is measured on; no training uses them
+#: (the course's learners train from seed 100_000 up).
+TEST_SEEDS = range(50)
+
+
+def caught(episode) -> bool:
+    """Success for the ball chase: the episode ended with a catch (for ``reinforce.train``)."""
+    return episode.terminated
+
+
+def catches(policy, episodes: int = len(TEST_SEEDS), seed: int = TEST_SEEDS.start,
+            **env_kwargs) -> int:
+    """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...; by default the
+    :data:`TEST_SEEDS`) ``policy(observation) -> action index`` ends by catching the ball;
+    ``env_kwargs`` go to ``gymnasium.make`` (e.g. ``moving_ball=True``)."""
     count = require_count("episodes", episodes)
     env = gymnasium.make(ENV_ID, **env_kwargs)
     return sum(run_env_episode(policy, env, seed + i).terminated for i in range(count))

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sbrlib.omni import PARAMS
+from sbrlib.omni import PARAMS, relative_view
 from sbrlib.validation import require_count, require_flag, require_number
 
 _BALLCHASE_SIZE = 7  # the absolute observation of sbrlib/BallChase-v0
@@ -41,14 +41,6 @@ def _unpack(observation) -> list[float]:
         raise ValueError(f"expected the 7 numbers of BallChase-v0's absolute observation (robot "
                          f"x, y, heading, ball x, y, vx, vy), got {len(values)}")
     return values
-
-
-def _ball_in_robot_frame(observation) -> tuple[float, float, float, float]:
-    """(forward, left) of the ball from the robot, m, and its velocity in that frame, m/s."""
-    x, y, heading, bx, by, vx, vy = _unpack(observation)
-    cos, sin = math.cos(heading), math.sin(heading)
-    dx, dy = bx - x, by - y
-    return cos * dx + sin * dy, -sin * dx + cos * dy, cos * vx + sin * vy, -sin * vx + cos * vy
 
 
 class ReportFourStates:
@@ -108,7 +100,7 @@ class ReportFortyFive:
         self.robot_radius = require_number("robot_radius", robot_radius, 0.0, include_low=False)
 
     def __call__(self, observation) -> int:
-        x_rel, y_rel, _, _ = _ball_in_robot_frame(observation)
+        x_rel, y_rel, _, _ = relative_view(_unpack(observation))
         if y_rel > 0 and abs(x_rel) < self.robot_radius:
             position = 0
         elif y_rel > 0:
@@ -151,7 +143,7 @@ class BearingDistance:
         self.n_states = bearings * (len(self.distance_edges) + 1) * self._crossing_bins
 
     def __call__(self, observation) -> int:
-        forward, left, v_forward, v_left = _ball_in_robot_frame(observation)
+        forward, left, v_forward, v_left = relative_view(_unpack(observation))
         bearing = math.atan2(left, forward)
         sector = int(math.floor(bearing / self._sector + 0.5)) % self.bearings
         distance = math.hypot(forward, left)

@@ -45,7 +45,7 @@ from sbrlib.actions import MOTOR_COMMANDS
 from sbrlib.rendering import draw_frame
 from sbrlib.robot import PARAMS, Robot
 from sbrlib.sensing import Features
-from sbrlib.validation import require_flag
+from sbrlib.validation import require_flag, require_index
 
 ENV_ID = "sbrlib/SelfBalancingRobot-v0"
 DISCRETE_ENV_ID = "sbrlib/SelfBalancingRobotDiscrete-v0"
@@ -134,12 +134,8 @@ class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
         self.action_space = spaces.Discrete(len(MOTOR_COMMANDS))
 
     def _command(self, action) -> float:
-        index = np.asarray(action)
-        if index.shape not in ((), (1,)) or index.dtype.kind not in "iu" \
-                or not 0 <= int(index.reshape(-1)[0]) < len(MOTOR_COMMANDS):
-            raise ValueError(f"the action must be an integer index in [0, "
-                             f"{len(MOTOR_COMMANDS) - 1}] into MOTOR_COMMANDS, got {action!r}")
-        return float(MOTOR_COMMANDS[int(index.reshape(-1)[0])])
+        return float(MOTOR_COMMANDS[require_index("the action", action, len(MOTOR_COMMANDS),
+                                                  "MOTOR_COMMANDS")])
 
 
 def register() -> None:

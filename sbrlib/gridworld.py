@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sbrlib.episode import Episode
-from sbrlib.validation import require_number
+from sbrlib.validation import require_index, require_number
 
 ACTION_NAMES = {1: "Up", 2: "Right", 3: "Down", 4: "Left"}
 ACTION_ARROWS = {1: "↑", 2: "→", 3: "↓", 4: "←"}
@@ -296,10 +296,7 @@ class GridWorld:
 
     # --- validation -----------------------------------------------------------------------
     def _valid_state(self, state) -> int:
-        if isinstance(state, bool) or not isinstance(state, int | np.integer) \
-                or not 0 <= state < self.n_states:
-            raise ValueError(f"state must be an integer in [0, {self.n_states - 1}], got {state!r}")
-        return int(state)
+        return require_index("state", state, self.n_states)
 
     @staticmethod
     def _valid_action(action) -> int:

@@ -419,3 +419,12 @@ class OmniArena:
         self._omega = 0.0
         self._robot_xy, self._ball_xy = robot.position, ball.position
         self._heading, self._ball_v = robot.angle, tuple(ball.velocity)
+
+
+def relative_view(state) -> tuple[float, float, float, float]:
+    """An observation (7,) (:meth:`OmniArena.observation`) -> the ball seen from the robot:
+    (ball forward, left m, ball velocity forward, left m/s) in the robot's frame."""
+    x, y, heading, bx, by, vx, vy = (float(v) for v in state)
+    cos, sin = math.cos(heading), math.sin(heading)
+    dx, dy = bx - x, by - y
+    return (cos * dx + sin * dy, -sin * dx + cos * dy, cos * vx + sin * vy, -sin * vx + cos * vy)

@@ -97,7 +97,7 @@ class GreedyPolicy:
 
     The network scores ``view(observation)``, a float vector of ``net.in_size`` numbers;
     ``view`` (default: the observation itself) lets a network trained on one observation drive an
-    env that reports another, e.g. :func:`sbrlib.ballchase.relative_view` from the ball chase's
+    env that reports another, e.g. :func:`sbrlib.omni.relative_view` from the ball chase's
     default observation.
 
     Raises:

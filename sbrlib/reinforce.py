@@ -74,6 +74,13 @@ CARTPOLE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 32, "hidden_layers":
 CARTPOLE = {"gamma": 0.99, "lr": 0.01, "batch_episodes": 10, "baseline": "batch_mean",
             "normalise": True, "max_grad_norm": None, "success_streak": 10,
             "max_episodes": 3000}
+#: Chapter 6's recipe for the ball chase (``sbrlib/BallChase-v0``, ``observation="relative"``):
+#: ``Net(4, 27, **CHASER_SIZES)`` and ``train(net, make_env, **CHASER_REINFORCE,
+#: success=sbrlib.ballchase.caught, ...)`` with a budget; the notebook and the shipped
+#: ``ballchase-network`` train with it.
+CHASER_SIZES = {"hidden_size": 64, "hidden_layers": 2}
+CHASER_REINFORCE = {"gamma": 0.98, "lr": 3e-3, "temperature": 1.0, "batch_episodes": 16,
+                    "baseline": "batch_mean", "normalise": True, "max_grad_norm": 1.0}
 #: The lecture's run (Geron's variant of REINFORCE): 4 hidden units, 25 iterations of 5
 #: episodes, Adam with lr 0.002, Geron's normalised returns (the mean baseline, normalised) with
 #: gamma 0.95, no early stop.

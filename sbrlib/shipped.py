@@ -38,6 +38,7 @@ import gymnasium
 import numpy as np
 import torch
 
+from sbrlib.ballchase import TEST_SEEDS
 from sbrlib.env import DISCRETE_ENV_ID
 from sbrlib.episode import run_env_episode
 from sbrlib.evaluation import evaluate
@@ -130,9 +131,6 @@ def _train_improved(path: Path) -> None:
 
 
 # --- Chapter 6: the ball chase -----------------------------------------------------------------
-#: The ball-chase models are scored on test seeds 0..49, which no training (100_000 and up) used.
-BALLCHASE_TEST_SEED = 0
-BALLCHASE_EPISODES = 50
 
 
 def _table_policy(path: Path):
@@ -156,35 +154,23 @@ def _catches(**env_kwargs):
     def figure(policy) -> int:
         from sbrlib.ballchase import catches
 
-        return catches(policy, BALLCHASE_EPISODES, BALLCHASE_TEST_SEED, **env_kwargs)
+        return catches(policy, **env_kwargs)  # on the ball chase's TEST_SEEDS
     return figure
 
 
-#: Chapter 6's REINFORCE recipe for the ball chase (the notebook trains with it too): the
-#: hyperparameters of :func:`sbrlib.reinforce.train` besides the budget and the success rule.
-CHASER_REINFORCE = {"gamma": 0.98, "lr": 3e-3, "temperature": 1.0, "batch_episodes": 16,
-                    "baseline": "batch_mean", "normalise": True, "max_grad_norm": 1.0}
 CHASER_EPISODES = 2400  # training episodes of the shipped network (seeds 100_000 and up)
-CHASER_SIZES = {"hidden_size": 64, "hidden_layers": 2}
-
-
-def caught(episode) -> bool:
-    """Success for the ball chase: the episode ended with a catch."""
-    return episode.terminated
 
 
 def _chaser_policy(path: Path):
-    from sbrlib.ballchase import relative_view
+    from sbrlib.omni import relative_view
     from sbrlib.policies import GreedyPolicy
 
     return GreedyPolicy(Net.from_checkpoint(path, in_size=4), view=relative_view)
 
 
 def _train_chaser(path: Path) -> None:
-    import gymnasium
-
-    from sbrlib.ballchase import ENV_ID
-    from sbrlib.reinforce import train
+    from sbrlib.ballchase import ENV_ID, caught
+    from sbrlib.reinforce import CHASER_REINFORCE, CHASER_SIZES, train
 
     torch.set_num_threads(1)
     torch.manual_seed(0)  # the network's first weights
@@ -236,13 +222,13 @@ MODELS_SHIPPED = {model.name: model for model in (
           lambda policy: held_out_successes(policy, harder=True), 250, 238,
           "held-out harder episodes balanced"),
     Model("ballchase-fixed", "ballchase_fixed.npz", _table_policy,
-          _train_table("ballchase-fixed"), _catches(moving_ball=False), BALLCHASE_EPISODES, 48,
+          _train_table("ballchase-fixed"), _catches(moving_ball=False), len(TEST_SEEDS), 48,
           "test fixed balls caught"),
     Model("ballchase-moving", "ballchase_moving.npz", _table_policy,
-          _train_table("ballchase-moving"), _catches(moving_ball=True), BALLCHASE_EPISODES, 45,
+          _train_table("ballchase-moving"), _catches(moving_ball=True), len(TEST_SEEDS), 45,
           "test moving balls caught"),
     Model("ballchase-network", "ballchase_network.pt", _chaser_policy, _train_chaser,
-          _catches(moving_ball=True), BALLCHASE_EPISODES, 45, "test moving balls caught"),
+          _catches(moving_ball=True), len(TEST_SEEDS), 45, "test moving balls caught"),
     Model("cartpole-reinforce", "cartpole-reinforce.pt", _greedy_policy,
           _train_cartpole_reinforce, cartpole_held_out_mean, 500, 475,
           "mean return, 100 held-out CartPole-v1 episodes"),

@@ -1,4 +1,4 @@
-"""Input validation shared by the whole package: real numbers, real flags and counts.
+"""Input validation shared by the whole package: real numbers, real flags, counts and indices.
 
 Each function returns the value in its plain Python type or raises ``ValueError`` naming the
 parameter, what it accepts and what it was given; callers validate before they change any state.
@@ -49,6 +49,21 @@ def require_count(name: str, value, least: int = 1) -> int:
             or value < least:
         raise ValueError(f"{name} must be an integer >= {least}, got {_given(value)}")
     return int(value)
+
+
+def require_index(name: str, value, size: int, what: str = "") -> int:
+    """``value`` as an int in [0, ``size``): a Python or numpy integer (not a bool), or an integer
+    array of shape () or (1,) (what gymnasium's ``Discrete.sample`` and outside learners hand an
+    env). ``what`` says what it indexes, for the message."""
+    index = value
+    if isinstance(value, np.ndarray) and value.shape in ((), (1,)) and value.dtype.kind in "iu":
+        index = value.reshape(-1)[0]
+    if isinstance(index, bool | np.bool_) or not isinstance(index, numbers.Integral) \
+            or not 0 <= index < size:
+        into = f" (an index into {what})" if what else ""
+        raise ValueError(f"{name} must be an integer in [0, {size - 1}]{into}, got "
+                         f"{_given(value)}")
+    return int(index)
 
 
 def _range(low: float, high: float, include_low: bool, include_high: bool) -> str:

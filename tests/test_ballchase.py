@@ -144,7 +144,8 @@ def test_same_seed_same_episode():
     assert not np.array_equal(first, rollout(env, 4))
 
 
-@pytest.mark.parametrize("action", [27, -1, 3.0, "3", None, np.array([1]), True])
+@pytest.mark.parametrize("action", [27, -1, 3.0, "3", None, np.array([1.0]), np.array([1, 2]),
+                                    True])
 def test_invalid_actions_raise_and_change_nothing(action):
     env = make()
     start(env)
@@ -156,11 +157,12 @@ def test_invalid_actions_raise_and_change_nothing(action):
     assert arena.steps == steps
 
 
-def test_numpy_integers_are_actions():
-    env = make()
-    start(env)
-    env.step(np.int64(FORWARD))
-    env.step(np.array(FORWARD))
+def test_numpy_integers_and_one_element_arrays_are_actions():
+    plain, numpy = make(), make()
+    start(plain)
+    start(numpy)
+    for action in (np.int64(FORWARD), np.array(FORWARD), np.array([FORWARD])):
+        np.testing.assert_array_equal(numpy.step(action)[0], plain.step(FORWARD)[0])
 
 
 @pytest.mark.parametrize("kwargs, message", [

@@ -108,7 +108,7 @@ def test_discrete_env_refuses_other_actions_and_changes_nothing(bad):
     env = gymnasium.make(DISCRETE_ENV_ID)
     env.reset(seed=0)
     before = env.unwrapped.robot.observation()
-    with pytest.raises(ValueError, match=r"integer index in \[0, 22\]"):
+    with pytest.raises(ValueError, match=r"integer in \[0, 22\] \(an index into MOTOR_COMMANDS\)"):
         env.step(bad)
     np.testing.assert_array_equal(before, env.unwrapped.robot.observation())
 
@@ -138,7 +138,6 @@ def test_bad_kwargs_are_refused(kwargs, message):
             gymnasium.make(env_id, **kwargs)
 
 
-# --- taken over from the Chapter 7 branch -----------------------------------------------------
 @pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
 def test_both_envs_keep_their_defaults(env_id):
     env = gymnasium.make(env_id)
@@ -162,7 +161,7 @@ def test_discrete_actions_may_be_numpy_integers_or_one_element_arrays():
 def test_discrete_env_refuses_these_too(bad):
     env = gymnasium.make(DISCRETE_ENV_ID)
     env.reset(seed=0)
-    with pytest.raises(ValueError, match=r"integer index in \[0, 22\]"):
+    with pytest.raises(ValueError, match=r"integer in \[0, 22\] \(an index into MOTOR_COMMANDS\)"):
         env.step(bad)
 
 

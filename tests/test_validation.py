@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from sbrlib.validation import require_count, require_flag, require_number
+from sbrlib.validation import require_count, require_flag, require_index, require_number
 
 
 def test_flags_are_real_bools():
@@ -36,3 +36,15 @@ def test_counts_are_integers_of_at_least_the_least():
     for bad in (0, 2.5, True, "3"):
         with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
             require_count("episodes", bad)
+
+
+def test_indices_are_integers_below_the_size_or_one_element_integer_arrays():
+    for good in (0, np.int64(4), np.uint8(4), np.array(4), np.array([4])):
+        assert type(require_index("action", good, 5)) is int
+    assert require_index("action", np.array([4]), 5) == 4
+    for bad in (5, -1, 4.0, True, np.bool_(True), "4", None, np.array([1, 2]),
+                np.array([4.0])):
+        with pytest.raises(ValueError, match=r"action must be an integer in \[0, 4\]"):
+            require_index("action", bad, 5)
+    with pytest.raises(ValueError, match=r"\(an index into ACTIONS\), got 7 \(int\)"):
+        require_index("action", 7, 5, "ACTIONS")
