@@ -29,7 +29,7 @@ import torch
 from tqdm.auto import tqdm
 
 from sbrlib.actions import MOTOR_COMMANDS, nearest_action
-from sbrlib.evaluation import reset_policy
+from sbrlib.episode import reset_policy
 from sbrlib.networks import Net
 from sbrlib.pid import Pid
 from sbrlib.policies import NetworkPolicy

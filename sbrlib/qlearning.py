@@ -12,7 +12,8 @@ the report's rule, ``epsilon = max(0.98 * epsilon, 0.01)`` after every episode.
 
 The states come from a discretiser (:mod:`sbrlib.discretisers`): any callable ``observation ->
 state index`` with an ``n_states``. So the same :func:`train` learns the ball chase with the
-report's 4 states or a finer bearing-distance grid, and CartPole-v1 through a :class:`Grid`.
+report's 4 states or a finer bearing-distance grid, and CartPole-v1 through a
+:class:`~sbrlib.discretisers.Grid`.
 
 The shipped tables are trained by :func:`train_shipped` from :data:`SHIPPED`; they are registered
 in :mod:`sbrlib.shipped` (``sbrlib.load_policy("ballchase-fixed")``, retrained and checked by

@@ -163,7 +163,6 @@ CHASER_EPISODES = 2400  # training episodes of the shipped network (seeds 100_00
 
 def _chaser_policy(path: Path):
     from sbrlib.omni import relative_view
-    from sbrlib.policies import GreedyPolicy
 
     return GreedyPolicy(Net.from_checkpoint(path, in_size=4), view=relative_view)
 

@@ -231,11 +231,20 @@ def _returns_a_copy(q, s, a, r, s2, terminated, alpha, gamma):
 def test_q_update_checker_hints(wrong, hint):
     with pytest.raises(AssertionError, match=hint):
         checks.check_q_update(wrong)
-# --- Chapter 7 -------------------------------------------------------------------------------
-def test_check_action_values_passes_discounted_returns_and_catches_forward_sums(capsys):
-    from sbrlib import discounted_returns
 
-    checks.check_action_values(discounted_returns)
+
+# --- Chapter 7 -------------------------------------------------------------------------------
+def _action_values_by_hand(rewards, gamma):
+    # the lecture's recursion, written out: V(A_i) = r_i + gamma V(A_(i+1)), from the last step
+    values, future = [], 0.0
+    for reward in reversed(rewards):
+        future = reward + gamma * future
+        values.append(future)
+    return values[::-1]
+
+
+def test_check_action_values_passes_the_recursion_and_catches_forward_sums(capsys):
+    checks.check_action_values(_action_values_by_hand)
     assert capsys.readouterr().out.startswith("✓ action_values")
     with pytest.raises(AssertionError, match="work backwards"):
         checks.check_action_values(lambda rewards, gamma: np.cumsum(rewards))
@@ -253,9 +262,7 @@ def test_check_td_target_names_the_mistake(function, hint):
         checks.check_td_target(function)
 
 
-def test_check_td_target_passes_sbrlib_and_a_numpy_answer(capsys):
-    from sbrlib.dqn import td_target
-
-    checks.check_td_target(td_target)
+def test_check_td_target_passes_a_torch_and_a_numpy_answer(capsys):
+    checks.check_td_target(lambda r, q, t, g: r + g * (1 - t) * q.max(dim=1).values)
     assert capsys.readouterr().out.startswith("✓ td_target")
     checks.check_td_target(lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())

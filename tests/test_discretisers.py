@@ -6,7 +6,6 @@ import math
 import numpy as np
 import pytest
 
-from sbrlib import load_policy
 from sbrlib.discretisers import (
     BearingDistance,
     Grid,
@@ -141,15 +140,3 @@ def test_table_policy_is_greedy_first_on_ties_and_round_trips(tmp_path):
         TablePolicy(np.zeros((5, 27)), d)
     with pytest.raises(FileNotFoundError):
         TablePolicy.load(tmp_path / "missing.npz")
-
-
-@pytest.mark.parametrize("name, moving", [("ballchase-fixed", False), ("ballchase-moving", True)])
-def test_shipped_tables_catch_the_ball(name, moving):
-    import gymnasium
-
-    from sbrlib.episode import run_env_episode
-
-    policy = load_policy(name)
-    assert isinstance(policy, TablePolicy)
-    env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving)
-    assert all(run_env_episode(policy, env, seed).terminated for seed in range(3))

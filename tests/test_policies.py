@@ -6,9 +6,9 @@ import torch
 
 from sbrlib.actions import MOTOR_COMMANDS
 from sbrlib.evaluation import run_episode
-from sbrlib.networks import Net
+from sbrlib.networks import Net, QNet
 from sbrlib.pid import Pid
-from sbrlib.policies import NetworkPolicy, chosen_probabilities
+from sbrlib.policies import GreedyPolicy, NetworkPolicy, chosen_probabilities
 from sbrlib.sensing import Features
 
 
@@ -55,9 +55,7 @@ def test_chosen_probabilities_replay_the_features():
     assert chosen_probabilities(_net_preferring(3), [episode]).shape == (800,)
 
 
-def test_greedy_network_policy_takes_the_most_probable_action_of_its_view():
-    from sbrlib.policies import GreedyPolicy
-
+def test_greedy_policy_takes_the_most_probable_action_of_a_net_through_its_view():
     net = Net(2, 27, hidden_size=4, hidden_layers=1)
     with torch.no_grad():
         for p in net.parameters():
@@ -71,10 +69,9 @@ def test_greedy_network_policy_takes_the_most_probable_action_of_its_view():
     seen = []
     flipped = GreedyPolicy(net, view=lambda o: seen.append(o) or -np.asarray(o[:2]))
     assert flipped(np.array([2.0, 0.0, 9.0])) == 15 and len(seen) == 1
-def test_greedy_policy_returns_the_index_of_the_highest_score():
-    from sbrlib.networks import QNet
-    from sbrlib.policies import GreedyPolicy
 
+
+def test_greedy_policy_takes_the_highest_q_value_and_checks_the_input_size():
     net = QNet(4, 3, hidden_size=2, hidden_layers=1)
     with torch.no_grad():
         for p in net.parameters():

@@ -6,7 +6,12 @@ import pytest
 
 import sbrlib
 from sbrlib import shipped
+from sbrlib.ballchase import catches
+from sbrlib.discretisers import TablePolicy
+from sbrlib.env import DISCRETE_ENV_ID
+from sbrlib.episode import run_env_episode
 from sbrlib.evaluation import evaluate
+from sbrlib.policies import GreedyPolicy
 from sbrlib.shipped import MODELS_SHIPPED, load_policy
 
 
@@ -28,8 +33,6 @@ def test_unknown_policy_name():
 
 
 def test_the_ball_chase_tables_are_registered():
-    from sbrlib.discretisers import TablePolicy
-
     env = gymnasium.make("sbrlib/BallChase-v0")
     observation, _ = env.reset(seed=0)
     for name in ("ballchase-fixed", "ballchase-moving"):
@@ -37,21 +40,17 @@ def test_the_ball_chase_tables_are_registered():
         assert isinstance(policy, TablePolicy) and policy.q.shape == (24, 27)
         assert env.action_space.contains(policy(observation))
         assert MODELS_SHIPPED[name].out_of == 50
+        assert catches(policy, episodes=3, moving_ball=name == "ballchase-moving") == 3
 
 
 def test_the_ball_chase_network_takes_the_default_observation():
-    from sbrlib.ballchase import catches
-    from sbrlib.policies import GreedyPolicy
-
     policy = sbrlib.load_policy("ballchase-network")
     assert isinstance(policy, GreedyPolicy) and policy.net.in_size == 4
     assert catches(policy, episodes=3, moving_ball=True) == 3
+
+
 @pytest.mark.parametrize("name", ["cartpole-reinforce", "cartpole-dqn"])
 def test_the_shipped_cartpole_policies_return_an_action_and_balance(name):
-    import gymnasium
-
-    from sbrlib.episode import run_env_episode
-
     policy = load_policy(name)
     assert policy(np.zeros(4, dtype=np.float32)) in (0, 1)
     env = gymnasium.make("CartPole-v1")  # three of the held-out seeds the figure is taken on
@@ -60,11 +59,6 @@ def test_the_shipped_cartpole_policies_return_an_action_and_balance(name):
 
 
 def test_the_shipped_robot_dqn_balances_the_discrete_robot():
-    import gymnasium
-
-    from sbrlib.env import DISCRETE_ENV_ID
-    from sbrlib.episode import run_env_episode
-
     env = gymnasium.make(DISCRETE_ENV_ID, observation="features")
     policy = load_policy("robot-dqn")
     assert all(not run_env_episode(policy, env, shipped.HELD_OUT_SEEDS[0] + i).terminated
