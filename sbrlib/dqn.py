@@ -35,15 +35,13 @@ Why these hyperparameters (:data:`CARTPOLE`): they are RL Zoo's tuned values for
 CartPole-v1 (rl-zoo3 hyperparams/dqn.yml: Adam 2.3e-3, batch 64, gamma 0.99, 1000 random steps
 first, a training round of 128 gradient steps every 256 environment steps, epsilon 1 -> 0.04 over
 the first 16% of 50,000 steps), with two changes. The Q-network is 64 x 64 instead of 256 x 256:
-17 times fewer weights make each gradient step cheaper, and in a sweep over three training seeds
-both sizes solved CartPole-v1. The target network is refreshed once per training round (every
+17 times fewer weights make each gradient step cheaper. The target network is refreshed once per training round (every
 256 steps), which is what the zoo's refresh every 10 environment steps amounts to when the
 gradient steps come in rounds of 128 every 256 steps. Training in rounds, against a target that
-stays put for 128 gradient steps, is close to fitting Q by regression round by round, and it was
-far more reliable than one gradient step per environment step (CleanRL's cadence): in the sweep
-that chose these settings, that cadence with lr 1e-3 and a target refreshed every 500 steps
-reached test means of only 367-475 on three training seeds within 50,000 steps. The replay
-buffer holds the whole run.
+stays put for 128 gradient steps, is close to fitting Q by regression round by round, which is
+steadier than one gradient step per environment step (CleanRL's cadence).
+``benchmarks/dqn_cartpole.py`` measures the result on three training seeds. The replay buffer
+holds the whole run.
 
 Seeding: ``seed`` seeds torch (the network's initial weights), the generator behind exploration
 and minibatches, and the training env's first reset (later resets continue the env's own

@@ -27,8 +27,9 @@ For a learner from outside the course: a learner for discrete actions (DQN) take
 env; one that expects actions in [-1, 1] takes the other wrapped in
 ``gymnasium.wrappers.RescaleAction(env, -1.0, 1.0)``; either needs ``observation="features"``
 (or memory of its own) to see the tilt rate. Another history of the raw readings is a wrapper
-away (``gymnasium.wrappers.FrameStackObservation(env, 4)``), but with PPO it balanced few
-episodes when it was measured: normalising the drifting encoder hides its small differences.
+away (``gymnasium.wrappers.FrameStackObservation(env, 4)``), but the features are the better
+input: a learner that normalises the drifting encoder reading hides its small step-to-step
+differences, which are the wheel's speed.
 ``benchmarks/dqn_robot.py`` and ``benchmarks/sb3_ppo_robot.py`` measure two such learners.
 
     env = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", harder=True,

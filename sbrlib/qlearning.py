@@ -44,10 +44,10 @@ EPSILON_DECAY = 0.98  # per episode, the report's: epsilon = max(0.98 * epsilon,
 EPSILON_MIN = 0.01
 
 #: The shipped tables: the env's keyword arguments and the discretiser of each. The ball's bearing
-#: in the robot's frame in 12 sectors of 30 degrees, near (< 0.5 m) or far: 24 states. For the
-#: moving ball the same states did best in the tuning runs (seeds 50_000 and up): bins of the
-#: ball's velocity made learning and the catches slower, since the robot is faster than the ball
-#: (Chapter 6 shows the report's 45 states against these 24).
+#: in the robot's frame in 12 sectors of 30 degrees, near (< 0.5 m) or far: 24 states. The moving
+#: ball uses the same states: the robot is faster than the ball, so where the ball is matters
+#: more than where it goes, and bins of its velocity would multiply the states to learn
+#: (Chapter 6 measures the report's 45 states against these 24).
 SHIPPED = {
     "ballchase-fixed": ({"moving_ball": False},
                         BearingDistance(bearings=12, distance_edges=(0.5,))),

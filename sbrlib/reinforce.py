@@ -69,7 +69,7 @@ def cartpole() -> gymnasium.Env:
 #: What solves CartPole-v1 (the shipped ``cartpole-reinforce``): ``Net(**CARTPOLE_NET)`` from
 #: torch seed 0, then ``train(net, cartpole, **CARTPOLE)``. A wider network than the lecture's,
 #: a larger step, a longer horizon (gamma 0.99: ~100 steps, 2 s, ahead) and Chapter 5's baseline;
-#: it stops after 10 episodes in a row that run to the 500-step limit (about 600-800 episodes).
+#: it stops after 10 episodes in a row that run to the 500-step limit.
 CARTPOLE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 32, "hidden_layers": 1}
 CARTPOLE = {"gamma": 0.99, "lr": 0.01, "batch_episodes": 10, "baseline": "batch_mean",
             "normalise": True, "max_grad_norm": None, "success_streak": 10,
