@@ -35,11 +35,11 @@ Why these hyperparameters (:data:`CARTPOLE`): they are RL Zoo's tuned values for
 CartPole-v1 (rl-zoo3 hyperparams/dqn.yml: Adam 2.3e-3, batch 64, gamma 0.99, 1000 random steps
 first, a training round of 128 gradient steps every 256 environment steps, epsilon 1 -> 0.04 over
 the first 16% of 50,000 steps), with two changes. The Q-network is 64 x 64 instead of 256 x 256:
-17 times fewer weights make each gradient step cheaper. The target network is refreshed once per training round (every
-256 steps), which is what the zoo's refresh every 10 environment steps amounts to when the
-gradient steps come in rounds of 128 every 256 steps. Training in rounds, against a target that
-stays put for 128 gradient steps, is close to fitting Q by regression round by round, which is
-steadier than one gradient step per environment step (CleanRL's cadence).
+17 times fewer weights make each gradient step cheaper. The target network is refreshed once per
+training round (every 256 steps), which is what the zoo's refresh every 10 environment steps
+amounts to when the gradient steps come in rounds of 128 every 256 steps. Training in rounds,
+against a target that stays put for 128 gradient steps, is close to fitting Q by regression round
+by round, which is steadier than one gradient step per environment step (CleanRL's cadence).
 ``benchmarks/dqn_cartpole.py`` measures the result on three training seeds. The replay buffer
 holds the whole run.
 
