@@ -87,15 +87,21 @@ def split(n: int, test_share: float = TEST_SHARE, seed: int = 0) -> tuple[np.nda
 
 class StepsRegressor:
     """An MLP from :func:`features` to steps; ``fit`` standardises inputs and targets with the
-    training rows' statistics, ``predict`` returns steps."""
+    training rows' statistics, ``predict`` returns steps.
+
+    Its hidden layers may differ in width (the report's 128-64) and it has one output, which
+    :class:`sbrlib.networks.MLP` (equal widths, at least two outputs) does not offer. ``seed``
+    gives its first weights and its minibatch order, without touching torch's global generator.
+    """
 
     def __init__(self, hidden=HIDDEN, seed: int = 0):
-        torch.manual_seed(seed)
         widths = [len(FEATURES), *hidden]
         layers: list[nn.Module] = []
-        for a, b in zip(widths[:-1], widths[1:], strict=True):
-            layers += [nn.Linear(a, b), nn.ReLU()]
-        self.net = nn.Sequential(*layers, nn.Linear(widths[-1], 1))
+        with torch.random.fork_rng(devices=[]):
+            torch.manual_seed(seed)
+            for a, b in zip(widths[:-1], widths[1:], strict=True):
+                layers += [nn.Linear(a, b), nn.ReLU()]
+            self.net = nn.Sequential(*layers, nn.Linear(widths[-1], 1))
         self.seed = seed
         self.losses: list[float] = []
 

@@ -6,6 +6,7 @@ import math
 import gymnasium
 import numpy as np
 import pytest
+import torch
 
 from sbrlib import load_policy
 from sbrlib.episode import run_env_episode
@@ -59,3 +60,13 @@ def test_regressor_learns_a_known_function():
     assert mae < 0.15 * spread
     with pytest.raises(ValueError, match="one target per row"):
         StepsRegressor().fit(x[:5], steps[:4], progress=False)
+
+
+def test_the_regressor_seeds_its_weights_without_touching_torchs_generator():
+    torch.manual_seed(5)
+    expected = torch.rand(3)
+    torch.manual_seed(5)
+    first, second = StepsRegressor(seed=1), StepsRegressor(seed=1)
+    assert torch.equal(torch.rand(3), expected)
+    assert all(torch.equal(a, b) for a, b in zip(first.net.parameters(),
+                                                 second.net.parameters(), strict=True))
