@@ -265,8 +265,9 @@ def make_env(config: Config) -> gymnasium.Env:
     return env
 
 
-def validation_mean(q_net: QNet, envs, seeds) -> float:
-    """The mean return of one greedy episode per seed, side by side (one network call per step)."""
+def validation_mean(q_net: torch.nn.Module, envs, seeds) -> float:
+    """The mean return of one greedy episode per seed, side by side (one network call per step):
+    ``q_net`` is a :class:`~sbrlib.networks.QNet` or any network that scores the actions."""
     return float(np.mean([episode.total_reward for episode in
                           run_episodes(q_net, envs, seeds, None, greedy=True)]))
 
