@@ -340,7 +340,7 @@ class OmniArena:
     def state(self) -> tuple[float, float, float, float, float, float, float]:
         """(robot x, y m, heading rad in [-pi, pi), ball x, y m, ball vx, vy m/s) as floats."""
         r, b, v = self._robot_xy, self._ball_xy, self._ball_v
-        heading = (self._heading + math.pi) % (2 * math.pi) - math.pi
+        heading = wrap_angle(self._heading)
         return (r.x, r.y, heading, b.x, b.y, v[0], v[1])
 
     def observation(self) -> np.ndarray:
