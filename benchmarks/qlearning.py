@@ -9,6 +9,7 @@ report's rows are its own printed figures, scored by its own test loop (see the 
 they are not comparable one to one). Training times: wall and CPU seconds.
 """
 
+import math
 import time
 
 import gymnasium
@@ -16,33 +17,26 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.ballchase import TEST_SEEDS
+from sbrlib.ballchase import REPORT_TESTS, TEST_SEEDS, episode_figures
 from sbrlib.discretisers import ReportFortyFive, ReportFourStates, TablePolicy
 from sbrlib.episode import run_env_episode
 from sbrlib.qlearning import SHIPPED, train, train_shipped
 from sbrlib.shipped import MODELS_SHIPPED
 
 REPORT_EPISODES = 300  # epsilon reaches 0.01 after 228 of them
-REPORT = {  # the report's printed test figures: mean, std, catches of 50, max, worst
-    "Q1": (51.29, 221.73, "3", 1000.0, -11.81),
-    "Q2": (-514.68, 1969.40, "?", 34.77, -10000.0),
-}
 
 
 def test(policy, moving_ball: bool) -> dict:
     env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving_ball)
-    episodes = [run_env_episode(policy, env, seed) for seed in TEST_SEEDS]
-    returns = np.array([e.total_reward for e in episodes])
-    return {"mean": returns.mean(), "std": returns.std(), "caught": sum(e.terminated for e in
-                                                                          episodes),
-            "max": returns.max(), "worst": returns.min(),
-            "steps": np.mean([e.steps for e in episodes])}
+    return episode_figures([run_env_episode(policy, env, seed) for seed in TEST_SEEDS])
 
 
 def row(name: str, figures: dict, seconds: tuple[float, float] | None = None) -> str:
     took = "" if seconds is None else f"{seconds[0]:7.1f} s {seconds[1]:6.1f} s"
-    return (f"{name:<44} {figures['mean']:9.2f} {figures['std']:8.2f} {figures['caught']:>5}/50"
-            f" {figures['max']:8.2f} {figures['worst']:9.2f} {figures['steps']:7.1f} {took}")
+    caught, steps = figures["caught of 50"], figures["mean steps"]
+    return (f"{name:<44} {figures['mean']:9.2f} {figures['std']:8.2f} "
+            f"{'?' if math.isnan(caught) else f'{caught:.0f}':>5}/50 {figures['max']:8.2f} "
+            f"{figures['worst']:9.2f} {'' if math.isnan(steps) else f'{steps:7.1f}':>7} {took}")
 
 
 HEADER = (f"{'':<44} {'mean':>9} {'std':>8} {'caught':>8} {'max':>8} {'worst':>9} "
@@ -79,9 +73,7 @@ def main() -> None:
                ("Q2 4 states (bearing), unshaped", ReportFourStates(), False)],
     }
     for question, variants in runs.items():
-        mean, std, caught, best, worst = REPORT[question]
-        print(f"{'the report, ' + question + ' (its own test loop)':<44} {mean:9.2f} {std:8.2f} "
-              f"{caught:>5}/50 {best:8.2f} {worst:9.2f} {'':>7}")
+        print(row(f"the report, {question} (its own test loop)", REPORT_TESTS[question]))
         moving = question == "Q2"
         for name, discretiser, shaping in variants:
             env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving, shaping=shaping)

@@ -1,7 +1,8 @@
 """The report's Q4 redone: steps to catch predicted from the start state, next to the report's
-MAE 227.85 and RMSE 286.1 steps. Data: the shipped fixed-ball table ("ballchase-fixed") from
-5000 seeded starts (seeds 200_000..204_999), split 80/20; an MLP of 128 and 64 ReLU units
-(sbrlib.steps_to_catch). Also prints two simpler predictors on the same split for scale.
+MAE and RMSE (sbrlib.steps_to_catch.REPORT_ERRORS). Data: the shipped fixed-ball table
+("ballchase-fixed") from 5000 seeded starts (seeds 200_000..204_999), split 80/20; an MLP of
+128 and 64 ReLU units (sbrlib.steps_to_catch). Also prints two simpler predictors on the same
+split for scale.
 """
 
 import time
@@ -10,7 +11,15 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.steps_to_catch import ROWS, StepsRegressor, collect, errors, features, split
+from sbrlib.steps_to_catch import (
+    REPORT_ERRORS,
+    ROWS,
+    StepsRegressor,
+    collect,
+    errors,
+    features,
+    split,
+)
 
 
 def main() -> None:
@@ -29,7 +38,7 @@ def main() -> None:
     distance = np.hypot(*(data.starts[:, 3:5] - data.starts[:, :2]).T)
     design = np.column_stack([distance, np.ones_like(distance)])
     coef = np.linalg.lstsq(design[train], data.steps[train], rcond=None)[0]
-    rows = {"the report (its Q1 policy and data)": (227.85, 286.1),
+    rows = {"the report (its Q1 policy and data)": REPORT_ERRORS,
             "MLP 128-64 on the start state": errors(model.predict(x[test]), data.steps[test]),
             "linear in the start distance": errors(design[test] @ coef, data.steps[test]),
             "the training mean": errors(np.full(len(test), data.steps[train].mean()),

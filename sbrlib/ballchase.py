@@ -186,6 +186,27 @@ def _check_action(action) -> int:
 TEST_SEEDS = range(50)
 
 
+#: The student report's printed test figures (50 greedy episodes each) under the keys of
+#: :func:`episode_figures`: Q1 the fixed ball with its 4 states, Q2 the moving ball with its 45
+#: (NaN: not printed).
+REPORT_TESTS = {
+    "Q1": {"mean": 51.29, "std": 221.73, "max": 1000.0, "worst": -11.81, "caught of 50": 3,
+           "mean steps": math.nan},
+    "Q2": {"mean": -514.68, "std": 1969.40, "max": 34.77, "worst": -10000.0,
+           "caught of 50": math.nan, "mean steps": math.nan},
+}
+
+
+def episode_figures(episodes) -> dict[str, float]:
+    """What the report printed of its test episodes, and more: the mean, spread (population
+    std), best and worst of the returns, how many of the episodes caught the ball (the key says
+    "of 50", the test's size) and their mean length in steps."""
+    returns = np.array([episode.total_reward for episode in episodes])
+    return {"mean": returns.mean(), "std": returns.std(), "max": returns.max(),
+            "worst": returns.min(), "caught of 50": sum(e.terminated for e in episodes),
+            "mean steps": float(np.mean([episode.steps for episode in episodes]))}
+
+
 def caught(episode) -> bool:
     """Success for the ball chase: the episode ended with a catch (for ``reinforce.train``)."""
     return episode.terminated

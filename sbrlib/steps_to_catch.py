@@ -85,6 +85,10 @@ def split(n: int, test_share: float = TEST_SHARE, seed: int = 0) -> tuple[np.nda
     return np.sort(order[:cut]), np.sort(order[cut:])
 
 
+#: The report's Q4 test errors in steps (MAE, RMSE), from its Q1 policy's data.
+REPORT_ERRORS = (227.85, 286.1)
+
+
 class StepsRegressor:
     """An MLP from :func:`features` to steps; ``fit`` standardises inputs and targets with the
     training rows' statistics, ``predict`` returns steps.

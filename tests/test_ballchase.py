@@ -212,3 +212,18 @@ def test_the_position_observation_is_the_robots_x_y_only():
     assert env.observation_space.shape == (2,)
     observation, _ = env.reset(seed=3)
     np.testing.assert_array_equal(observation, full.reset(seed=3)[0][:2])
+
+
+def test_episode_figures_of_two_hand_made_episodes():
+    from sbrlib.ballchase import REPORT_TESTS, episode_figures
+    from sbrlib.episode import Episode
+
+    catch = Episode(observations=np.zeros((3, 7)), actions=np.array([11, 11]),
+                    rewards=np.array([1.0, 2.0]), terminated=True)
+    miss = Episode(observations=np.zeros((2, 7)), actions=np.array([0]),
+                   rewards=np.array([-1.0]), terminated=False)
+    # returns 3 and -1: mean 1, population std 2; one catch; 1.5 steps on average
+    assert episode_figures([catch, miss]) == {"mean": 1.0, "std": 2.0, "max": 3.0,
+                                              "worst": -1.0, "caught of 50": 1,
+                                              "mean steps": 1.5}
+    assert REPORT_TESTS["Q1"].keys() == episode_figures([catch]).keys()
