@@ -132,7 +132,8 @@ class BallChaseEnv(gymnasium.Env):
 
     def step(self, action):
         """One 0.1 s control step: (observation, reward, terminated, truncated, info)."""
-        index = _check_action(action)
+        # an int in [0, 26]; a ValueError before anything changes
+        index = require_index("the action", action, len(ACTIONS), "sbrlib.omni.ACTIONS")
         arena = self.arena
         if self.shaping:
             before = arena.state()
@@ -174,11 +175,6 @@ class BallChaseEnv(gymnasium.Env):
         if self.render_mode != "rgb_array":
             return None
         return draw_frame(self.arena)
-
-
-def _check_action(action) -> int:
-    """The action as an int in [0, 26]; ValueError otherwise (before anything changes)."""
-    return require_index("the action", action, len(ACTIONS), "sbrlib.omni.ACTIONS")
 
 
 #: The seeds of the test episodes every ball-chase figure is measured on; no training uses them

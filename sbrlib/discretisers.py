@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import json
 import math
+from bisect import bisect_right
 from pathlib import Path
 
 import numpy as np
@@ -147,12 +148,13 @@ class BearingDistance:
         bearing = math.atan2(left, forward)
         sector = int(math.floor(bearing / self._sector + 0.5)) % self.bearings
         distance = math.hypot(forward, left)
-        state = sector * (len(self.distance_edges) + 1) + _bin(distance, self.distance_edges)
+        ring = bisect_right(self.distance_edges, distance)  # edges at or below the distance
+        state = sector * (len(self.distance_edges) + 1) + ring
         if self.crossing_edges is None:
             return state
         # the ball's velocity across the line of sight: its component along (-sin b, cos b)
         crossing = (-left * v_forward + forward * v_left) / distance if distance > 0 else 0.0
-        return state * self._crossing_bins + _bin(crossing, self.crossing_edges)
+        return state * self._crossing_bins + bisect_right(self.crossing_edges, crossing)
 
     def spec(self) -> dict:
         return {"kind": "BearingDistance", "bearings": self.bearings,
@@ -196,16 +198,6 @@ def _increasing(name: str, edges) -> tuple[float, ...]:
         raise ValueError(f"{name} must be a non-empty increasing list of finite numbers, got "
                          f"{edges!r}")
     return edges
-
-
-def _bin(value: float, edges: tuple[float, ...]) -> int:
-    """The number of edges at or below ``value``: bin 0 below the first edge."""
-    count = 0
-    for edge in edges:
-        if value < edge:
-            break
-        count += 1
-    return count
 
 
 DISCRETISERS = {cls.__name__: cls for cls in (ReportFourStates, ReportFortyFive, BearingDistance,

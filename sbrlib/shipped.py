@@ -38,11 +38,13 @@ import gymnasium
 import numpy as np
 import torch
 
-from sbrlib.ballchase import TEST_SEEDS
+from sbrlib.ballchase import ENV_ID as BALLCHASE_ID
+from sbrlib.ballchase import TEST_SEEDS, catches, caught
 from sbrlib.env import DISCRETE_ENV_ID
 from sbrlib.episode import run_env_episode
 from sbrlib.evaluation import evaluate
 from sbrlib.networks import Net, QNet
+from sbrlib.omni import ACTIONS, relative_view
 from sbrlib.policies import GreedyPolicy, NetworkPolicy
 
 MODELS = Path(__file__).parent / "models"
@@ -131,8 +133,6 @@ def _train_improved(path: Path) -> None:
 
 
 # --- Chapter 6: the ball chase -----------------------------------------------------------------
-
-
 def _table_policy(path: Path):
     from sbrlib.discretisers import TablePolicy
 
@@ -152,8 +152,6 @@ def _train_table(name: str):
 
 def _catches(**env_kwargs):
     def figure(policy) -> int:
-        from sbrlib.ballchase import catches
-
         return catches(policy, **env_kwargs)  # on the ball chase's TEST_SEEDS
     return figure
 
@@ -162,19 +160,16 @@ CHASER_EPISODES = 2400  # training episodes of the shipped network (seeds 100_00
 
 
 def _chaser_policy(path: Path):
-    from sbrlib.omni import relative_view
-
     return GreedyPolicy(Net.from_checkpoint(path, in_size=4), view=relative_view)
 
 
 def _train_chaser(path: Path) -> None:
-    from sbrlib.ballchase import ENV_ID, caught
     from sbrlib.reinforce import CHASER_REINFORCE, CHASER_SIZES, train
 
     torch.set_num_threads(1)
     torch.manual_seed(0)  # the network's first weights
-    net = Net(4, 27, **CHASER_SIZES)
-    train(net, lambda: gymnasium.make(ENV_ID, moving_ball=True, observation="relative"),
+    net = Net(4, len(ACTIONS), **CHASER_SIZES)
+    train(net, lambda: gymnasium.make(BALLCHASE_ID, moving_ball=True, observation="relative"),
           **CHASER_REINFORCE, success=caught, success_streak=None,
           max_episodes=CHASER_EPISODES)
     net.save(path)
