@@ -71,7 +71,10 @@ class MLP(nn.Module):
             ValueError: not a readable checkpoint of this network's layers and shapes, or a
                 weight that is NaN or infinite (nothing is loaded).
         """
-        state = read_checkpoint(path)
+        return self._load_state(read_checkpoint(path), path)
+
+    def _load_state(self, state: dict[str, torch.Tensor], path) -> MLP:
+        """Load ``state`` (read from ``path``) after checking its layers and shapes."""
         mine = self.state_dict()
         if state.keys() != mine.keys():
             raise ValueError(f"{path}: checkpoint has layers {sorted(state)}, this network has "
@@ -114,7 +117,7 @@ class MLP(nn.Module):
             if wanted is not None and wanted != found:
                 raise ValueError(f"{path}: the checkpoint's network has {found} {name}, "
                                  f"{wanted} are needed here")
-        return net.load(path)
+        return net._load_state(state, path)  # the file read once
 
 
 class Net(MLP):
