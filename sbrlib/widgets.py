@@ -22,6 +22,7 @@ import base64
 import html
 import io
 import itertools
+import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
@@ -146,7 +147,7 @@ def precomputed_slider(render: Callable[..., Any], params: Mapping[str, Sequence
         if total > max_bytes:
             raise ValueError(
                 f"the outputs take more than {max_bytes / 1e6:.1f} MB after "
-                f"{len(pages)} of {_count(params)} positions: use fewer values, a smaller "
+                f"{len(pages)} of {math.prod(map(len, params.values()))} positions: use fewer values, a smaller "
                 f"figure or a lower dpi (a chapter page should stay under ~3 MB)")
 
     links = []
@@ -164,13 +165,6 @@ def precomputed_slider(render: Callable[..., Any], params: Mapping[str, Sequence
     control.links = links  # the browser-side links, slider index -> stack selected_index
     control.embedded_bytes = total  # what the outputs add to the page, before JSON escaping
     return control
-
-
-def _count(params: Mapping[str, Sequence]) -> int:
-    count = 1
-    for values in params.values():
-        count *= len(values)
-    return count
 
 
 def embedded_bytes(control: widgets.Widget) -> int:
