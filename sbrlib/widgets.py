@@ -147,8 +147,8 @@ def precomputed_slider(render: Callable[..., Any], params: Mapping[str, Sequence
         if total > max_bytes:
             raise ValueError(
                 f"the outputs take more than {max_bytes / 1e6:.1f} MB after "
-                f"{len(pages)} of {math.prod(map(len, params.values()))} positions: use fewer values, a smaller "
-                f"figure or a lower dpi (a chapter page should stay under ~3 MB)")
+                f"{len(pages)} of {math.prod(map(len, params.values()))} positions: use fewer "
+                f"values, a smaller figure or a lower dpi (a chapter page should stay under ~3 MB)")
 
     links = []
 
