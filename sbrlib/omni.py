@@ -75,8 +75,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
-from pymunk._chipmunk import lib as _chipmunk
 
+from sbrlib.chipmunk import lib, pointer
 from sbrlib.validation import require_flag, require_number
 
 
@@ -308,7 +308,7 @@ class OmniArena:
         if self.caught or self.steps >= self.params.episode_steps:
             raise RuntimeError(f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
-        lib, robot, ball = _chipmunk, self._robot_body, self._ball_body
+        robot, ball = self._cp_robot, self._cp_ball
         cos, sin = math.cos(self._heading), math.sin(self._heading)
         # the chord of the arc, travelled at constant speed, ends exactly where the arc does;
         # the part of it that would carry the robot into a wall is cut off at the wall's face
@@ -319,7 +319,7 @@ class OmniArena:
         if move.omega != self._omega:
             lib.cpBodySetAngularVelocity(robot, move.omega)
             self._omega = move.omega
-        space, dt, reach = self._space._space, self._dt, self._catch_squared
+        space, dt, reach = self._cp_space, self._dt, self._catch_squared
         for _ in range(self.params.substeps):
             lib.cpSpaceStep(space, dt)
             r, b = lib.cpBodyGetPosition(robot), lib.cpBodyGetPosition(ball)
@@ -411,8 +411,10 @@ class OmniArena:
         for wall in space.static_body.shapes:
             wall.filter = pymunk.ShapeFilter(categories=0b100)
 
-        self._space, self._robot_body, self._ball_body = space, robot._body, ball._body
-        self._bodies = (robot, ball)  # keep the Python objects (and their C bodies) alive
+        # the space holds (and pymunk frees) everything in it; the arena borrows C pointers
+        self._space = space
+        self._cp_space, self._cp_robot, self._cp_ball = (pointer(space), pointer(robot),
+                                                          pointer(ball))
         self._dt, self._rate = p.control_dt / p.substeps, 1.0 / p.control_dt
         self._room = p.half - p.robot_radius  # the robot's centre stays within +-room
         self._catch_squared = p.catch_distance ** 2

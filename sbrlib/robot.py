@@ -51,13 +51,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-# For a robot this small, pymunk's Python layer costs more than chipmunk's own work (Space.step
-# adds half a sub-step's cost to each sub-step, a property access costs 2-4 C calls), so steps
-# and resets call chipmunk through pymunk's cffi module. That module is private to pymunk: hence
-# the exact pin in requirements.txt, and tests/test_robot_reference.py, which replays episodes
-# through pymunk's public API and compares them bit for bit.
-from pymunk._chipmunk import lib as _chipmunk
-
+# steps and resets call chipmunk directly, through borrowed pointers (sbrlib.chipmunk says why)
+from sbrlib.chipmunk import lib, pointer
 from sbrlib.validation import require_flag
 
 
@@ -162,13 +157,13 @@ class Robot:
                                "start a new one")
         command = motor_command(action, self._max_command)
         self.last_action = command
-        _chipmunk.cpSimpleMotorSetRate(self._cp_motor, command * self._rad_per_s_per_unit)
+        lib.cpSimpleMotorSetRate(self._cp_motor, command * self._rad_per_s_per_unit)
         # (what Space.step adds, deferred adds and removes and post-step callbacks, is unused here)
-        cp_step, cp_space, dt = _chipmunk.cpSpaceStep, self._cp_space, self._dt
+        cp_step, cp_space, dt = lib.cpSpaceStep, self._cp_space, self._dt
         for _ in self._substeps:
             cp_step(cp_space, dt)
         self.steps += 1
-        angle = _chipmunk.cpBodyGetAngle(self._cp_chassis)
+        angle = lib.cpBodyGetAngle(self._cp_chassis)
         self.fallen = fallen = abs(angle) > self._max_tilt
         return np.array(self._observe(angle), dtype), fallen
 
@@ -193,7 +188,7 @@ class Robot:
     # --- state ----------------------------------------------------------------------------
     def observation(self) -> np.ndarray:
         """(left_sensor cm, right_sensor cm, motor_encoder deg): a float array of shape (3,)."""
-        return np.array(self._observe(_chipmunk.cpBodyGetAngle(self._cp_chassis)))
+        return np.array(self._observe(lib.cpBodyGetAngle(self._cp_chassis)))
 
     def _observe(self, angle: float) -> tuple[float, float, float]:
         """The observation's three numbers, given the chassis angle (read once per step)."""
@@ -206,16 +201,16 @@ class Robot:
         # min(max(reading, 0.0), top) without the cost of two calls
         return (0.0 if left < 0.0 else top if left > top else left,
                 0.0 if right < 0.0 else top if right > top else right,
-                math.degrees(angle - _chipmunk.cpBodyGetAngle(self._cp_wheel)))
+                math.degrees(angle - lib.cpBodyGetAngle(self._cp_wheel)))
 
     def sensor_readings(self) -> tuple[float, float]:
         """The true (noise-free) distances in cm from the two sensors to the floor."""
-        return self._true_readings(_chipmunk.cpBodyGetAngle(self._cp_chassis))
+        return self._true_readings(lib.cpBodyGetAngle(self._cp_chassis))
 
     def _true_readings(self, angle: float) -> tuple[float, float]:
         """:meth:`sensor_readings`, given the chassis angle."""
         cos, sin = math.cos(angle), math.sin(angle)
-        centre_y = _chipmunk.cpBodyGetPosition(self._cp_chassis).y
+        centre_y = lib.cpBodyGetPosition(self._cp_chassis).y
         # sensor at chassis-local (-+half_w, -half_h); its height over cos = range along "down"
         across, down = self._half_width * sin, self._half_height * cos
         left = (centre_y - across - down) / cos
@@ -265,11 +260,11 @@ class Robot:
         motor.max_force = p.motor_max_torque
         space.add(floor, wheel, tyre, chassis, pivot, motor)
 
+        # the space holds (and pymunk frees) everything in it; the robot borrows C pointers
         self._space, self._wheel, self._chassis, self._motor = space, wheel, chassis, motor
-        # chipmunk's pointers to them, for the calls that bypass pymunk's Python layer
         self._cp_space, self._cp_wheel, self._cp_tyre, self._cp_chassis = (
-            space._space, wheel._body, tyre._shape, chassis._body)
-        self._cp_pivot, self._cp_motor = pivot._constraint, motor._constraint
+            pointer(space), pointer(wheel), pointer(tyre), pointer(chassis))
+        self._cp_pivot, self._cp_motor = pointer(pivot), pointer(motor)
         self._dt = p.control_dt / p.substeps
         self._substeps = range(p.substeps)
         self._max_command = p.max_motor_speed
@@ -290,36 +285,36 @@ class Robot:
         pivot's to a zero of either sign, which changes no later velocity). Rebuilding the space
         costs ~6x as much, and a robot falling under random actions resets every ~25 steps.
         """
-        p, cp = self.params, _chipmunk
+        p = self.params
         space, wheel, chassis, pivot, motor = (
             self._cp_space, self._cp_wheel, self._cp_chassis, self._cp_pivot, self._cp_motor)
-        cp.cpSpaceRemoveShape(space, self._cp_tyre)
+        lib.cpSpaceRemoveShape(space, self._cp_tyre)
         try:
-            cp.cpConstraintSetMaxForce(pivot, 0.0)
-            cp.cpConstraintSetMaxForce(motor, 0.0)
-            cp.cpSpaceStep(space, self._dt)
-            cp.cpConstraintSetMaxForce(pivot, math.inf)
-            cp.cpConstraintSetMaxForce(motor, p.motor_max_torque)
-            cp.cpSimpleMotorSetRate(motor, 0.0)
+            lib.cpConstraintSetMaxForce(pivot, 0.0)
+            lib.cpConstraintSetMaxForce(motor, 0.0)
+            lib.cpSpaceStep(space, self._dt)
+            lib.cpConstraintSetMaxForce(pivot, math.inf)
+            lib.cpConstraintSetMaxForce(motor, p.motor_max_torque)
+            lib.cpSimpleMotorSetRate(motor, 0.0)
 
             # in the order a new build sets them, which can matter to the last bit
             r = p.wheel_radius
-            cp.cpBodySetPosition(wheel, (0.0, r))
-            cp.cpBodySetAngle(wheel, -tilt)  # the encoder reads 0 at reset
-            cp.cpBodySetVelocity(wheel, (0.0, 0.0))
-            cp.cpBodySetAngularVelocity(wheel, 0.0)
-            cp.cpBodySetMass(chassis, chassis_mass)
-            cp.cpBodySetMoment(chassis, cp.cpMomentForBox(chassis_mass, p.chassis_width,
-                                                          p.chassis_height))
-            cp.cpBodySetAngle(chassis, -tilt)
-            cp.cpBodySetPosition(chassis, (p.chassis_lift * math.sin(tilt),
-                                           r + p.chassis_lift * math.cos(tilt)))
-            cp.cpBodySetVelocity(chassis, (0.0, 0.0))
-            cp.cpBodySetAngularVelocity(chassis, 0.0)
-            cp.cpPivotJointSetAnchorA(pivot, cp.cpBodyWorldToLocal(chassis, (0.0, r)))
-            cp.cpPivotJointSetAnchorB(pivot, cp.cpBodyWorldToLocal(wheel, (0.0, r)))
+            lib.cpBodySetPosition(wheel, (0.0, r))
+            lib.cpBodySetAngle(wheel, -tilt)  # the encoder reads 0 at reset
+            lib.cpBodySetVelocity(wheel, (0.0, 0.0))
+            lib.cpBodySetAngularVelocity(wheel, 0.0)
+            lib.cpBodySetMass(chassis, chassis_mass)
+            lib.cpBodySetMoment(chassis, lib.cpMomentForBox(chassis_mass, p.chassis_width,
+                                                            p.chassis_height))
+            lib.cpBodySetAngle(chassis, -tilt)
+            lib.cpBodySetPosition(chassis, (p.chassis_lift * math.sin(tilt),
+                                            r + p.chassis_lift * math.cos(tilt)))
+            lib.cpBodySetVelocity(chassis, (0.0, 0.0))
+            lib.cpBodySetAngularVelocity(chassis, 0.0)
+            lib.cpPivotJointSetAnchorA(pivot, lib.cpBodyWorldToLocal(chassis, (0.0, r)))
+            lib.cpPivotJointSetAnchorB(pivot, lib.cpBodyWorldToLocal(wheel, (0.0, r)))
         finally:  # pymunk never saw the tyre leave: it must be back whatever happens
-            cp.cpSpaceAddShape(space, self._cp_tyre)
+            lib.cpSpaceAddShape(space, self._cp_tyre)
 
 
 def reward(fallen: bool) -> float:

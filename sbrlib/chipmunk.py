@@ -1,0 +1,47 @@
+"""Chipmunk, the C engine under pymunk, called directly: the one home of pymunk's private API.
+
+Why: for simulations this small, pymunk's Python layer costs more than chipmunk's own work
+(``Space.step`` adds about half a sub-step's cost to each sub-step, a property access 2-4 C calls),
+so :mod:`sbrlib.robot` and :mod:`sbrlib.omni` step their spaces and read their bodies through
+pymunk's cffi module, :data:`lib`. That module is private to pymunk: hence the exact pymunk pin in
+``requirements.txt``, and ``tests/test_robot_reference.py``, which replays episodes through
+pymunk's public API and compares them bit for bit.
+
+Ownership, the rule that keeps this safe under threads: a simulation holds pymunk's Python
+objects, which own their C objects, and calls chipmunk only through :func:`pointer`, which
+borrows. pymunk frees a C object in the finaliser of the cffi handle its Python object holds
+(``Space._space``, ``Body._body``, ...); a space's finaliser first takes its shapes, bodies and
+joints out, iterating with the space locked and releasing the GIL at every call into C. Freed in
+pymunk's order, a space goes while its Python object still holds everything in it, and nothing of
+it is left for the cyclic garbage collector. A handle kept beside the Python objects breaks that
+order: the space then outlives the Python objects of its shapes, which become garbage, and a
+garbage collection running on another thread during the space's finaliser (every Jupyter kernel
+has such threads) finalises one of them, which takes it out of the locked space: Chipmunk aborts
+the process ("This operation cannot be done safely during a call to cpSpaceStep()"), or reads
+freed memory. ``tests/test_chipmunk.py`` plays episodes beside collecting threads to show it.
+"""
+
+from __future__ import annotations
+
+import pymunk
+from pymunk._chipmunk import ffi, lib
+
+__all__ = ["lib", "pointer"]  # lib: chipmunk's C functions (cpSpaceStep, cpBodyGetAngle, ...)
+
+#: pymunk's owning cffi handle of each kind of object (pymunk 7.4, pinned)
+_HANDLES = {pymunk.Space: "_space", pymunk.Body: "_body", pymunk.Shape: "_shape",
+            pymunk.Constraint: "_constraint"}
+
+
+def pointer(obj: pymunk.Space | pymunk.Body | pymunk.Shape | pymunk.Constraint):
+    """A borrowed pointer to the C object of a pymunk space, body, shape or joint, for :data:`lib`.
+
+    Valid while ``obj`` lives; holding it keeps nothing alive and frees nothing (unlike pymunk's
+    own handle, ``obj._space``, ``obj._body``, ...). Keep ``obj`` (or what holds it, such as its
+    space) as long as the pointer is used.
+    """
+    for kind, handle in _HANDLES.items():
+        if isinstance(obj, kind):
+            owned = getattr(obj, handle)
+            return ffi.cast(ffi.typeof(owned), owned)
+    raise TypeError(f"only a pymunk Space, Body, Shape or Constraint has a C object, got {obj!r}")
