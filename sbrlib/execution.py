@@ -1,0 +1,117 @@
+"""Executing a notebook in a fresh kernel, with a kernel that dies reported as such.
+
+:func:`execute` is ``nbclient.execute`` (the same arguments and result) for the notebooks the
+course runs: the book build (``book/_ext/execution.py``), ``benchmarks/kernel_survival.py`` and
+grading. Where nbclient says only ``DeadKernelError: Kernel died``, it raises :class:`KernelDied`,
+which names the notebook, the code cell that was running and how the kernel process ended, and
+quotes the kernel's last output: what the cell had printed, and the last lines the process wrote
+to its own standard output and error. Those are where a C library's last words go (Chipmunk's
+"Aborting due to Chipmunk error: ..."); ipykernel sends only what Python prints to the notebook.
+"""
+
+from __future__ import annotations
+
+import signal
+import tempfile
+
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError, DeadKernelError
+from nbformat import NotebookNode
+
+#: how many of the last lines of the kernel's output a KernelDied quotes, of each kind
+LAST_LINES = 20
+
+
+class KernelDied(CellExecutionError):
+    """The kernel process died while it ran a code cell.
+
+    A ``CellExecutionError``, as nbclient raises for a cell that fails, so that whatever reports
+    failing cells (jupyter-cache, and so the book build) reports this one too, with the report
+    below as its message.
+
+    Attributes:
+        notebook: the notebook's name, as given to :func:`execute`.
+        cell: the running cell's number among the notebook's code cells, from 1 (0: the kernel
+            died before the first cell).
+        source: the running cell's source.
+        ended: how the process ended: "killed by SIGABRT", "exit status 1", ...
+        last_output: the cell's printed output, then the kernel process's own last lines.
+    """
+
+    def __init__(self, notebook: str, cell: int, source: str, ended: str, last_output: str):
+        self.notebook, self.cell, self.source = notebook, cell, source
+        self.ended, self.last_output = ended, last_output
+        first_lines = "".join(f"\n    {line}" for line in source.splitlines()[:3])
+        running = (f"while running code cell {cell} of {notebook}, which begins:{first_lines}"
+                   if cell else f"before {notebook} ran a cell")
+        report = (f"the kernel died ({ended}) {running}\n"
+                  f"the kernel's last output:\n{last_output or '(none)'}")
+        super().__init__(report, "KernelDied", f"code cell {cell} of {notebook}: {ended}")
+
+    def __reduce__(self):
+        return type(self), (self.notebook, self.cell, self.source, self.ended, self.last_output)
+
+
+def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "the notebook",
+            **client_options) -> NotebookNode:
+    """Execute every code cell of ``nb`` in place in a new kernel, as ``nbclient.execute`` does.
+
+    Args:
+        nb: the notebook; its cells receive their outputs.
+        cwd: the kernel's working folder (default: this process's).
+        km: a kernel manager to use instead of a new one (its kernel's output is not captured).
+        name: how :class:`KernelDied` names the notebook (its path, say).
+        client_options: for ``nbclient.NotebookClient`` (``timeout``, ``allow_errors``, ...).
+
+    Returns:
+        ``nb``, executed.
+
+    Raises:
+        KernelDied: the kernel process died while running a cell.
+        nbclient.exceptions.CellExecutionError: a cell raised (unless ``allow_errors``).
+        nbclient.exceptions.CellTimeoutError: a cell ran longer than ``timeout`` seconds.
+    """
+    running = {}
+
+    def note_start(cell, cell_index):  # nbclient's on_cell_start hook
+        running["cell"], running["index"] = cell, cell_index
+
+    async def note_exit_status(notebook):  # on_notebook_error: before the kernel is cleaned up
+        running["status"] = await client.km.provisioner.poll() if client.km.provisioner else None
+
+    resources = {"metadata": {"path": cwd}} if cwd is not None else {}
+    client = NotebookClient(nb, resources=resources, km=km, on_cell_start=note_start,
+                            on_notebook_error=note_exit_status, **client_options)
+    with tempfile.TemporaryFile("w+", encoding="utf-8", errors="replace") as kernel_output:
+        try:
+            return client.execute(stdout=kernel_output, stderr=kernel_output)
+        except DeadKernelError:
+            kernel_output.seek(0)
+            process_lines = kernel_output.read().splitlines()[-LAST_LINES:]
+    cell, index = running.get("cell"), running.get("index", -1)
+    number = sum(c.cell_type == "code" for c in nb.cells[:index + 1])
+    printed = "".join(_text(output) for output in cell.outputs).splitlines() if cell else []
+    last_output = "\n".join(printed[-LAST_LINES:] + process_lines)
+    raise KernelDied(name, number, cell.source if cell else "", _ending(running.get("status")),
+                     last_output)
+
+
+def _text(output) -> str:
+    """What an output shows as text: a stream's text, an error's name and value."""
+    if output.output_type == "stream":
+        return output.text
+    if output.output_type == "error":
+        return f"{output.ename}: {output.evalue}\n"
+    return ""
+
+
+def _ending(status: int | None) -> str:
+    """How a process with this exit status ended (Popen's: negative for a signal)."""
+    if status is None:
+        return "no exit status"
+    if status < 0:
+        try:
+            return f"killed by {signal.Signals(-status).name}"
+        except ValueError:
+            return f"killed by signal {-status}"
+    return f"exit status {status}"
