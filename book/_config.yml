@@ -20,6 +20,7 @@ execute:
   execute_notebooks: force
   timeout: 600
   allow_errors: false
+  show_tb: true  # a failing cell's traceback, or a dead kernel's report, in the build's output
   stderr_output: remove-warn
 
 parse:
@@ -37,10 +38,11 @@ html:
   home_page_in_navbar: true
 
 sphinx:
-  # book/_ext, relative to this file: chapters read in parallel, offline JavaScript, solution
-  # toggles, student downloads
+  # book/_ext, relative to this file: chapters read in parallel, dead kernels reported, offline
+  # JavaScript, solution toggles, student downloads
   local_extensions:
     parallel_reading: _ext
+    execution: _ext
     offline_assets: _ext
     solutions: _ext
     student_downloads: _ext

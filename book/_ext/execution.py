@@ -1,0 +1,22 @@
+"""The book executes its notebooks through :func:`sbrlib.execution.execute`, so that a kernel
+that dies fails the build with a report: the notebook, the code cell it was running, how the
+process ended and the kernel's last output.
+
+myst-nb runs each notebook with jupyter-cache's ``single_nb_execution``, which calls
+``nbclient.execute`` and turns a failing cell (``CellExecutionError``) into a warning on the
+chapter, which ``-W`` makes fatal and ``show_tb`` (in ``_config.yml``) prints in full. A dead
+kernel's ``DeadKernelError`` escapes it, and Sphinx stops with a bare "Kernel died"; sbrlib's
+``execute`` raises ``KernelDied``, a ``CellExecutionError``, instead.
+"""
+
+from __future__ import annotations
+
+import jupyter_cache.executors.utils
+
+from sbrlib.execution import execute
+
+
+def setup(app):
+    # the name single_nb_execution calls (jupyter-cache imports nbclient.execute as executenb)
+    jupyter_cache.executors.utils.executenb = execute
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
