@@ -223,6 +223,7 @@ class OmniArena:
         self.steps = 0
         self.caught = False
         self._space = None
+        self._episode_steps = 0  # advance() refuses until a reset is done
         self._moves: dict[tuple[float, float, float], Move] = {}
 
     # --- episode --------------------------------------------------------------------------
@@ -265,10 +266,12 @@ class OmniArena:
         if not math.hypot(*ball_velocity) <= p.ball_speed[1] + 1e-12:
             raise ValueError(f"ball_velocity must be finite and at most {p.ball_speed[1]} m/s "
                              f"fast, got {ball_velocity}")
+        self._episode_steps = 0  # even if this reset is interrupted from here on
         self._build_space(robot_pose, ball_position, ball_velocity)
         self._ball_speed = math.hypot(*ball_velocity)
         self.steps = 0
         self.caught = False
+        self._episode_steps = p.episode_steps
         return self.observation()
 
     def _check_inside(self, name: str, xy, radius: float) -> None:
@@ -294,10 +297,8 @@ class OmniArena:
 
         Raises:
             ValueError: bad wheel speeds (nothing changes).
-            RuntimeError: the episode is over (caught or 1000 steps); call reset() first.
+            RuntimeError: no reset yet, or the episode is over (caught or 1000 steps).
         """
-        if self._space is None:
-            raise RuntimeError("call reset() before step()")
         caught = self.advance(self.move_for(wheel_speeds))
         return self.observation(), caught
 
@@ -305,8 +306,9 @@ class OmniArena:
         """One control step of a precomputed :class:`Move` (what :meth:`step` does after
         validating the wheel speeds); returns True if it caught the ball. Fast: no array is
         made (``observation()`` makes one)."""
-        if self.caught or self.steps >= self.params.episode_steps:
-            raise RuntimeError(f"the episode is over ({self._end_reason()}); call reset() to "
+        if self.caught or self.steps >= self._episode_steps:
+            raise RuntimeError("call reset() before step()" if not self._episode_steps else
+                               f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
         robot, ball = self._cp_robot, self._cp_ball
         cos, sin = math.cos(self._heading), math.sin(self._heading)
@@ -411,10 +413,10 @@ class OmniArena:
         for wall in space.static_body.shapes:
             wall.filter = pymunk.ShapeFilter(categories=0b100)
 
-        # the space holds (and pymunk frees) everything in it; the arena borrows C pointers
-        self._space = space
-        self._cp_space, self._cp_robot, self._cp_ball = (pointer(space), pointer(robot),
-                                                          pointer(ball))
+        # The space holds (and pymunk frees) everything in it; the arena borrows C pointers. One
+        # assignment stores the space and the pointers, so an interrupt never leaves them apart.
+        pointers = tuple(map(pointer, (space, robot, ball)))
+        self._space, (self._cp_space, self._cp_robot, self._cp_ball) = space, pointers
         self._dt, self._rate = p.control_dt / p.substeps, 1.0 / p.control_dt
         self._room = p.half - p.robot_radius  # the robot's centre stays within +-room
         self._catch_squared = p.catch_distance ** 2

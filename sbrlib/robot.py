@@ -106,7 +106,7 @@ class Robot:
         self.fallen = False
         self._space = None
         self._built_from = None  # the params the space was built from
-        self._episode_steps = 0  # step() refuses until a reset
+        self._episode_steps = 0  # step() refuses until a reset is done
 
     # --- episode --------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator, tilt: float | None = None) -> np.ndarray:
@@ -122,6 +122,7 @@ class Robot:
         elif not math.isfinite(tilt) or abs(tilt) > math.radians(p.max_tilt_deg):
             raise ValueError(f"tilt must be finite and within +-{p.max_tilt_deg} degrees (in "
                              f"radians), got {tilt!r}")
+        self._episode_steps = 0  # step() refuses until this reset is done (even if interrupted)
         mass = p.chassis_mass
         self._noise = None
         if self.harder:
@@ -152,7 +153,7 @@ class Robot:
             RuntimeError: no reset yet, or the episode is over (fallen or 800 steps).
         """
         if self.fallen or self.steps >= self._episode_steps:
-            raise RuntimeError("call reset() before step()" if self._space is None else
+            raise RuntimeError("call reset() before step()" if not self._episode_steps else
                                f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
         command = motor_command(action, self._max_command)
@@ -260,11 +261,12 @@ class Robot:
         motor.max_force = p.motor_max_torque
         space.add(floor, wheel, tyre, chassis, pivot, motor)
 
-        # the space holds (and pymunk frees) everything in it; the robot borrows C pointers
-        self._space, self._wheel, self._chassis, self._motor = space, wheel, chassis, motor
-        self._cp_space, self._cp_wheel, self._cp_tyre, self._cp_chassis = (
-            pointer(space), pointer(wheel), pointer(tyre), pointer(chassis))
-        self._cp_pivot, self._cp_motor = pointer(pivot), pointer(motor)
+        # The space holds (and pymunk frees) everything in it; the robot borrows C pointers. One
+        # assignment stores the objects and the pointers, so an interrupt never leaves them apart.
+        pointers = tuple(map(pointer, (space, wheel, tyre, chassis, pivot, motor)))
+        (self._space, self._wheel, self._chassis, self._motor,
+         (self._cp_space, self._cp_wheel, self._cp_tyre, self._cp_chassis, self._cp_pivot,
+          self._cp_motor)) = space, wheel, chassis, motor, pointers
         self._dt = p.control_dt / p.substeps
         self._substeps = range(p.substeps)
         self._max_command = p.max_motor_speed

@@ -16,7 +16,9 @@ import numpy as np
 import pymunk
 import pytest
 
-from sbrlib.chipmunk import lib, pointer
+from sbrlib.chipmunk import _handle, lib, pointer
+from sbrlib.omni import OmniArena
+from sbrlib.robot import Robot
 
 # One child process: ``play`` runs random-command episodes, a new robot for most (both builds,
 # so the harder reset too), a reused robot reset for the others, and a new ball-chase arena
@@ -91,6 +93,26 @@ def test_two_threads_each_playing_its_own_robots():
     # 2 x 500 episodes: 27,117 robot steps and 9,983 arena steps; before the fix, 20 of 20 such
     # children died (SIGABRT 14, SIGSEGV 5, SIGBUS 1)
     run_child("two players", 500)
+
+
+@pytest.mark.parametrize("simulation", [Robot(), Robot(harder=True), OmniArena(),
+                                        OmniArena(moving_ball=True)],
+                         ids=["robot", "harder robot", "fixed ball", "moving ball"])
+def test_each_c_object_of_a_simulation_has_one_owner_its_pymunk_object(simulation):
+    # what the robot held before the fix, a second owning handle, showed here as 2 owners
+    simulation.reset(np.random.default_rng(0))
+    space = simulation._space
+    for obj in (space, space.static_body, *space.bodies, *space.shapes, *space.constraints):
+        owners = sys.getrefcount(_handle(obj)) - 1  # (getrefcount's argument is one reference)
+        assert owners == 1, obj
+
+
+def test_a_pymunk_space_frees_its_c_space_before_what_is_in_it():
+    # CPython frees attributes in the order they were first assigned: the C space goes first,
+    # while the space's dictionaries still hold every shape, body and joint (sbrlib.chipmunk)
+    order = list(vars(pymunk.Space()))
+    assert all(order.index("_space") < order.index(name)
+               for name in ("_shapes", "_bodies", "_static_body", "_constraints"))
 
 
 @pytest.mark.parametrize("make, handle", [

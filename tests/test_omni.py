@@ -224,6 +224,26 @@ def test_bad_wheel_speeds_raise_and_change_nothing(wheels):
     assert arena.steps == 0
 
 
+def test_a_reset_interrupted_mid_way_leaves_no_episode_to_step(monkeypatch):
+    # a student's interrupt (KeyboardInterrupt) while the space is rebuilt, mid-episode: step
+    # refuses, as before any reset; the next reset starts afresh
+    arena = arena_at()
+    arena.step(FORWARD)
+
+    def interrupted(*_):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(OmniArena, "_build_space", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        arena.reset(np.random.default_rng(1))
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        arena.step(FORWARD)
+    monkeypatch.undo()
+    np.testing.assert_array_equal(arena.reset(np.random.default_rng(1)),
+                                  OmniArena().reset(np.random.default_rng(1)))
+    arena.step(FORWARD)
+
+
 def test_bad_construction_and_reset_arguments():
     with pytest.raises(ValueError, match="moving_ball must be True or False"):
         OmniArena(moving_ball="yes")

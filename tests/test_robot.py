@@ -74,6 +74,27 @@ def test_uncontrolled_robot_falls_and_episode_ends():
         robot.step(0.0)
 
 
+def test_a_reset_interrupted_mid_way_leaves_no_episode_to_step(monkeypatch):
+    # a student's interrupt (KeyboardInterrupt) during reset, mid-episode: step refuses, as
+    # before any reset, instead of stepping a half-built robot; the next reset starts afresh
+    robot = fresh(seed=4, params=dataclasses.replace(PARAMS, substeps=2))  # rebuilt below
+    robot.step(5.0)
+    robot.params = PARAMS
+
+    def interrupted(*_):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(Robot, "_start", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        robot.reset(np.random.default_rng(5))
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        robot.step(0.0)
+    monkeypatch.undo()
+    again = robot.reset(np.random.default_rng(5))
+    np.testing.assert_array_equal(again, Robot().reset(np.random.default_rng(5)))
+    robot.step(0.0)
+
+
 def test_the_reward_rule():
     assert reward(False) == 1.0 and reward(True) == 0.0
 
