@@ -1,9 +1,9 @@
 """Kernels that survive: the opening cells of every chapter that plays many robot or ball-chase
 episodes, each executed in KERNELS fresh Jupyter kernels (through sbrlib.execution.execute, as the
 book build runs them), two at a time. Prints, for each chapter, how many kernels survived, how
-each that died ended, and the median time of a run. The aim is all of them: a kernel's own threads
-once made Chipmunk abort the process in most runs of Chapter 5's opening cells (sbrlib.chipmunk
-says why).
+each of the others ended, and the median time of a run that survived. The aim is all of them:
+garbage collection on a kernel's own threads once made Chipmunk abort about one kernel in four
+running Chapter 5's opening cells (sbrlib.chipmunk says why).
 
     python benchmarks/kernel_survival.py [--kernels 20] [--chapters 05_policy_improvement ...]
 """
@@ -43,13 +43,16 @@ def opening(chapter: str) -> nbformat.NotebookNode:
 
 
 def run(chapter: str) -> tuple[str, float]:
-    """One fresh kernel through the chapter's opening: ("survived" or how it died, seconds)."""
+    """One fresh kernel through the chapter's opening: ("survived", or how it died or failed,
+    seconds)."""
     start = time.perf_counter()
     try:
         execute(opening(chapter), cwd=str(NOTEBOOKS), name=chapter, timeout=600)
         ended = "survived"
     except KernelDied as died:
         ended = died.ended
+    except Exception as error:  # a failing cell or a timeout: counted, and the others still run
+        ended = f"failed: {type(error).__name__}"
     return ended, time.perf_counter() - start
 
 
@@ -58,7 +61,7 @@ def main() -> None:
     parser.add_argument("--kernels", type=int, default=KERNELS)
     parser.add_argument("--chapters", nargs="+", choices=sorted(CELLS), default=sorted(CELLS))
     args = parser.parse_args()
-    print(f"{'chapter':<24} {'code cells':<12} {'survived':>9}  {'median s':>8}  deaths")
+    print(f"{'chapter':<24} {'code cells':<12} {'survived':>9}  {'median s':>8}  the others")
     with ProcessPoolExecutor(2) as pool:
         for chapter in args.chapters:
             results = list(pool.map(run, [chapter] * args.kernels))
@@ -67,10 +70,11 @@ def main() -> None:
             cells = CELLS[chapter]
             shown = f"{cells[0]}-{cells[-1]}" if isinstance(cells, range) else \
                 ", ".join(map(str, cells))
-            deaths = ", ".join(f"{count} {ended}" for ended, count in ends.items()) or "none"
-            median = statistics.median(seconds for _, seconds in results)
+            others = ", ".join(f"{count} {ended}" for ended, count in ends.items()) or "none"
+            survivors = [seconds for ended, seconds in results if ended == "survived"]
+            median = statistics.median(survivors) if survivors else float("nan")
             print(f"{chapter:<24} {shown:<12} {survived:>4}/{args.kernels:<4}  {median:8.1f}  "
-                  f"{deaths}", flush=True)
+                  f"{others}", flush=True)
 
 
 if __name__ == "__main__":

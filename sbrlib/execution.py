@@ -2,15 +2,21 @@
 
 :func:`execute` is ``nbclient.execute`` (the same arguments and result) for the notebooks the
 course runs: the book build (``book/_ext/execution.py``), ``benchmarks/kernel_survival.py`` and
-grading. Where nbclient says only ``DeadKernelError: Kernel died``, it raises :class:`KernelDied`,
-which names the notebook, the code cell that was running and how the kernel process ended, and
-quotes the kernel's last output: what the cell had printed, and the last lines the process wrote
-to its own standard output and error. Those are where a C library's last words go (Chipmunk's
-"Aborting due to Chipmunk error: ..."); ipykernel sends only what Python prints to the notebook.
+grading. Where nbclient says only ``DeadKernelError: Kernel died`` (or, for a kernel that dies
+as it starts, "Kernel died before replying to kernel_info"), it raises :class:`KernelDied`, which
+names the notebook, the code cell that was running and how the kernel process ended, and quotes
+the kernel's last output: what the cell had printed, and the last lines the process wrote to its
+own standard output and error. Those are where a C library's last words go (Chipmunk's "Aborting
+due to Chipmunk error: ..."). ipykernel would forward them to the cell through a thread, which a
+process that aborts outruns; so the kernel runs with that forwarding off
+(``--IPKernelApp.capture_fd_output=False``), and the process's own output goes to a file that is
+quoted if the kernel dies and dropped if it does not. What Python code prints reaches the cells
+as usual.
 """
 
 from __future__ import annotations
 
+import atexit
 import signal
 import tempfile
 
@@ -20,6 +26,8 @@ from nbformat import NotebookNode
 
 #: how many of the last lines of the kernel's output a KernelDied quotes, of each kind
 LAST_LINES = 20
+#: the kernel's own stdout and stderr go straight to the process's, not through ipykernel's thread
+PROCESS_OUTPUT = "--IPKernelApp.capture_fd_output=False"
 
 
 class KernelDied(CellExecutionError):
@@ -32,7 +40,8 @@ class KernelDied(CellExecutionError):
     Attributes:
         notebook: the notebook's name, as given to :func:`execute`.
         cell: the running cell's number among the notebook's code cells, from 1 (0: the kernel
-            died before the first cell).
+            died before its first cell). The kernel may have died in a thread that an earlier
+            cell started: nbclient finds it dead while it waits for this cell.
         source: the running cell's source.
         ended: how the process ended: "killed by SIGABRT", "exit status 1", ...
         last_output: the cell's printed output, then the kernel process's own last lines.
@@ -61,13 +70,15 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
         cwd: the kernel's working folder (default: this process's).
         km: a kernel manager to use instead of a new one (its kernel's output is not captured).
         name: how :class:`KernelDied` names the notebook (its path, say).
-        client_options: for ``nbclient.NotebookClient`` (``timeout``, ``allow_errors``, ...).
+        client_options: for ``nbclient.NotebookClient`` (``timeout``, ``allow_errors``,
+            ``kernel_name``, ``extra_arguments``, ...), except ``resources`` and
+            ``on_cell_start``, which this sets.
 
     Returns:
         ``nb``, executed.
 
     Raises:
-        KernelDied: the kernel process died while running a cell.
+        KernelDied: the kernel process died, while running a cell or before the first.
         nbclient.exceptions.CellExecutionError: a cell raised (unless ``allow_errors``).
         nbclient.exceptions.CellTimeoutError: a cell ran longer than ``timeout`` seconds.
     """
@@ -76,24 +87,42 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
     def note_start(cell, cell_index):  # nbclient's on_cell_start hook
         running["cell"], running["index"] = cell, cell_index
 
-    async def note_exit_status(notebook):  # on_notebook_error: before the kernel is cleaned up
-        running["status"] = await client.km.provisioner.poll() if client.km.provisioner else None
-
     resources = {"metadata": {"path": cwd}} if cwd is not None else {}
-    client = NotebookClient(nb, resources=resources, km=km, on_cell_start=note_start,
-                            on_notebook_error=note_exit_status, **client_options)
+    arguments = [*client_options.pop("extra_arguments", []), PROCESS_OUTPUT]
+    client = _KernelKeepingClient(nb, resources=resources, km=km, on_cell_start=note_start,
+                                  extra_arguments=arguments, **client_options)
     with tempfile.TemporaryFile("w+", encoding="utf-8", errors="replace") as kernel_output:
         try:
             return client.execute(stdout=kernel_output, stderr=kernel_output)
-        except DeadKernelError:
+        except RuntimeError as error:
+            # a DeadKernelError, or jupyter_client's "Kernel died before replying to kernel_info"
+            if not (isinstance(error, DeadKernelError) or "Kernel died" in str(error)):
+                raise
+            # nbclient, when a kernel dies as it starts, leaves a clean-up for the interpreter's
+            # exit that fails there ("Exception ignored in atexit callback"): the kernel is gone
+            atexit.unregister(client._cleanup_kernel)
+            status = client.exit_status()
             kernel_output.seek(0)
             process_lines = kernel_output.read().splitlines()[-LAST_LINES:]
     cell, index = running.get("cell"), running.get("index", -1)
     number = sum(c.cell_type == "code" for c in nb.cells[:index + 1])
     printed = "".join(_text(output) for output in cell.outputs).splitlines() if cell else []
     last_output = "\n".join(printed[-LAST_LINES:] + process_lines)
-    raise KernelDied(name, number, cell.source if cell else "", _ending(running.get("status")),
-                     last_output)
+    raise KernelDied(name, number, cell.source if cell else "", _ending(status), last_output)
+
+
+class _KernelKeepingClient(NotebookClient):
+    """A ``NotebookClient`` that keeps its kernel's process, to tell how it ended."""
+
+    process = None  # the kernel's subprocess.Popen, once started (a local kernel only)
+
+    async def async_start_new_kernel(self, **kwargs) -> None:
+        await super().async_start_new_kernel(**kwargs)
+        self.process = getattr(self.km.provisioner, "process", None)
+
+    def exit_status(self) -> int | None:
+        """The kernel process's exit status (negative: the signal), or None while it runs."""
+        return None if self.process is None else self.process.poll()
 
 
 def _text(output) -> str:
@@ -108,7 +137,7 @@ def _text(output) -> str:
 def _ending(status: int | None) -> str:
     """How a process with this exit status ended (Popen's: negative for a signal)."""
     if status is None:
-        return "no exit status"
+        return "its exit status unknown"
     if status < 0:
         try:
             return f"killed by {signal.Signals(-status).name}"

@@ -4,6 +4,7 @@ Builds a one-page book with the course's own _config.yml (about 10 s): the guara
 "make book fails if any notebook cell fails".
 """
 
+import os
 import re
 import shutil
 import subprocess
@@ -21,10 +22,12 @@ def _build(tmp_path, chapter: str) -> subprocess.CompletedProcess:
     shutil.copytree(ROOT / "book", tmp_path / "book")
     (tmp_path / "book" / "_toc.yml").write_text(
         f"format: jb-book\nroot: book/intro\nchapters:\n  - file: {chapter}\n")
+    # without pytest's PYTEST_CURRENT_TEST, whose presence changes how ipykernel treats output
+    environment = {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"}
     result = subprocess.run(
         [str(JUPYTER_BOOK), "build", ".", "--toc", "book/_toc.yml", "--config",
          "book/_config.yml", "--all", "-W", "--keep-going"],
-        cwd=tmp_path, capture_output=True, text=True, timeout=300)
+        cwd=tmp_path, capture_output=True, text=True, timeout=300, env=environment)
     result.output = re.sub(r"\x1b\[[0-9;]*m", "", result.stdout + result.stderr)  # no colours
     return result
 

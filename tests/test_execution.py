@@ -1,7 +1,13 @@
 """Executing notebooks: nbclient's results, and a kernel that dies reported with its cell, its end
-and its last output."""
+and its last output.
 
+The kernels run without pytest's PYTEST_CURRENT_TEST in their environment: with it, ipykernel
+leaves the process's output alone, as it never does in the book build or a benchmark.
+"""
+
+import json
 import pickle
+import sys
 
 import pytest
 from nbclient.exceptions import CellExecutionError
@@ -16,6 +22,11 @@ def notebook(*sources: str):
         cells=[new_markdown_cell("# A chapter"), *map(new_code_cell, sources)],
         metadata={"kernelspec": {"name": "python3", "display_name": "Python 3",
                                  "language": "python"}})
+
+
+@pytest.fixture(autouse=True)
+def kernels_as_outside_pytest(monkeypatch):
+    monkeypatch.delenv("PYTEST_CURRENT_TEST", raising=False)
 
 
 def test_a_notebook_runs_as_nbclient_runs_it(tmp_path):
@@ -58,15 +69,26 @@ def test_a_kernel_that_exits_is_reported_with_its_exit_status():
         execute(notebook("import os\nos._exit(3)"), timeout=60)
 
 
-def test_a_kernel_that_dies_before_a_cell_is_said_so():
-    died = KernelDied("chapter.ipynb", 0, "", "killed by SIGKILL", "")
-    assert str(died) == ("the kernel died (killed by SIGKILL) before chapter.ipynb ran a cell\n"
-                         "the kernel's last output:\n(none)")
+def test_a_kernel_that_dies_as_it_starts_is_reported(tmp_path, monkeypatch):
+    # a kernel whose process writes its last words and aborts before it answers
+    spec = tmp_path / "kernels" / "dying"
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-c", "import os; os.write(2, b'cannot start\\n'); os.abort()",
+                 "{connection_file}"],
+        "display_name": "dies at start", "language": "python"}))
+    monkeypatch.setenv("JUPYTER_PATH", str(tmp_path))
+    with pytest.raises(KernelDied) as raised:
+        execute(notebook("x = 1"), name="chapter.ipynb", kernel_name="dying", timeout=60,
+                startup_timeout=60)
+    assert (raised.value.cell, raised.value.ended) == (0, "killed by SIGABRT")
+    assert str(raised.value) == ("the kernel died (killed by SIGABRT) before chapter.ipynb ran a "
+                                 "cell\nthe kernel's last output:\ncannot start")
 
 
 @pytest.mark.parametrize("status, said", [
     (-6, "killed by SIGABRT"), (-11, "killed by SIGSEGV"), (-9, "killed by SIGKILL"),
-    (1, "exit status 1"), (0, "exit status 0"), (None, "no exit status"),
+    (1, "exit status 1"), (0, "exit status 0"), (None, "its exit status unknown"),
     (-200, "killed by signal 200")])
 def test_how_a_process_ended(status, said):
     assert _ending(status) == said

@@ -1,12 +1,13 @@
 """The book executes its notebooks through :func:`sbrlib.execution.execute`, so that a kernel
-that dies fails the build with a report: the notebook, the code cell it was running, how the
-process ended and the kernel's last output.
+that dies fails the build with a report: the code cell it was running, how the process ended and
+the kernel's last output, in a warning on the chapter (whose path the warning names).
 
-myst-nb runs each notebook with jupyter-cache's ``single_nb_execution``, which calls
-``nbclient.execute`` and turns a failing cell (``CellExecutionError``) into a warning on the
-chapter, which ``-W`` makes fatal and ``show_tb`` (in ``_config.yml``) prints in full. A dead
-kernel's ``DeadKernelError`` escapes it, and Sphinx stops with a bare "Kernel died"; sbrlib's
-``execute`` raises ``KernelDied``, a ``CellExecutionError``, instead.
+myst-nb runs each notebook with jupyter-cache's ``single_nb_execution`` (in the execution modes
+``force``, which the book uses, ``auto`` and ``cache``; not ``inline``), which calls
+``nbclient.execute`` and turns a failing cell (``CellExecutionError``) into that warning, which
+``-W`` makes fatal and ``show_tb`` (in ``_config.yml``) prints in full. A dead kernel's
+``DeadKernelError`` escapes it, and Sphinx stops with a bare "Kernel died"; sbrlib's ``execute``
+raises ``KernelDied``, a ``CellExecutionError``, instead.
 """
 
 from __future__ import annotations
