@@ -108,7 +108,7 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
     number = sum(c.cell_type == "code" for c in nb.cells[:index + 1])
     printed = "".join(_text(output) for output in cell.outputs).splitlines() if cell else []
     last_output = "\n".join(printed[-LAST_LINES:] + process_lines)
-    raise KernelDied(name, number, cell.source if cell else "", _ending(status), last_output)
+    raise KernelDied(name, number, cell.source if cell else "", process_ending(status), last_output)
 
 
 class _KernelKeepingClient(NotebookClient):
@@ -134,8 +134,9 @@ def _text(output) -> str:
     return ""
 
 
-def _ending(status: int | None) -> str:
-    """How a process with this exit status ended (Popen's: negative for a signal)."""
+def process_ending(status: int | None) -> str:
+    """How a process with this exit status ended, in words ("killed by SIGABRT", "exit status
+    1"), from ``subprocess.Popen.returncode`` (negative: the signal; None: unknown)."""
     if status is None:
         return "its exit status unknown"
     if status < 0:

@@ -7,7 +7,6 @@ robot and the arena borrowed their pointers (:mod:`sbrlib.chipmunk` says why tha
 condition: !space->locked``, SIGSEGV or SIGBUS).
 """
 
-import signal
 import subprocess
 import sys
 import textwrap
@@ -17,6 +16,7 @@ import pymunk
 import pytest
 
 from sbrlib.chipmunk import _handle, lib, pointer
+from sbrlib.execution import process_ending
 from sbrlib.omni import OmniArena
 from sbrlib.robot import Robot
 
@@ -77,10 +77,9 @@ CHILD = textwrap.dedent("""
 def run_child(how: str, episodes: int) -> None:
     child = subprocess.run([sys.executable, "-c", CHILD, how, str(episodes)],
                            capture_output=True, text=True, timeout=120)
-    ended = (f"killed by {signal.Signals(-child.returncode).name}" if child.returncode < 0
-             else f"exit status {child.returncode}")
     assert child.returncode == 0 and child.stdout == "survived\n", (
-        f"the child playing {episodes} episodes ({how}) ended with {ended}:\n{child.stderr}")
+        f"the child playing {episodes} episodes ({how}) ended with "
+        f"{process_ending(child.returncode)}:\n{child.stderr}")
 
 
 def test_episodes_beside_threads_that_collect_garbage():

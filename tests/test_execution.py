@@ -13,7 +13,7 @@ import pytest
 from nbclient.exceptions import CellExecutionError
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
-from sbrlib.execution import KernelDied, _ending, execute
+from sbrlib.execution import KernelDied, execute, process_ending
 
 
 def notebook(*sources: str):
@@ -91,4 +91,4 @@ def test_a_kernel_that_dies_as_it_starts_is_reported(tmp_path, monkeypatch):
     (1, "exit status 1"), (0, "exit status 0"), (None, "its exit status unknown"),
     (-200, "killed by signal 200")])
 def test_how_a_process_ended(status, said):
-    assert _ending(status) == said
+    assert process_ending(status) == said
