@@ -17,6 +17,7 @@ as usual.
 from __future__ import annotations
 
 import atexit
+import os
 import signal
 import tempfile
 
@@ -89,9 +90,10 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
 
     resources = {"metadata": {"path": cwd}} if cwd is not None else {}
     arguments = [*client_options.pop("extra_arguments", []), PROCESS_OUTPUT]
-    client = _KernelKeepingClient(nb, resources=resources, km=km, on_cell_start=note_start,
-                                  extra_arguments=arguments, **client_options)
-    with tempfile.TemporaryFile("w+", encoding="utf-8", errors="replace") as kernel_output:
+    client = _Client(nb, resources=resources, km=km, on_cell_start=note_start,
+                     extra_arguments=arguments, **client_options)
+    with (tempfile.TemporaryDirectory(prefix="sbrlib-kernel-") as client.socket_folder,
+          tempfile.TemporaryFile("w+", encoding="utf-8", errors="replace") as kernel_output):
         try:
             return client.execute(stdout=kernel_output, stderr=kernel_output)
         except RuntimeError as error:
@@ -111,10 +113,22 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
     raise KernelDied(name, number, cell.source if cell else "", process_ending(status), last_output)
 
 
-class _KernelKeepingClient(NotebookClient):
-    """A ``NotebookClient`` that keeps its kernel's process, to tell how it ended."""
+class _Client(NotebookClient):
+    """A ``NotebookClient`` that keeps its kernel's process, to tell how it ended, and talks to a
+    kernel of its own over Unix sockets in :attr:`socket_folder` (where there are such sockets)
+    instead of TCP ports: jupyter_client picks a port that is free when it looks, and kernels
+    started side by side, as the book build starts them, once took the same one ("Address
+    already in use").
+    """
 
     process = None  # the kernel's subprocess.Popen, once started (a local kernel only)
+    socket_folder = None  # a folder of this client's own for the sockets
+
+    def create_kernel_manager(self):
+        km = super().create_kernel_manager()
+        if os.name == "posix":
+            km.transport, km.ip = "ipc", os.path.join(self.socket_folder, "kernel")
+        return km
 
     async def async_start_new_kernel(self, **kwargs) -> None:
         await super().async_start_new_kernel(**kwargs)

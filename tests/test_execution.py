@@ -38,6 +38,14 @@ def test_a_notebook_runs_as_nbclient_runs_it(tmp_path):
     assert nb.cells[3].outputs[0].text == "from the working folder\n"
 
 
+def test_the_kernel_talks_over_unix_sockets_not_tcp_ports():
+    # no port for kernels started side by side to race for ("Address already in use")
+    nb = notebook("import json, ipykernel.connect\n"
+                  "print(json.load(open(ipykernel.connect.get_connection_file()))['transport'])")
+    execute(nb, timeout=60)
+    assert nb.cells[1].outputs[0].text == "ipc\n"
+
+
 def test_a_failing_cell_raises_what_nbclient_raises():
     with pytest.raises(CellExecutionError, match="ZeroDivisionError") as raised:
         execute(notebook("1 / 0"), timeout=60)
