@@ -45,12 +45,12 @@ unit: setup
 	$(VENV)/bin/ruff check --line-length 88 notebooks
 	$(VENV)/bin/ruff format --check --line-length 88 notebooks
 	$(PY) -m pytest tests --ignore=tests/test_built_book.py \
-		--ignore=tests/test_student_edition.py --ignore=tests/test_browser.py \
+		--ignore=tests/course/test_student_edition.py --ignore=tests/test_browser.py \
 		--ignore=tests/test_lab.py
 
 ## Checks of the built book (run after `make book`).
 site-check: student
-	$(PY) -m pytest tests/test_built_book.py tests/test_student_edition.py
+	$(PY) -m pytest tests/test_built_book.py tests/course/test_student_edition.py
 	@if [ -x "$(CHROMIUM)" ]; then $(MAKE) --no-print-directory browser; \
 	elif [ "$(BROWSER)" = required ]; then echo "no browser at $(CHROMIUM)"; exit 1; \
 	else echo "no browser at $(CHROMIUM): skipping the browser tests (apt-get install chromium)"; fi
@@ -66,8 +66,8 @@ nbval: setup
 ## The student edition: solution cells become stubs, model answers are removed.
 student: _build/student/.made
 
-_build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/student_edition.py
-	$(PY) -m sbrlib.student_edition notebooks _build/student
+_build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/course/student_edition.py
+	$(PY) -m sbrlib.course.student_edition notebooks _build/student
 	touch $@
 
 ## JupyterLab on the student edition (rebuilt when a notebook changed), for students.
@@ -80,7 +80,7 @@ lab-solutions: setup
 
 ## Retrain the shipped models in sbrlib/models/ (seeded) and check each reaches its figure.
 models: setup
-	$(PY) -m sbrlib.shipped
+	$(PY) -m sbrlib.course.shipped
 
 ## Print the measured figures (throughput, GIF cost, training time and success rates).
 benchmarks: setup

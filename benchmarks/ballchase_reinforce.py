@@ -1,12 +1,12 @@
-"""What must a policy see? REINFORCE (sbrlib.reinforce.train, the course's one) on the ball
-chase with Chapter 6's recipe (sbrlib.reinforce.CHASER_REINFORCE), greedy catches on the 50 test
-seeds 0..49, which no training used (training seeds are 100_000 and up).
+"""What must a policy see? REINFORCE (sbrlib.learners.reinforce.train, the course's one) on the ball
+chase with Chapter 6's recipe (sbrlib.learners.reinforce.CHASER_REINFORCE), greedy catches on the 50
+test seeds 0..49, which no training used (training seeds are 100_000 and up).
 
 - The notebook's comparison: the fixed ball, 480 training episodes cut off at 200 steps, the
   report's input (observation="position", the robot's x, y) against the ball seen from the robot
   (observation="relative"), both Net(in, 27, 64 x 2) from the same seeded weights.
 - The shipped network's recipe: the moving ball, observation="relative", 2400 full episodes
-  (sbrlib.shipped's _train_chaser), next to the shipped file and the moving-ball Q table.
+  (sbrlib.course.shipped's _train_chaser), next to the shipped file and the moving-ball Q table.
 
 Prints seconds (wall and CPU) and catches of 50 (aim: the shipped network >= 45/50).
 
@@ -20,11 +20,11 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.ballchase import ENV_ID, catches, caught
-from sbrlib.networks import Net
-from sbrlib.policies import GreedyPolicy
-from sbrlib.reinforce import CHASER_REINFORCE, CHASER_SIZES, train
-from sbrlib.shipped import CHASER_EPISODES
+from sbrlib.course.shipped import CHASER_EPISODES
+from sbrlib.envs.ballchase import ENV_ID, catches, caught
+from sbrlib.learners.reinforce import CHASER_REINFORCE, CHASER_SIZES, train
+from sbrlib.policies.network_policies import GreedyPolicy
+from sbrlib.policies.networks import Net
 
 NOTEBOOK_BUDGET, NOTEBOOK_CAP = 480, 200
 SIZES = {"position": 2, "relative": 4}

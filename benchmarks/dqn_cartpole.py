@@ -1,10 +1,11 @@
-"""DQN on CartPole-v1: the course's ``sbrlib.dqn`` next to stable-baselines3's DQN with RL Zoo's
-CartPole-v1 hyperparameters (rl-zoo3 2.9.2, hyperparams/dqn.yml), measured side by side in one
+"""DQN on CartPole-v1: the course's ``sbrlib.learners.dqn`` next to stable-baselines3's DQN with RL
+Zoo's CartPole-v1 hyperparameters (rl-zoo3 2.9.2, hyperparams/dqn.yml), measured side by side in one
 run, one training seed after the other (benchmark-only dependency: benchmarks/requirements.txt).
 
 For each training seed it trains, in turn:
 
-- ``sbrlib``: ``sbrlib.dqn.CARTPOLE``: at most 50,000 steps, validating the greedy policy on 10
+- ``sbrlib``: ``sbrlib.learners.dqn.CARTPOLE``: at most 50,000 steps, validating the greedy policy
+  on 10
   episodes (seeds 200_000..200_009) every 2,500 steps, keeping the best network, stopping once the
   validation mean is 500;
 - ``SB3 zoo``: SB3's DQN with the zoo's settings for the zoo's 50,000 steps, its final network;
@@ -14,7 +15,7 @@ For each training seed it trains, in turn:
 
 Wall times and this process's CPU times (telling on a machine shared with other jobs) include the
 validations (and, for SB3, saving and loading the best model). Then each network plays the 100
-held-out CartPole-v1 episodes of ``sbrlib.shipped.CARTPOLE_HELD_OUT_SEEDS``, never used in
+held-out CartPole-v1 episodes of ``sbrlib.course.shipped.CARTPOLE_HELD_OUT_SEEDS``, never used in
 training or selection (aim: a mean of at least 475 within 50,000 steps, in no more wall time than
 SB3).
 
@@ -32,9 +33,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from sbrlib.dqn import CARTPOLE, train
-from sbrlib.policies import GreedyPolicy
-from sbrlib.shipped import CARTPOLE_HELD_OUT_SEEDS, cartpole_held_out_mean
+from sbrlib.course.shipped import CARTPOLE_HELD_OUT_SEEDS, cartpole_held_out_mean
+from sbrlib.learners.dqn import CARTPOLE, train
+from sbrlib.policies.network_policies import GreedyPolicy
 
 #: rl-zoo3 2.9.2 hyperparams/dqn.yml, CartPole-v1 (n_timesteps 5e4, policy MlpPolicy)
 ZOO = dict(learning_rate=2.3e-3, batch_size=64, buffer_size=100_000, learning_starts=1000,

@@ -1,7 +1,7 @@
-"""The course's DQN (``sbrlib.dqn.ROBOT``) on ``sbrlib/SelfBalancingRobotDiscrete-v0`` with
+"""The course's DQN (``sbrlib.learners.dqn.ROBOT``) on ``sbrlib/SelfBalancingRobotDiscrete-v0`` with
 ``observation="features"``: for each training seed, the steps and the wall and CPU seconds to
 train (validations included), and how many of the 250 held-out normal episodes
-(``sbrlib.shipped.HELD_OUT_SEEDS``, never used in training or selection) the greedy network
+(``sbrlib.course.shipped.HELD_OUT_SEEDS``, never used in training or selection) the greedy network
 balances, next to the shipped ``robot-dqn`` (aim: at least 90%, 45/50).
 
     .venv/bin/python benchmarks/dqn_robot.py [SEED INDEX ...]   (default: 0 1 2)
@@ -15,14 +15,14 @@ import time
 
 import torch
 
-from sbrlib.dqn import ROBOT, train
-from sbrlib.policies import GreedyPolicy
-from sbrlib.shipped import (
+from sbrlib.course.shipped import (
     HELD_OUT_EPISODES,
     HELD_OUT_SEEDS,
     discrete_robot_held_out_successes,
     load_policy,
 )
+from sbrlib.learners.dqn import ROBOT, train
+from sbrlib.policies.network_policies import GreedyPolicy
 
 HELD_OUT = HELD_OUT_EPISODES * len(HELD_OUT_SEEDS)
 

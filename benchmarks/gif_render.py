@@ -5,10 +5,10 @@ Aim: under 1 s and under 1 MB, at 25 frames per second of robot time (every seco
 
 import time
 
-from sbrlib.evaluation import run_episode
-from sbrlib.gif import GIF_FPS, gif_bytes
-from sbrlib.pid import Pid
-from sbrlib.rendering import FRAME_HEIGHT, FRAME_SKIP, FRAME_WIDTH
+from sbrlib.drawing.gif import GIF_FPS, gif_bytes
+from sbrlib.drawing.robot import FRAME_HEIGHT, FRAME_SKIP, FRAME_WIDTH
+from sbrlib.envs.robot_episode import run_episode
+from sbrlib.policies.pid import Pid
 
 
 def main() -> None:

@@ -1,6 +1,6 @@
 """From nothing to an imitation network that balances the normal robot: seconds, samples, successes.
 
-Runs the shipped recipe (sbrlib.imitation.dagger with its default hyperparameters) from an
+Runs the shipped recipe (sbrlib.learners.imitation.dagger with its default hyperparameters) from an
 untrained network and evaluates on 10 seeded normal episodes (seeds 0-9, none of them used for
 training); behaviour cloning from the same expert episodes is timed alongside for comparison.
 The course aims at 10 of 10 within 30 s; the homework expected 10 to 15 minutes.
@@ -13,7 +13,7 @@ import time
 import torch
 
 from sbrlib import NetworkPolicy, evaluate
-from sbrlib.imitation import behaviour_cloning, dagger
+from sbrlib.learners.imitation import behaviour_cloning, dagger
 
 EVAL_SEED = 10_000  # far from the training seeds (0-7 for cloning, 1000+ for DAgger rounds)
 

@@ -1,9 +1,9 @@
 """Kernels that survive: the opening cells of every chapter that plays many robot or ball-chase
-episodes, each executed in KERNELS fresh Jupyter kernels (through sbrlib.execution.execute, as the
-book build runs them), two at a time. Prints, for each chapter, how many kernels survived, how
-each of the others ended, and the median time of a run that survived. The aim is all of them:
+episodes, each executed in KERNELS fresh Jupyter kernels (through sbrlib.course.execution.execute,
+as the book build runs them), two at a time. Prints, for each chapter, how many kernels survived,
+how each of the others ended, and the median time of a run that survived. The aim is all of them:
 garbage collection on a kernel's own threads once made Chipmunk abort about one kernel in four
-running Chapter 5's opening cells (sbrlib.chipmunk says why).
+running Chapter 5's opening cells (sbrlib.worlds.chipmunk says why).
 
     python benchmarks/kernel_survival.py [--kernels 20] [--chapters 05_policy_improvement ...]
 """
@@ -19,7 +19,7 @@ from pathlib import Path
 
 import nbformat
 
-from sbrlib.execution import KernelDied, execute
+from sbrlib.course.execution import KernelDied, execute
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 KERNELS = 20

@@ -17,11 +17,11 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.ballchase import REPORT_TESTS, TEST_SEEDS, episode_figures
-from sbrlib.discretisers import ReportFortyFive, ReportFourStates, TablePolicy
-from sbrlib.episode import run_env_episode
-from sbrlib.qlearning import SHIPPED, train, train_shipped
-from sbrlib.shipped import MODELS_SHIPPED
+from sbrlib.core.episode import run_env_episode
+from sbrlib.course.shipped import MODELS_SHIPPED
+from sbrlib.envs.ballchase import REPORT_TESTS, TEST_SEEDS, episode_figures
+from sbrlib.learners.qlearning import SHIPPED, train, train_shipped
+from sbrlib.policies.discretisers import ReportFortyFive, ReportFourStates, TablePolicy
 
 REPORT_EPISODES = 300  # epsilon reaches 0.01 after 228 of them
 
@@ -45,8 +45,8 @@ HEADER = (f"{'':<44} {'mean':>9} {'std':>8} {'caught':>8} {'max':>8} {'worst':>9
 
 def main() -> None:
     torch.set_num_threads(1)
-    print("== The shipped tables (python -m sbrlib.shipped ballchase-fixed ballchase-moving), "
-          "retrained and tested")
+    print("== The shipped tables (python -m sbrlib.course.shipped ballchase-fixed "
+          "ballchase-moving), retrained and tested")
     print(HEADER)
     for name in SHIPPED:
         cpu = time.process_time()

@@ -1,9 +1,9 @@
 """REINFORCE on the harder robot, from the shipped imitation network, under two stopping rules:
-the homework's (stop after sbrlib.reinforce.SUCCESS_STREAK balanced episodes in a row) and the
-shipped network's fixed budget (sbrlib.shipped.IMPROVED_EPISODES episodes). For each training
-seed it prints the seconds and episodes each rule takes and the success of the result on the 250
-held-out harder and normal episodes (sbrlib.shipped.HELD_OUT_SEEDS, greedy; never used for
-training), next to the imitation network, the shipped improved network and the PID expert.
+the homework's (stop after sbrlib.learners.reinforce.SUCCESS_STREAK balanced episodes in a row) and
+the shipped network's fixed budget (sbrlib.course.shipped.IMPROVED_EPISODES episodes). For each
+training seed it prints the seconds and episodes each rule takes and the success of the result on
+the 250 held-out harder and normal episodes (sbrlib.course.shipped.HELD_OUT_SEEDS, greedy; never
+used for training), next to the imitation network, the shipped improved network and the PID expert.
 
     .venv/bin/python benchmarks/reinforce_training.py [SEED ...]   (default: three seeds)
 """
@@ -12,17 +12,17 @@ import sys
 
 import torch
 
-from sbrlib.networks import Net
-from sbrlib.pid import Pid
-from sbrlib.policies import NetworkPolicy
-from sbrlib.reinforce import SEED, train
-from sbrlib.shipped import (
+from sbrlib.course.shipped import (
     HELD_OUT_EPISODES,
     HELD_OUT_SEEDS,
     IMPROVED_EPISODES,
     MODELS,
     held_out_successes,
 )
+from sbrlib.learners.reinforce import SEED, train
+from sbrlib.policies.network_policies import NetworkPolicy
+from sbrlib.policies.networks import Net
+from sbrlib.policies.pid import Pid
 
 HELD_OUT = HELD_OUT_EPISODES * len(HELD_OUT_SEEDS)
 

@@ -2,8 +2,8 @@
 benchmarks/requirements.txt) on ``sbrlib/SelfBalancingRobot-v0`` with ``observation="features"``
 (the course's 4 features) and the action rescaled to [-1, 1] by gymnasium's ``RescaleAction``.
 Trains for 299,008 steps (73 rollouts of 8 x 512) per training seed, then counts the balanced
-episodes out of the first 50 held-out normal episodes (``sbrlib.shipped.HELD_OUT_SEEDS[0]`` on,
-deterministic actions; training used other seeds) and prints the steps, the wall and CPU seconds
+episodes out of the first 50 held-out normal episodes (``sbrlib.course.shipped.HELD_OUT_SEEDS[0]``
+on, deterministic actions; training used other seeds) and prints the steps, the wall and CPU seconds
 and the count (aim: at least 45/50 within 300k steps).
 
     .venv/bin/python benchmarks/sb3_ppo_robot.py [TRAINING SEED ...]   (default: 1 2 3)
@@ -17,9 +17,9 @@ import numpy as np
 import torch
 
 import sbrlib  # noqa: F401  (registers the env)
-from sbrlib.env import ENV_ID
-from sbrlib.episode import run_env_episode
-from sbrlib.shipped import HELD_OUT_EPISODES, HELD_OUT_SEEDS
+from sbrlib.core.episode import run_env_episode
+from sbrlib.course.shipped import HELD_OUT_EPISODES, HELD_OUT_SEEDS
+from sbrlib.envs.robot import ENV_ID
 
 TOTAL_TIMESTEPS = 73 * 8 * 512  # 299,008: whole rollouts of 8 x 512 steps, within 300k
 ENV_KWARGS = {"observation": "features"}

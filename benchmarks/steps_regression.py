@@ -1,8 +1,8 @@
 """The report's Q4 redone: steps to catch predicted from the start state, next to the report's
-MAE and RMSE (sbrlib.steps_to_catch.REPORT_ERRORS). Data: the shipped fixed-ball table
+MAE and RMSE (sbrlib.learners.steps_to_catch.REPORT_ERRORS). Data: the shipped fixed-ball table
 ("ballchase-fixed") from 5000 seeded starts (seeds 200_000..204_999), split 80/20; an MLP of
-128 and 64 ReLU units (sbrlib.steps_to_catch). Also prints two simpler predictors on the same
-split for scale.
+128 and 64 ReLU units (sbrlib.learners.steps_to_catch). Also prints two simpler predictors on the
+same split for scale.
 """
 
 import time
@@ -11,7 +11,7 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.steps_to_catch import (
+from sbrlib.learners.steps_to_catch import (
     REPORT_ERRORS,
     ROWS,
     StepsRegressor,

@@ -13,47 +13,47 @@ import importlib
 
 #: Where each public name lives; ``from sbrlib import X`` imports that module on first use.
 _HOMES = {
-    "checks": "sbrlib.checks",
-    "CartPole": "sbrlib.homework",
-    "Episode": "sbrlib.episode",
-    "discounted_returns": "sbrlib.returns",
-    "GridWorld": "sbrlib.gridworld",
-    "GridEpisode": "sbrlib.gridworld",
-    "fire_map": "sbrlib.reward_design",
-    "preferred_path": "sbrlib.reward_design",
-    "SelfBalancingRobotEnv": "sbrlib.env",
-    "SelfBalancingRobotDiscreteEnv": "sbrlib.env",
-    "draw_frame": "sbrlib.rendering",
-    "gif_bytes": "sbrlib.gif",
-    "show_gif": "sbrlib.gif",
-    "side_by_side": "sbrlib.gif",
-    "RobotEpisode": "sbrlib.evaluation",
-    "evaluate": "sbrlib.evaluation",
-    "run_episode": "sbrlib.evaluation",
-    "MOTOR_COMMANDS": "sbrlib.actions",
-    "nearest_action": "sbrlib.actions",
-    "SpeedMemory": "sbrlib.sensing",
-    "Features": "sbrlib.sensing",
-    "Pid": "sbrlib.pid",
-    "Net": "sbrlib.networks",
-    "NetworkPolicy": "sbrlib.policies",
-    "improve_policy": "sbrlib.reinforce",
-    "reinforce_step": "sbrlib.reinforce",
-    "batch_mean_returns": "sbrlib.reinforce",
-    "load_policy": "sbrlib.shipped",
+    "checks": "sbrlib.course.checks",
+    "CartPole": "sbrlib.envs.homework",
+    "Episode": "sbrlib.core.episode",
+    "discounted_returns": "sbrlib.core.returns",
+    "GridWorld": "sbrlib.worlds.gridworld",
+    "GridEpisode": "sbrlib.worlds.gridworld",
+    "fire_map": "sbrlib.worlds.reward_design",
+    "preferred_path": "sbrlib.worlds.reward_design",
+    "SelfBalancingRobotEnv": "sbrlib.envs.robot",
+    "SelfBalancingRobotDiscreteEnv": "sbrlib.envs.robot",
+    "draw_frame": "sbrlib.drawing.robot",
+    "gif_bytes": "sbrlib.drawing.gif",
+    "show_gif": "sbrlib.drawing.gif",
+    "side_by_side": "sbrlib.drawing.gif",
+    "RobotEpisode": "sbrlib.envs.robot_episode",
+    "evaluate": "sbrlib.envs.robot_episode",
+    "run_episode": "sbrlib.envs.robot_episode",
+    "MOTOR_COMMANDS": "sbrlib.envs.actions",
+    "nearest_action": "sbrlib.envs.actions",
+    "SpeedMemory": "sbrlib.envs.sensing",
+    "Features": "sbrlib.envs.sensing",
+    "Pid": "sbrlib.policies.pid",
+    "Net": "sbrlib.policies.networks",
+    "NetworkPolicy": "sbrlib.policies.network_policies",
+    "improve_policy": "sbrlib.learners.reinforce",
+    "reinforce_step": "sbrlib.learners.reinforce",
+    "batch_mean_returns": "sbrlib.learners.reinforce",
+    "load_policy": "sbrlib.course.shipped",
     # Chapter 6: the omni robot chases a ball
-    "BallChaseEnv": "sbrlib.ballchase",
-    "OmniArena": "sbrlib.omni",
-    "body_velocity": "sbrlib.omni",
-    "run_env_episode": "sbrlib.episode",
-    "TablePolicy": "sbrlib.discretisers",
-    "GreedyPolicy": "sbrlib.policies",
-    "q_update": "sbrlib.qlearning",
-    "steps_to_catch": "sbrlib.steps_to_catch",
+    "BallChaseEnv": "sbrlib.envs.ballchase",
+    "OmniArena": "sbrlib.worlds.omni",
+    "body_velocity": "sbrlib.worlds.omni",
+    "run_env_episode": "sbrlib.core.episode",
+    "TablePolicy": "sbrlib.policies.discretisers",
+    "GreedyPolicy": "sbrlib.policies.network_policies",
+    "q_update": "sbrlib.learners.qlearning",
+    "steps_to_catch": "sbrlib.learners.steps_to_catch",
     # Chapter 7
-    "QNet": "sbrlib.networks",
-    "draw_cartpole": "sbrlib.cartpole_drawing",
-    "cartpole_frames": "sbrlib.cartpole_drawing",
+    "QNet": "sbrlib.policies.networks",
+    "draw_cartpole": "sbrlib.drawing.cartpole",
+    "cartpole_frames": "sbrlib.drawing.cartpole",
 }
 
 __all__ = sorted(_HOMES)
@@ -63,7 +63,7 @@ def __getattr__(name: str):
     if name not in _HOMES:
         raise AttributeError(f"module 'sbrlib' has no attribute {name!r}")
     module = importlib.import_module(_HOMES[name])
-    value = module if _HOMES[name] == f"sbrlib.{name}" else getattr(module, name)
+    value = module if _HOMES[name].rsplit(".", 1)[1] == name else getattr(module, name)
     globals()[name] = value
     return value
 
@@ -73,8 +73,8 @@ def __dir__() -> list[str]:
 
 
 def _register_envs() -> None:
-    from sbrlib.ballchase import register as register_ballchase
-    from sbrlib.env import register
+    from sbrlib.envs.ballchase import register as register_ballchase
+    from sbrlib.envs.robot import register
 
     register()
     register_ballchase()

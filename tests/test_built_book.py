@@ -15,7 +15,7 @@ import nbformat
 import pytest
 import yaml
 
-from sbrlib.student_edition import SOLUTION_TAG, problems
+from sbrlib.course.student_edition import SOLUTION_TAG, problems
 
 ROOT = Path(__file__).resolve().parents[1]
 BUILD = ROOT / "_build"

@@ -1,4 +1,4 @@
-"""The book executes its notebooks through :func:`sbrlib.execution.execute`, so that a kernel
+"""The book executes its notebooks through :func:`sbrlib.course.execution.execute`, so that a kernel
 that dies fails the build with a report: the code cell it was running, how the process ended and
 the kernel's last output, in a warning on the chapter (whose path the warning names).
 
@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import jupyter_cache.executors.utils
 
-from sbrlib.execution import execute
+from sbrlib.course.execution import execute
 
 
 def setup(app):

@@ -2,9 +2,9 @@
 
 sphinx-book-theme's download button (".ipynb") links to ``_sources/<page>.ipynb``, the copy of the
 source notebook Sphinx makes: the solution edition. When the build has finished this extension
-overwrites each of those copies with the student edition (``sbrlib.student_edition``: solution
-cells stubbed, model answers removed, outputs cleared), refusing to finish if an edition still
-holds a solution, and writes every student notebook into one zip at the site's root.
+overwrites each of those copies with the student edition (``sbrlib.course.student_edition``:
+solution cells stubbed, model answers removed, outputs cleared), refusing to finish if an edition
+still holds a solution, and writes every student notebook into one zip at the site's root.
 
 The role ``{student-notebooks}`text``` links to that zip from any page (the intro does), with a
 path relative to the page, so the link works offline and from ``file://`` too.
@@ -34,7 +34,7 @@ def student_notebooks_role(name, rawtext, text, lineno, inliner, options=None, c
 
 
 def _student_edition(path: Path) -> bytes:
-    from sbrlib.student_edition import make_student_notebook, problems
+    from sbrlib.course.student_edition import make_student_notebook, problems
 
     original = nbformat.read(path, as_version=4)
     student = make_student_notebook(original)

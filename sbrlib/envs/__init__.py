@@ -1,0 +1,4 @@
+"""The gymnasium environments and the homework's face of the robot: the robot envs, the ball
+chase, the homework facade ``CartPole``, the robot's recorded episode, the discrete motor
+commands and the sensor features. Imports the worlds and the drawing below it.
+"""

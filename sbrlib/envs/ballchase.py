@@ -1,0 +1,227 @@
+"""The ball chase as a gymnasium environment, registered as ``sbrlib/BallChase-v0``.
+
+The physics, its units and every number are specified in :mod:`sbrlib.worlds.omni` (a square arena 4
+m wide, a three-wheeled omni robot, a ball of radius 5 cm, 10 Hz control); this is its gymnasium
+face, in gymnasium's order:
+
+Action space: ``Discrete(27)``; action ``a`` sets the three wheel speeds to
+``sbrlib.worlds.omni.ACTIONS[a]``, every wheel at -0.5, 0 or 0.5 in ``itertools.product`` order (the
+report's order): 0 = (-0.5, -0.5, -0.5), 13 = (0, 0, 0) stands still, 26 = (0.5, 0.5, 0.5) spins
+on the spot, 11 = (0, -0.5, 0.5) drives straight ahead at 1.15 m/s. An action that is not an
+integer in [0, 26] raises ``ValueError`` and changes nothing.
+
+Observation space, a float32 ``Box``:
+
+- ``observation="absolute"`` (default), shape (7,): robot x, y (m, in [-2, 2]), robot heading
+  (rad, [-pi, pi), 0 facing +x), ball x, y (m, [-2, 2]), ball vx, vy (m/s, [-0.7, 0.7]; 0 for a
+  fixed ball). The origin is the arena's centre, x to the right, y up.
+- ``observation="relative"``, shape (4,): the ball as the robot sees it, in the robot's own frame
+  (forward, to its left): the ball's position (m, [-5.66, 5.66], the arena's diagonal) and its
+  velocity (m/s, [-0.7, 0.7]; the ball's own velocity turned into that frame, not the velocity
+  relative to the robot).
+- ``observation="position"``, shape (2,): the robot's x, y only (m, [-2, 2]), the input of the
+  report's Q3 policy network, which cannot see the ball.
+
+Same physics whatever the observation; only what the policy sees changes.
+
+Rewards: +10 on the step that catches the ball, -0.01 on every other step (the report's). So a
+catch after T steps returns ``10 - 0.01 (T - 1)`` and an episode cut off at 1000 steps returns
+-10. ``shaping=True`` replaces them with the report's shaped rewards, which, as in its code, are
+a chain: the first that applies is paid.
+
+- fixed ball (the report's Q1): +10 for the catch; else -0.01 if the action differs from the
+  previous step's (not on the first step); else +0.1 if the distance to the ball shrank; else
+  -0.01. (The "turn penalty" is the step cost itself: changing the action only forgoes the bonus.)
+- moving ball (Q2): +10 for the catch; else +0.1 if the robot's speed towards the ball rose (its
+  displacement over the step divided by 0.1 s, along the line to the ball); else -0.01. The
+  report's -10 for leaving the arena has no counterpart here: the walls keep the robot in.
+
+Neither is potential-based shaping: +0.1 for coming closer and -0.01 for backing off pays +0.09
+for every two steps of dithering, so shaping can change which policy is best.
+
+Start state: robot and ball uniform in the arena, at least 0.5 m apart, random heading; a moving
+ball rolls at 0.3 to 0.7 m/s (:mod:`sbrlib.worlds.omni` has the details). Drawn from
+``self.np_random``.
+
+Episode end: ``terminated`` on the step the robot catches the ball (their centres within 20 cm;
+``info["caught"]`` is True on that step only), ``truncated`` after 1000 steps (the registered
+``max_episode_steps``, and the env itself stops there too).
+
+``render_mode="rgb_array"``: ``render()`` returns a (308, 308, 3) uint8 top view
+(:mod:`sbrlib.drawing.omni`); show episodes with ``sbrlib.show_gif(frames)``
+(:mod:`sbrlib.drawing.gif`).
+
+    env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=True, render_mode="rgb_array")
+"""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from sbrlib.core.episode import run_env_episode
+from sbrlib.core.validation import require_count, require_flag, require_index
+from sbrlib.drawing.omni import draw_frame
+from sbrlib.worlds.omni import ACTIONS, PARAMS, OmniArena, OmniParams, relative_view
+
+ENV_ID = "sbrlib/BallChase-v0"
+OBSERVATIONS = ("absolute", "relative", "position")
+
+
+class BallChaseEnv(gymnasium.Env):
+    """The omni robot chases a ball; see the module docstring.
+
+    Args:
+        moving_ball: the ball rolls and bounces off the walls (False: it lies still).
+        shaping: the report's shaped rewards instead of +10 / -0.01.
+        observation: "absolute" (7 numbers), "relative" (4, in the robot's frame) or
+            "position" (2, the robot's x, y).
+        render_mode: None or "rgb_array".
+        params: the simulation's numbers (default :data:`sbrlib.worlds.omni.PARAMS`).
+
+    Raises:
+        ValueError: a flag that is not a real bool, an unknown observation or render mode.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / PARAMS.control_dt)}
+
+    def __init__(self, moving_ball: bool = False, shaping: bool = False,
+                 observation: str = "absolute", render_mode: str | None = None,
+                 params: OmniParams = PARAMS):
+        moving_ball = require_flag("moving_ball", moving_ball)
+        shaping = require_flag("shaping", shaping)
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        self.moving_ball, self.shaping, self.observation = moving_ball, shaping, observation
+        self.render_mode = render_mode
+        self.params = params
+        self.arena = OmniArena(moving_ball, params)
+        self._moves = [self.arena.move_for(wheels) for wheels in ACTIONS]
+        self.action_space = spaces.Discrete(len(ACTIONS))
+        speed = params.ball_speed[1]
+        h = params.half
+        if observation == "absolute":
+            high = np.array([h, h, math.pi, h, h, speed, speed], dtype=np.float32)
+        elif observation == "position":
+            high = np.array([h, h], dtype=np.float32)
+        else:
+            far = params.arena_size * math.sqrt(2)
+            high = np.array([far, far, speed, speed], dtype=np.float32)
+        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        self._previous_action: int | None = None
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode from a random start drawn from ``self.np_random``.
+
+        ``options`` may fix the start: ``{"robot_pose": (x, y, heading), "ball_position": (x, y),
+        "ball_velocity": (vx, vy)}`` (any of them; see :meth:`sbrlib.worlds.omni.OmniArena.reset`).
+        """
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - {"robot_pose", "ball_position", "ball_velocity"})
+        if unknown:
+            raise ValueError(f"unknown reset options {unknown}; use robot_pose, ball_position, "
+                             "ball_velocity")
+        self.arena.reset(self.np_random, **options)
+        self._previous_action = None
+        self._toward = 0.0
+        return self._observe(self.arena.state()), {"caught": False}
+
+    def step(self, action):
+        """One 0.1 s control step: (observation, reward, terminated, truncated, info)."""
+        # an int in [0, 26]; a ValueError before anything changes
+        index = require_index("the action", action, len(ACTIONS), "sbrlib.worlds.omni.ACTIONS")
+        arena = self.arena
+        if self.shaping:
+            before = arena.state()
+        caught = arena.advance(self._moves[index])
+        state = arena.state()
+        if caught:
+            reward = self.params.catch_reward
+        elif self.shaping:
+            reward = self._shaped_reward(before, state, index)
+        else:
+            reward = self.params.step_reward
+        self._previous_action = index
+        return (self._observe(state), reward, caught, arena.truncated, {"caught": caught})
+
+    def _shaped_reward(self, before, after, index: int) -> float:
+        """The report's chain for a step that did not catch the ball (module docstring)."""
+        step, bonus = self.params.step_reward, self.params.approach_reward
+        rx, ry, _, bx, by = after[:5]
+        distance = math.hypot(bx - rx, by - ry)
+        if not self.moving_ball:
+            if self._previous_action is not None and index != self._previous_action:
+                return step
+            was = math.hypot(before[3] - before[0], before[4] - before[1])
+            return bonus if distance < was else step
+        toward = ((rx - before[0]) * (bx - rx) + (ry - before[1]) * (by - ry)) / (
+            distance * self.params.control_dt)
+        rose, self._toward = toward > self._toward, toward
+        return bonus if rose else step
+
+    def _observe(self, state) -> np.ndarray:
+        if self.observation == "absolute":
+            return np.array(state, dtype=np.float32)
+        if self.observation == "position":
+            return np.array(state[:2], dtype=np.float32)
+        return np.array(relative_view(state), dtype=np.float32)
+
+    def render(self) -> np.ndarray | None:
+        """The current top view, uint8 array (308, 308, 3), in render_mode "rgb_array"."""
+        if self.render_mode != "rgb_array":
+            return None
+        return draw_frame(self.arena)
+
+
+#: The seeds of the test episodes every ball-chase figure is measured on; no training uses them
+#: (the course's learners train from seed 100_000 up).
+TEST_SEEDS = range(50)
+
+
+#: The student report's printed test figures (50 greedy episodes each) under the keys of
+#: :func:`episode_figures`: Q1 the fixed ball with its 4 states, Q2 the moving ball with its 45
+#: (NaN: not printed).
+REPORT_TESTS = {
+    "Q1": {"mean": 51.29, "std": 221.73, "max": 1000.0, "worst": -11.81, "caught of 50": 3,
+           "mean steps": math.nan},
+    "Q2": {"mean": -514.68, "std": 1969.40, "max": 34.77, "worst": -10000.0,
+           "caught of 50": math.nan, "mean steps": math.nan},
+}
+
+
+def episode_figures(episodes) -> dict[str, float]:
+    """What the report printed of its test episodes, and more: the mean, spread (population
+    std), best and worst of the returns, how many of the episodes caught the ball (the key says
+    "of 50", the test's size) and their mean length in steps."""
+    returns = np.array([episode.total_reward for episode in episodes])
+    return {"mean": returns.mean(), "std": returns.std(), "max": returns.max(),
+            "worst": returns.min(), "caught of 50": sum(e.terminated for e in episodes),
+            "mean steps": float(np.mean([episode.steps for episode in episodes]))}
+
+
+def caught(episode) -> bool:
+    """Success for the ball chase: the episode ended with a catch (for ``reinforce.train``)."""
+    return episode.terminated
+
+
+def catches(policy, episodes: int = len(TEST_SEEDS), seed: int = TEST_SEEDS.start,
+            **env_kwargs) -> int:
+    """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...; by default the
+    :data:`TEST_SEEDS`) ``policy(observation) -> action index`` ends by catching the ball;
+    ``env_kwargs`` go to ``gymnasium.make`` (e.g. ``moving_ball=True``)."""
+    count = require_count("episodes", episodes)
+    env = gymnasium.make(ENV_ID, **env_kwargs)
+    return sum(run_env_episode(policy, env, seed + i).terminated for i in range(count))
+
+
+def register() -> None:
+    """Register ``ENV_ID`` with gymnasium (done once by ``import sbrlib``)."""
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(id=ENV_ID, entry_point="sbrlib.envs.ballchase:BallChaseEnv",
+                           max_episode_steps=PARAMS.episode_steps)

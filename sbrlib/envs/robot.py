@@ -1,0 +1,149 @@
+"""The robot as gymnasium environments: ``sbrlib/SelfBalancingRobot-v0`` (the motor command as a
+number) and ``sbrlib/SelfBalancingRobotDiscrete-v0`` (one of the course's 23 motor commands).
+
+Same physics as :class:`sbrlib.CartPole` (both wrap :class:`sbrlib.worlds.robot.Robot`; the full
+specification is the docstring of :mod:`sbrlib.worlds.robot`):
+
+- action: ``SelfBalancingRobot-v0``: float32 array (1,), the desired motor speed in motor units
+  (10 deg/s each), clamped to [-70, 70]; NaN or infinity raises ``ValueError``.
+  ``SelfBalancingRobotDiscrete-v0``: ``Discrete(23)``, an index into
+  :data:`sbrlib.envs.actions.MOTOR_COMMANDS`;
+- observation, chosen with ``observation=``:
+
+  - ``"sensors"`` (default): float32 array (3,), ``(left_sensor cm, right_sensor cm,
+    motor_encoder deg)``, what the homework's robot reports. It holds no velocities, so a
+    memoryless learner cannot tell which way the robot is falling;
+  - ``"features"``: float32 array (4,), :class:`sbrlib.envs.sensing.Features`: the tilt error, its
+    integral, its rate and the encoder, each divided by its typical size (about +-1 while the
+    robot recovers from a start tilt; unbounded in principle). The env keeps the memory the rate
+    and the integral need, exactly as the course's network policies do;
+- reward 1.0 per step the robot is still up and 0.0 on the step it falls
+  (:func:`sbrlib.worlds.robot.reward`); ``terminated`` when it falls (|tilt| > 30 degrees),
+  ``truncated`` after 800 steps;
+- ``harder=True``: a slower gearbox, sensor noise and a varied payload;
+- ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
+
+For a learner from outside the course: a learner for discrete actions (DQN) takes the Discrete
+env; one that expects actions in [-1, 1] takes the other wrapped in
+``gymnasium.wrappers.RescaleAction(env, -1.0, 1.0)``; either needs ``observation="features"``
+(or memory of its own) to see the tilt rate. Another history of the raw readings is a wrapper
+away (``gymnasium.wrappers.FrameStackObservation(env, 4)``), but the features are the better
+input: a learner that normalises the drifting encoder reading hides its small step-to-step
+differences, which are the wheel's speed.
+``benchmarks/dqn_robot.py`` and ``benchmarks/sb3_ppo_robot.py`` measure two such learners.
+
+    env = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", harder=True,
+                         observation="features")
+"""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from sbrlib.core.validation import require_flag, require_index
+from sbrlib.drawing.robot import draw_frame
+from sbrlib.envs.actions import MOTOR_COMMANDS
+from sbrlib.envs.sensing import Features
+from sbrlib.worlds.robot import PARAMS, Robot
+
+ENV_ID = "sbrlib/SelfBalancingRobot-v0"
+DISCRETE_ENV_ID = "sbrlib/SelfBalancingRobotDiscrete-v0"
+OBSERVATIONS = ("sensors", "features")
+
+
+class SelfBalancingRobotEnv(gymnasium.Env):
+    """The self-balancing robot with the motor command as a number; see the module docstring.
+
+    Args:
+        harder: the harder robot (True or False).
+        render_mode: None or "rgb_array".
+        observation: "sensors" or "features".
+
+    Raises:
+        ValueError: an argument outside the values above.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / PARAMS.control_dt)}
+
+    def __init__(self, harder: bool = False, render_mode: str | None = None,
+                 observation: str = "sensors"):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        if observation not in OBSERVATIONS:
+            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
+        self.harder = require_flag("harder", harder)
+        self.render_mode = render_mode
+        self.observation = observation
+        self.robot = Robot(self.harder)
+        self.features = Features() if observation == "features" else None
+        top = PARAMS.max_motor_speed
+        self.action_space = spaces.Box(-top, top, shape=(1,), dtype=np.float32)
+        if self.features is None:
+            sensor_top = PARAMS.sensor_range_cm
+            self.observation_space = spaces.Box(
+                low=np.array([0.0, 0.0, -np.inf], dtype=np.float32),
+                high=np.array([sensor_top, sensor_top, np.inf], dtype=np.float32),
+                dtype=np.float32)
+        else:
+            self.observation_space = spaces.Box(-np.inf, np.inf, shape=(Features.size,),
+                                                dtype=np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Start an episode from a random small tilt drawn from ``self.np_random``."""
+        super().reset(seed=seed)
+        if self.features is not None:
+            self.features.reset()
+        sensors = self.robot.reset(self.np_random)
+        return (sensors.astype(np.float32) if self.features is None
+                else self.features(sensors)), {}
+
+    def step(self, action):
+        """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
+        if self.features is None:  # the float32 array straight from the robot
+            observation, fallen = self.robot.step(self._command(action), np.float32)
+        else:  # the features of the float64 readings, exactly as a NetworkPolicy computes them
+            observation, fallen = self.robot.step(self._command(action))
+            observation = self.features(observation)
+        return observation, self.robot.reward, fallen, self.robot.truncated, {}
+
+    def render(self) -> np.ndarray | None:
+        """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""
+        if self.render_mode != "rgb_array":
+            return None
+        return draw_frame(self.robot)
+
+    def _command(self, action):
+        """The motor command for an action of this env's action space."""
+        return action
+
+
+class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
+    """The self-balancing robot with ``Discrete(23)`` actions, indices into
+    :data:`sbrlib.envs.actions.MOTOR_COMMANDS`; otherwise as :class:`SelfBalancingRobotEnv`. An
+    index may come as a Python or numpy integer or an integer array of shape (1,) (what some
+    learners hand a single env).
+
+    Raises:
+        ValueError: (in ``step``) an action that is not an integer index in [0, 22].
+    """
+
+    def __init__(self, harder: bool = False, render_mode: str | None = None,
+                 observation: str = "sensors"):
+        super().__init__(harder, render_mode, observation)
+        self.action_space = spaces.Discrete(len(MOTOR_COMMANDS))
+
+    def _command(self, action) -> float:
+        return float(MOTOR_COMMANDS[require_index("the action", action, len(MOTOR_COMMANDS),
+                                                  "MOTOR_COMMANDS")])
+
+
+def register() -> None:
+    """Register both ids with gymnasium (``import sbrlib`` does it, once)."""
+    for env_id, entry_point in (
+            (ENV_ID, "sbrlib.envs.robot:SelfBalancingRobotEnv"),
+            (DISCRETE_ENV_ID, "sbrlib.envs.robot:SelfBalancingRobotDiscreteEnv")):
+        if env_id not in gymnasium.registry:
+            gymnasium.register(id=env_id, entry_point=entry_point,
+                               max_episode_steps=PARAMS.episode_steps)

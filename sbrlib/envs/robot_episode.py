@@ -1,0 +1,78 @@
+"""Running policies on the robot: one recorded episode, or a success count over seeded episodes.
+
+A policy is any callable ``policy(observation) -> motor command`` (observation: float array (3,),
+``(left_sensor cm, right_sensor cm, motor_encoder deg)``); if it has a ``reset()`` method, that is
+called at the start of every episode. Episode ``i`` of a run with ``seed`` uses seed ``seed + i``,
+the same start as ``CartPole().reset(seed=seed + i)`` or ``env.reset(seed=seed + i)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sbrlib.core.episode import Episode, reset_policy
+from sbrlib.core.validation import require_count, require_flag
+from sbrlib.drawing.robot import draw_frame, is_recorded_step
+from sbrlib.worlds.robot import PARAMS, Robot
+
+
+@dataclass(frozen=True, kw_only=True, eq=False)
+class RobotEpisode(Episode):
+    """A robot :class:`~sbrlib.core.episode.Episode` of T steps, with what the chapters plot.
+
+    observations: (T+1, 3) what the policy saw; actions: (T,) the commands it gave (before the
+    motor's clamp); rewards: (T,) 1 per step up, 0 for the falling step; terminated: it fell;
+    tilts: (T+1,) degrees, positive leaning right; positions: (T+1,) axle x in m;
+    frames: every second step's picture if recorded.
+    """
+
+    tilts: np.ndarray
+    positions: np.ndarray
+
+    @property
+    def balanced(self) -> bool:
+        """True if the robot did not fall: it lasted all 800 steps."""
+        return not self.terminated
+
+    @property
+    def times(self) -> np.ndarray:
+        """(T+1,) seconds since the start."""
+        return np.arange(self.steps + 1) * PARAMS.control_dt
+
+
+def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = False) -> RobotEpisode:
+    """Run ``policy`` for one seeded episode (until it falls or 800 steps) and record it.
+
+    Raises:
+        ValueError: ``harder`` or ``render`` is not True or False, or the policy returns an
+            action that is not a finite number.
+    """
+    render = require_flag("render", render)
+    reset_policy(policy)
+    robot = Robot(harder)
+    observation = robot.reset(np.random.default_rng(seed))
+    observations, actions, rewards = [observation], [], []
+    tilts, positions = [robot.tilt], [robot.x]
+    frames = [draw_frame(robot)] if render else []
+    while not robot.done:
+        action = policy(observation)
+        observation, _ = robot.step(action)  # validates the action first
+        observations.append(observation)
+        actions.append(float(np.asarray(action).reshape(-1)[0]))
+        rewards.append(robot.reward)
+        tilts.append(robot.tilt)
+        positions.append(robot.x)
+        if render and is_recorded_step(robot.steps, robot.done):
+            frames.append(draw_frame(robot))
+    return RobotEpisode(observations=np.array(observations), actions=np.array(actions),
+                        rewards=np.array(rewards), terminated=robot.fallen,
+                        tilts=np.degrees(tilts), positions=np.array(positions), frames=frames)
+
+
+def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -> int:
+    """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...) the policy balances
+    for all 800 steps."""
+    count = require_count("episodes", episodes)
+    return sum(run_episode(policy, harder, seed + i).balanced for i in range(count))

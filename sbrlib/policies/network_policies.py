@@ -1,0 +1,120 @@
+"""Network policies for the robot: from its observation to one of the discrete motor commands.
+
+The network sees :class:`sbrlib.envs.sensing.Features` of the observation (the memory of the rate
+and the integral lives there), scores every command of ``actions`` and the policy takes the most
+probable one (greedy) or samples one. On a gymnasium env whose observation (or a view of it) is what
+the network reads (Chapter 6's ball chase, CartPole-v1, the discrete robot env's features),
+:class:`GreedyPolicy` takes the index of the action the network scores highest. The shipped networks
+are loaded by :func:`sbrlib.course.shipped.load_policy`.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from sbrlib.core.validation import require_flag
+from sbrlib.envs.actions import MOTOR_COMMANDS
+from sbrlib.envs.sensing import Features
+
+
+class NetworkPolicy:
+    """A robot policy from a network over the discrete ``actions``.
+
+    The network is a :class:`~sbrlib.policies.networks.Net` or any torch module with the same
+    contract: features (batch, 4) or (4,) -> log-probabilities (batch, n) or (n,), one per action
+    (the student's own network of Chapter 4 qualifies). ``policy(observation) -> motor command``;
+    ``reset()`` before each episode. With ``greedy`` the most probable command is taken, otherwise
+    one is sampled from the network's probabilities with ``generator``. ``policy.last_index`` holds
+    the index it chose last.
+
+    Raises:
+        ValueError: the network does not take the 4 features or does not score one output per
+            action (found by one call on a batch of zeros).
+    """
+
+    def __init__(self, net: torch.nn.Module, actions=MOTOR_COMMANDS, greedy: bool = True,
+                 generator: torch.Generator | None = None):
+        self.net = net
+        self.actions = np.asarray(actions, dtype=float)
+        in_size = getattr(net, "in_size", Features.size)
+        if in_size != Features.size:
+            raise ValueError(f"the network takes {in_size} inputs, the robot's policy gives "
+                             f"it the {Features.size} features")
+        with torch.no_grad():
+            try:
+                scores = net(torch.zeros(1, Features.size))
+            except RuntimeError as error:
+                raise ValueError(f"the network cannot take the {Features.size} features: "
+                                 f"{error}") from None
+        if tuple(scores.shape) != (1, len(self.actions)):
+            raise ValueError(f"the network scores {scores.shape[-1]} actions but "
+                             f"{len(self.actions)} were given")
+        self.greedy = require_flag("greedy", greedy)
+        self.generator = generator
+        self.features = Features()
+        self.last_index: int | None = None
+
+    def reset(self) -> None:
+        """Forget the episode so far (the features' memory)."""
+        self.features.reset()
+
+    def __call__(self, observation) -> float:
+        inputs = torch.from_numpy(self.features(observation))
+        with torch.no_grad():
+            log_probabilities = self.net(inputs)
+            if self.greedy:
+                index = int(torch.argmax(log_probabilities))
+            else:
+                index = int(torch.multinomial(log_probabilities.exp(), 1,
+                                              generator=self.generator))
+        self.last_index = index
+        return float(self.actions[index])
+
+
+def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None) -> np.ndarray:
+    """pi(chosen command | s) of a greedy policy of ``net`` at every step of recorded robot
+    ``episodes`` (or only at each episode's ``last`` steps): float array (N,).
+
+    The features are recomputed from each episode's observations, so they are exactly what the
+    policy saw; a greedy policy chooses the most probable command.
+    """
+    rows = []
+    for episode in episodes:
+        features = Features()
+        seen = [features(observation) for observation in episode.observations[:-1]]
+        rows += seen[-last:] if last else seen
+    with torch.no_grad():
+        probabilities = net(torch.from_numpy(np.array(rows))).exp()
+    return probabilities.max(dim=1).values.numpy()
+
+
+class GreedyPolicy:
+    """``policy(observation) -> action index``: the action a network scores highest, on a
+    gymnasium env with ``Discrete`` actions. For a :class:`~sbrlib.policies.networks.QNet` that is
+    argmax_a Q(s, a), for a :class:`~sbrlib.policies.networks.Net` its most probable action; the
+    same choice as :func:`sbrlib.learners.reinforce.run_episodes` with ``greedy=True``. It has no
+    memory.
+
+    The network scores ``view(observation)``, a float vector of ``net.in_size`` numbers;
+    ``view`` (default: the observation itself) lets a network trained on one observation drive an
+    env that reports another, e.g. :func:`sbrlib.worlds.omni.relative_view` from the ball chase's
+    default observation.
+
+    Raises:
+        ValueError: (when called) a viewed observation that is not ``net.in_size`` numbers.
+    """
+
+    def __init__(self, net: torch.nn.Module, view=None):
+        self.net = net
+        self.view = view
+        self.in_size = net.in_size
+
+    def __call__(self, observation) -> int:
+        seen = observation if self.view is None else self.view(observation)
+        inputs = torch.as_tensor(np.asarray(seen, dtype=np.float32))
+        if inputs.shape != (self.in_size,):
+            raise ValueError(f"this policy reads observations of {self.in_size} numbers, got "
+                             f"shape {tuple(inputs.shape)}")
+        with torch.no_grad():  # as a batch of one, like the batched episodes
+            return int(torch.argmax(self.net(inputs[None])[0]))

@@ -1,0 +1,112 @@
+"""The student edition: solutions stubbed, model answers gone, every checker left a stub to call."""
+
+import ast
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
+
+from sbrlib.course.student_edition import (
+    STUB_LINE,
+    make_student_notebook,
+    problems,
+    stub_source,
+    write_student_edition,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+SOLUTION = '''import math
+
+
+def area(radius):
+    """Area of a circle of ``radius`` metres, in m^2."""
+    squared = radius ** 2
+    return math.pi * squared
+
+
+class Counter:
+    """Counts calls."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self):
+        self.calls += 1
+        return self.calls
+'''
+
+
+def test_stub_keeps_imports_signatures_and_docstrings():
+    stub = stub_source(SOLUTION)
+    assert stub == f'''import math
+
+def area(radius):
+    """Area of a circle of ``radius`` metres, in m^2."""
+    {STUB_LINE}
+
+class Counter:
+    """Counts calls."""
+
+    def __init__(self):
+        {STUB_LINE}
+
+    def __call__(self):
+        {STUB_LINE}'''
+    namespace = {}
+    exec(compile(stub, "stub", "exec"), namespace)
+    with pytest.raises(NotImplementedError):
+        namespace["area"](1.0)
+
+
+def test_a_solution_cell_with_other_statements_is_refused():
+    with pytest.raises(ValueError, match="only imports, functions and classes"):
+        stub_source("x = 42\n")
+
+
+def _tiny_notebook():
+    solution = new_code_cell(SOLUTION, metadata={"tags": ["solution"]})
+    answer = new_markdown_cell("````{dropdown} Model answer\nBecause.\n````",
+                               metadata={"tags": ["answer"]})
+    return new_notebook(cells=[new_markdown_cell("# Tiny"), solution,
+                               new_code_cell("checks.check_area(area)"), answer])
+
+
+def test_tiny_notebook_edition():
+    original = _tiny_notebook()
+    student = make_student_notebook(original)
+    assert [c.cell_type for c in student.cells] == ["markdown", "code", "code"]
+    assert "squared" not in student.cells[1].source
+    assert problems(original, student) == []
+
+
+def test_problems_finds_a_leak_and_a_missing_stub():
+    original = _tiny_notebook()
+    leaky = nbformat.from_dict(original)
+    assert "a model answer survives" in problems(original, leaky)
+    assert any("solution code survives" in p for p in problems(original, leaky))
+    no_stub = make_student_notebook(original)
+    no_stub.cells[1].source = "import math"
+    assert any("no stub left for ['Counter', 'area']" in p for p in problems(original, no_stub))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_course_notebooks(path, tmp_path):
+    original = nbformat.read(path, as_version=4)
+    (tmp_path / "in").mkdir()
+    nbformat.write(original, tmp_path / "in" / path.name)
+    [written] = write_student_edition(tmp_path / "in", tmp_path / "out")
+    student = nbformat.read(written, as_version=4)
+    nbformat.validate(student)
+    assert problems(original, student) == []
+    solutions = [c for c in original.cells if "solution" in c.metadata.get("tags", [])]
+    assert solutions, f"{path.name} has no exercise"
+    stubs = [c for c in student.cells if STUB_LINE in c.source]
+    assert len(stubs) == len(solutions)
+    for cell in student.cells:
+        if cell.cell_type == "code":
+            ast.parse(cell.source.replace("%", "#"))  # every cell is still valid Python
+    assert len(student.cells) == len(original.cells) - sum(
+        "answer" in c.metadata.get("tags", []) for c in original.cells)

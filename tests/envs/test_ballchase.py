@@ -1,0 +1,229 @@
+"""The gymnasium face of the ball chase: check_env, spaces, rewards by hand, shaping, catches,
+truncation, the relative view, seeding, bad input."""
+
+import math
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import sbrlib
+from sbrlib.envs.ballchase import ENV_ID, BallChaseEnv, relative_view
+from sbrlib.worlds.omni import ACTIONS
+
+FORWARD, BACK, STILL, SPIN = 11, 15, 13, 26
+SPEED = 2 / math.sqrt(3)  # m/s, FORWARD and BACK
+
+
+def make(**kwargs):
+    return gymnasium.make(ENV_ID, **kwargs)
+
+
+def start(env, pose=(0.0, 0.0, 0.0), ball=(1.5, 0.0), velocity=None):
+    options = {"robot_pose": pose, "ball_position": ball}
+    if velocity is not None:
+        options["ball_velocity"] = velocity
+    return env.reset(seed=0, options=options)
+
+
+@pytest.mark.parametrize("kwargs", [{}, {"moving_ball": True}, {"observation": "relative"},
+                                    {"observation": "position"},
+                                    {"moving_ball": True, "shaping": True,
+                                     "observation": "relative"}, {"shaping": True}])
+def test_registered_env_passes_the_gymnasium_checker(kwargs):
+    env = make(render_mode="rgb_array", **kwargs)
+    check_env(env.unwrapped, skip_render_check=False)
+    assert env.spec.max_episode_steps == 1000
+
+
+def test_spaces_and_types():
+    env = make()
+    assert env.action_space == gymnasium.spaces.Discrete(27)
+    assert env.observation_space.shape == (7,) and env.observation_space.dtype == np.float32
+    np.testing.assert_allclose(env.observation_space.high, [2, 2, math.pi, 2, 2, 0.7, 0.7],
+                               rtol=1e-6)
+    observation, info = env.reset(seed=0)
+    assert env.observation_space.contains(observation) and info == {"caught": False}
+    observation, reward, terminated, truncated, info = env.step(STILL)
+    assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+    assert reward == -0.01 and info == {"caught": False}
+    relative = make(observation="relative")
+    assert relative.observation_space.shape == (4,)
+    np.testing.assert_allclose(relative.observation_space.high, [4 * math.sqrt(2)] * 2 + [0.7] * 2,
+                               rtol=1e-6)
+
+
+def test_actions_are_the_reports_wheel_speeds():
+    env = make()
+    start(env, pose=(-1.0, 0.0, 0.0), ball=(1.5, 1.5))
+    observation, *_ = env.step(FORWARD)
+    assert observation[0] == pytest.approx(-1.0 + 0.1 * SPEED, abs=1e-6)
+    assert ACTIONS[FORWARD] == (0.0, -0.5, 0.5) and ACTIONS[BACK] == (0.0, 0.5, -0.5)
+
+
+def test_catch_pays_10_terminates_and_sets_info_caught_once():
+    # 0.5 m ahead, caught at 0.2 m: on the third step (test_omni works out why)
+    env = make()
+    start(env, ball=(0.5, 0.0))
+    results = [env.step(FORWARD) for _ in range(3)]
+    assert [r[1] for r in results] == [-0.01, -0.01, 10.0]
+    assert [r[2] for r in results] == [False, False, True]
+    assert [r[4]["caught"] for r in results] == [False, False, True]
+    assert not any(r[3] for r in results)
+
+
+def test_standing_still_is_cut_off_after_1000_steps_with_return_minus_10():
+    env = make()
+    start(env)
+    rewards, truncated, steps = [], False, 0
+    while not truncated:
+        _, reward, terminated, truncated, _ = env.step(STILL)
+        assert not terminated
+        rewards.append(reward)
+        steps += 1
+    assert steps == 1000 and math.fsum(rewards) == pytest.approx(-10.0, abs=1e-9)
+    # the env stops there by itself too, not only through gymnasium's TimeLimit
+    unwrapped = BallChaseEnv()
+    start(unwrapped)
+    for _ in range(999):
+        assert not unwrapped.step(STILL)[3]
+    assert unwrapped.step(STILL)[3]
+
+
+def test_report_shaping_for_a_fixed_ball_by_hand():
+    # chain: catch 10; else -0.01 if the action changed (not on step 1); else +0.1 if closer;
+    # else -0.01
+    env = make(shaping=True)
+    start(env, ball=(1.5, 0.0))
+    rewards = [env.step(a)[1] for a in (FORWARD, FORWARD, BACK, BACK, STILL, STILL, FORWARD,
+                                        FORWARD)]
+    assert rewards == [0.1, 0.1, -0.01, -0.01, -0.01, -0.01, -0.01, 0.1]
+
+
+def test_report_shaping_for_a_moving_ball_by_hand():
+    # the ball rolls away along +x, so the line to it stays +x: the speed towards it is the
+    # robot's x speed, 1.1547 m/s driving forward, 0 standing still; +0.1 when it rises
+    env = make(moving_ball=True, shaping=True)
+    start(env, ball=(1.0, 0.0), velocity=(0.5, 0.0))
+    rewards = [env.step(a)[1] for a in (FORWARD, FORWARD, STILL, STILL, FORWARD)]
+    assert rewards == [0.1, -0.01, -0.01, -0.01, 0.1]
+
+
+def test_without_shaping_every_step_costs_0_01():
+    env = make(moving_ball=True)
+    start(env, ball=(1.0, 0.0), velocity=(0.5, 0.0))
+    assert [env.step(a)[1] for a in (FORWARD, BACK, STILL, SPIN)] == [-0.01] * 4
+
+
+def test_relative_observation_by_hand():
+    # robot facing +y; the ball 1 m to its right (+x in the world), rolling along +y (ahead)
+    env = make(observation="relative", moving_ball=True)
+    observation, _ = start(env, pose=(0.0, 0.0, math.pi / 2), ball=(1.0, 0.0), velocity=(0.0, 0.5))
+    np.testing.assert_allclose(observation, [0.0, -1.0, 0.5, 0.0], atol=1e-6)
+    absolute, _ = start(make(moving_ball=True), pose=(0.0, 0.0, math.pi / 2), ball=(1.0, 0.0),
+                        velocity=(0.0, 0.5))
+    np.testing.assert_allclose(relative_view(absolute), observation, atol=1e-6)
+
+
+def test_same_seed_same_episode():
+    def rollout(env, seed):
+        rng = np.random.default_rng(0)
+        observations = [env.reset(seed=seed)[0]]
+        for _ in range(100):
+            observation, _, terminated, truncated, _ = env.step(int(rng.integers(27)))
+            observations.append(observation)
+            if terminated or truncated:
+                break
+        return np.array(observations)
+
+    env = make(moving_ball=True)
+    first = rollout(env, 3)
+    np.testing.assert_array_equal(first, rollout(env, 3))
+    np.testing.assert_array_equal(first, rollout(make(moving_ball=True), 3))
+    assert not np.array_equal(first, rollout(env, 4))
+
+
+@pytest.mark.parametrize("action", [27, -1, 3.0, "3", None, np.array([1.0]), np.array([1, 2]),
+                                    True])
+def test_invalid_actions_raise_and_change_nothing(action):
+    env = make()
+    start(env)
+    arena = env.unwrapped.arena
+    before, steps = arena.observation(), arena.steps
+    with pytest.raises(ValueError, match=r"integer in \[0, 26\]"):
+        env.step(action)
+    np.testing.assert_array_equal(arena.observation(), before)
+    assert arena.steps == steps
+
+
+def test_numpy_integers_and_one_element_arrays_are_actions():
+    plain, numpy = make(), make()
+    start(plain)
+    start(numpy)
+    for action in (np.int64(FORWARD), np.array(FORWARD), np.array([FORWARD])):
+        np.testing.assert_array_equal(numpy.step(action)[0], plain.step(FORWARD)[0])
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"moving_ball": "yes"}, "moving_ball must be True or False"),
+    ({"moving_ball": 1}, "moving_ball must be True or False"),
+    ({"shaping": "no"}, "shaping must be True or False"),
+    ({"observation": "egocentric"}, "observation must be one of"),
+])
+def test_bad_keyword_arguments_raise(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        make(**kwargs)
+
+
+def test_only_rgb_array_rendering():
+    # (gymnasium.make would wrap "human" in its pygame HumanRendering before the env sees it)
+    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+        BallChaseEnv(render_mode="human")
+
+
+def test_unknown_reset_option_raises():
+    with pytest.raises(ValueError, match="unknown reset options"):
+        make().reset(seed=0, options={"ball": (0, 0)})
+
+
+def test_render_gives_a_top_view_frame():
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    frame = env.render()
+    assert frame.shape == (308, 308, 3) and frame.dtype == np.uint8
+    plain = make()
+    plain.reset(seed=0)
+    assert plain.render() is None
+
+
+def test_catches_counts_seeded_catches():
+    from sbrlib.envs.ballchase import catches
+
+    assert catches(lambda observation: STILL, episodes=2) == 0
+    policy = sbrlib.load_policy("ballchase-fixed")
+    assert catches(policy, episodes=3, seed=0) == 3
+    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
+        catches(policy, episodes=0)
+
+
+def test_the_position_observation_is_the_robots_x_y_only():
+    env, full = make(observation="position"), make()
+    assert env.observation_space.shape == (2,)
+    observation, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(observation, full.reset(seed=3)[0][:2])
+
+
+def test_episode_figures_of_two_hand_made_episodes():
+    from sbrlib.core.episode import Episode
+    from sbrlib.envs.ballchase import REPORT_TESTS, episode_figures
+
+    catch = Episode(observations=np.zeros((3, 7)), actions=np.array([11, 11]),
+                    rewards=np.array([1.0, 2.0]), terminated=True)
+    miss = Episode(observations=np.zeros((2, 7)), actions=np.array([0]),
+                   rewards=np.array([-1.0]), terminated=False)
+    # returns 3 and -1: mean 1, population std 2; one catch; 1.5 steps on average
+    assert episode_figures([catch, miss]) == {"mean": 1.0, "std": 2.0, "max": 3.0,
+                                              "worst": -1.0, "caught of 50": 1,
+                                              "mean steps": 1.5}
+    assert REPORT_TESTS["Q1"].keys() == episode_figures([catch]).keys()

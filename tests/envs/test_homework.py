@@ -1,0 +1,51 @@
+"""The homework's CartPole: its API, rendering into frames, and flags that must be real bools."""
+
+import numpy as np
+import pytest
+
+from sbrlib.envs.homework import CartPole
+
+
+def test_an_uncontrolled_episode_through_the_homework_api():
+    sbr = CartPole(seed=1)
+    sbr.reset()
+    rewards, done = [], False
+    while not done:
+        _, done, reward = sbr.step(0.0)
+        rewards.append(reward)
+    assert rewards[-1] == 0.0 and all(r == 1.0 for r in rewards[:-1]) and len(rewards) < 200
+    with pytest.raises(RuntimeError, match=r"reset\(\)"):
+        sbr.step(0.0)
+
+
+def test_cartpole_records_every_second_frame_when_rendering():
+    sbr = CartPole(rendering=True, seed=0)
+    sbr.reset()
+    for _ in range(6):
+        sbr.step(0.0)
+    assert len(sbr.frames) == 4  # the start, then steps 2, 4 and 6
+    assert sbr.frames[0].shape == (200, 400, 3) and sbr.frames[0].dtype == np.uint8
+    sbr.rendering = False
+    sbr.reset()
+    assert sbr.frames == []
+
+
+def test_cartpole_harder_takes_effect_at_reset():
+    sbr = CartPole(seed=0)
+    sbr.harder = True
+    sbr.reset()
+    assert sbr.robot.harder
+    np.testing.assert_array_equal(CartPole(seed=9).reset(), CartPole().reset(seed=9))
+
+
+def test_flags_and_actions_must_be_what_they_say():
+    sbr = CartPole(seed=0)
+    sbr.harder = "no"  # truthy: it would build the harder robot
+    with pytest.raises(ValueError, match="harder must be True or False, got 'no'"):
+        sbr.reset()
+    sbr.harder = False
+    sbr.reset()
+    with pytest.raises(ValueError, match="action must be a number"):
+        sbr.step(True)
+    with pytest.raises(ValueError, match="rendering must be True or False"):
+        CartPole(rendering=1)

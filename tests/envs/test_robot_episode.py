@@ -1,0 +1,58 @@
+"""Running policies on the robot: recorded episodes, success counts, seeds shared with CartPole and
+the env."""
+
+import gymnasium
+import numpy as np
+import pytest
+
+import sbrlib  # noqa: F401  (registers the env)
+from sbrlib.envs.homework import CartPole
+from sbrlib.envs.robot_episode import evaluate, run_episode
+from sbrlib.policies.pid import Pid
+
+
+def still(observation):
+    return 0.0
+
+
+def test_run_episode_records_a_fall():
+    episode = run_episode(still, seed=2, render=True)
+    assert not episode.balanced and episode.steps < 200
+    assert episode.observations.shape == (episode.steps + 1, 3)
+    assert episode.tilts.shape == episode.positions.shape == episode.times.shape
+    assert abs(episode.tilts[-1]) > 30.0 and np.all(episode.actions == 0.0)
+    assert len(episode.frames) == 1 + (episode.steps + 1) // 2
+    assert episode.terminated and episode.rewards.tolist() == [1.0] * (episode.steps - 1) + [0.0]
+
+
+def test_seeds_match_cartpole_and_the_gym_env():
+    first = run_episode(still, seed=11).observations[0]
+    np.testing.assert_array_equal(first, CartPole().reset(seed=11))
+    env_first, _ = gymnasium.make("sbrlib/SelfBalancingRobot-v0").reset(seed=11)
+    np.testing.assert_array_equal(first.astype(np.float32), env_first)
+
+
+def test_evaluate_counts_balanced_episodes_and_resets_the_policy():
+    class CountingPid(Pid):
+        resets = 0
+
+        def reset(self):
+            CountingPid.resets += 1
+            super().reset()
+
+    assert evaluate(CountingPid(), episodes=3, seed=0) == 3
+    assert CountingPid.resets == 3
+    assert evaluate(still, episodes=3) == 0
+    full = run_episode(Pid(), seed=1)
+    assert full.balanced and full.steps == 800
+
+
+@pytest.mark.parametrize("bad", [0, -1, 2.5, True])
+def test_evaluate_needs_a_positive_episode_count(bad):
+    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
+        evaluate(still, episodes=bad)
+
+
+def test_a_policy_that_answers_a_bool_is_refused():
+    with pytest.raises(ValueError, match="action must be a number"):
+        run_episode(lambda observation: True)

@@ -1,0 +1,184 @@
+"""DQN: the TD target and the Huber loss on hand-made batches, the epsilon schedule, the replay
+buffer, bad settings, seeded training, and a two-step chain whose true Q-values are known."""
+
+import dataclasses
+
+import gymnasium
+import numpy as np
+import pytest
+import torch
+from gymnasium import spaces
+
+from sbrlib.core.episode import run_env_episode
+from sbrlib.learners.dqn import (
+    CARTPOLE,
+    ROBOT,
+    Batch,
+    Config,
+    ReplayBuffer,
+    dqn_loss,
+    linear_schedule,
+    make_env,
+    td_target,
+    train,
+    validation_mean,
+)
+from sbrlib.policies.network_policies import GreedyPolicy
+from sbrlib.policies.networks import QNet
+
+
+def test_td_target_on_a_hand_made_batch():
+    rewards = torch.tensor([1.0, 1.0, 0.5])
+    next_q = torch.tensor([[1.0, 3.0], [2.0, -1.0], [5.0, 4.0]])
+    terminated = torch.tensor([0.0, 1.0, 0.0])
+    # 1 + 0.9 * 3; terminal: just r; 0.5 + 0.9 * 5
+    torch.testing.assert_close(td_target(rewards, next_q, terminated, 0.9),
+                               torch.tensor([3.7, 1.0, 5.0]))
+
+
+def _constant_net(values):
+    """A QNet whose Q-values are ``values`` whatever the state (zero weights, set biases)."""
+    net = QNet(1, len(values), hidden_size=2, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-1].bias.copy_(torch.tensor(values))
+    return net
+
+
+def test_huber_loss_between_q_of_the_taken_action_and_the_target():
+    q_net, target_net = _constant_net([2.0, 0.0]), _constant_net([1.0, 3.0])
+    batch = Batch(observations=torch.zeros(2, 1), actions=torch.tensor([0, 1]),
+                  rewards=torch.tensor([0.0, 1.0]), next_observations=torch.zeros(2, 1),
+                  terminated=torch.tensor([0.0, 0.0]))
+    # predicted Q(s, a) = [2, 0]; targets 0 + 0.5 * 3 = 1.5 and 1 + 0.5 * 3 = 2.5
+    # Huber: |0.5| < 1 -> 0.5 * 0.5^2 = 0.125; |2.5| >= 1 -> 2.5 - 0.5 = 2.0; mean 1.0625
+    loss = dqn_loss(q_net, target_net, batch, gamma=0.5)
+    assert loss.item() == pytest.approx(1.0625)
+    loss.backward()
+    assert all(p.grad is None for p in target_net.parameters())
+
+
+def test_epsilon_schedule_values():
+    assert linear_schedule(1.0, 0.05, 1000, 0) == 1.0
+    assert linear_schedule(1.0, 0.05, 1000, 500) == pytest.approx(0.525)
+    assert linear_schedule(1.0, 0.05, 1000, 1000) == pytest.approx(0.05)
+    assert linear_schedule(1.0, 0.05, 1000, 5000) == 0.05
+    # CARTPOLE: 1.0 -> 0.04 over 0.16 * 50_000 = 8000 steps; halfway 0.52
+    duration = CARTPOLE.exploration_fraction * CARTPOLE.total_timesteps
+    assert linear_schedule(CARTPOLE.start_e, CARTPOLE.end_e, duration, 4000) == \
+        pytest.approx(0.52)
+
+
+def test_replay_buffer_keeps_the_last_transitions_and_samples_among_them():
+    buffer = ReplayBuffer(capacity=3, observation_size=2)
+    for i in range(5):
+        buffer.add([i, -i], i % 2, float(i), [i + 1, -i - 1], terminated=i == 4)
+    assert len(buffer) == 3
+    np.testing.assert_array_equal(buffer.observations[:, 0], [3, 4, 2])  # 0 and 1 overwritten
+    batch = buffer.sample(300, np.random.default_rng(0))
+    seen = batch.observations[:, 0]
+    assert set(seen.tolist()) == {2.0, 3.0, 4.0}
+    # every sampled row is one whole transition
+    torch.testing.assert_close(batch.next_observations[:, 0], seen + 1)
+    torch.testing.assert_close(batch.rewards, seen)
+    torch.testing.assert_close(batch.actions, (seen.long() % 2))
+    torch.testing.assert_close(batch.terminated, (seen == 4).float())
+    assert batch.actions.dtype == torch.int64 and batch.observations.dtype == torch.float32
+    again = buffer.sample(300, np.random.default_rng(0))
+    torch.testing.assert_close(again.observations, batch.observations)
+    with pytest.raises(ValueError, match="empty"):
+        ReplayBuffer(4, 2).sample(1, np.random.default_rng(0))
+    with pytest.raises(ValueError, match="capacity must be an integer >= 1"):
+        ReplayBuffer(0, 2)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"gamma": 1.5}, r"gamma must be a finite number in \[0, 1\]"),
+    ({"gamma": "0.9"}, "gamma must be a real number"),
+    ({"buffer_size": 10, "batch_size": 64}, "at least one batch"),
+    ({"batch_size": 0}, "batch_size must be an integer >= 1"),
+    ({"total_timesteps": 2.5}, "total_timesteps must be an integer"),
+    ({"learning_rate": 0.0}, "learning_rate must be a finite number > 0"),
+    ({"end_e": 0.5, "start_e": 0.2}, r"end_e must be a finite number in \[0, 0.2\]"),
+    ({"exploration_fraction": 0.0}, "exploration_fraction"),
+    ({"target_network": "no"}, "target_network must be True or False"),
+    ({"stop_return": float("nan")}, "stop_return"),
+    ({"env_kwargs": None}, "env_kwargs a dict"),
+])
+def test_bad_hyperparameters_are_refused(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        Config(**kwargs)
+
+
+def test_envs_dqn_cannot_learn_are_refused():
+    with pytest.raises(ValueError, match="Discrete actions"):
+        make_env(Config(env_id="sbrlib/SelfBalancingRobot-v0"))
+    assert make_env(ROBOT).observation_space.shape == (4,)  # the features, not the sensors
+
+
+class _Chain(gymnasium.Env):
+    """Two steps: state [0], then [1]. Only the second step pays: 1 for action 1, else 0.
+    True Q-values with gamma: Q([1], 1) = 1, Q([1], 0) = 0, Q([0], a) = gamma for both a."""
+
+    observation_space = spaces.Box(0.0, 1.0, shape=(1,), dtype=np.float32)
+    action_space = spaces.Discrete(2)
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        self.t = 0
+        return np.zeros(1, dtype=np.float32), {}
+
+    def step(self, action):
+        self.t += 1
+        reward = float(self.t == 2 and action == 1)
+        return np.full(1, self.t, dtype=np.float32), reward, self.t == 2, False, {}
+
+
+gymnasium.register("sbrlib-test/Chain-v0", entry_point=_Chain)
+CHAIN = Config(env_id="sbrlib-test/Chain-v0", seed=7, total_timesteps=700, learning_rate=1e-2,
+               buffer_size=1000, learning_starts=100, train_frequency=2, gradient_steps=1,
+               target_network_frequency=20, batch_size=32, exploration_fraction=0.5,
+               end_e=0.2, hidden_size=16, hidden_layers=1, eval_frequency=350, eval_episodes=2,
+               stop_return=None)
+
+
+def test_dqn_learns_the_chains_true_q_values():
+    q_net, log = train(CHAIN, progress=False)
+    with torch.no_grad():
+        q = q_net(torch.tensor([[0.0], [1.0]]))
+    torch.testing.assert_close(q, torch.tensor([[0.9, 0.9], [0.0, 1.0]]), atol=0.1, rtol=0)
+    assert log.steps == 700 and [s for s, _ in log.validations] == [350, 700]
+    assert log.episode_end_steps[:3] == [2, 4, 6] and log.best_validation == 1.0
+
+
+def test_training_stops_once_the_validation_mean_reaches_stop_return():
+    q_net, log = train(dataclasses.replace(CHAIN, stop_return=1.0, eval_frequency=100,
+                                           total_timesteps=5000), progress=False)
+    assert log.validations[-1][1] == 1.0 and log.steps == log.validations[-1][0] < 5000
+    assert log.best_step == log.steps and log.best_validation == 1.0
+
+
+def test_training_is_reproducible_with_its_seed():
+    short = dataclasses.replace(CHAIN, total_timesteps=150)
+    first, _ = train(short, progress=False)
+    second, _ = train(short, progress=False)
+    other, _ = train(dataclasses.replace(short, seed=8), progress=False)
+    assert first.same_weights(second) and not first.same_weights(other)
+
+
+def test_the_ablation_without_a_target_network_takes_targets_from_the_q_network():
+    short = dataclasses.replace(CHAIN, total_timesteps=300)
+    with_target, _ = train(short, progress=False)
+    without, _ = train(dataclasses.replace(short, target_network=False), progress=False)
+    assert not with_target.same_weights(without)
+
+
+def test_side_by_side_validation_plays_the_episodes_run_env_episode_plays():
+    torch.manual_seed(0)
+    net = QNet(4, 2, hidden_size=8, hidden_layers=1)
+    seeds = [5, 6, 7]
+    together = validation_mean(net, [gymnasium.make("CartPole-v1") for _ in seeds], seeds)
+    env = gymnasium.make("CartPole-v1")
+    one_by_one = [run_env_episode(GreedyPolicy(net), env, seed).total_reward for seed in seeds]
+    assert together == np.mean(one_by_one)

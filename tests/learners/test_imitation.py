@@ -1,0 +1,114 @@
+"""Imitation learning: labels come from the expert, DAgger lets the learner drive, fit converges."""
+
+import csv
+
+import numpy as np
+import pytest
+import torch
+
+from sbrlib.envs.actions import MOTOR_COMMANDS, nearest_action
+from sbrlib.envs.robot_episode import run_episode
+from sbrlib.envs.sensing import Features
+from sbrlib.learners.imitation import (
+    LabelledStates,
+    behaviour_cloning,
+    collect,
+    dagger,
+    fit,
+    new_net,
+)
+from sbrlib.policies.pid import Pid
+
+
+class Constant:
+    """A policy that always commands the same speed."""
+
+    def __init__(self, command):
+        self.command = command
+
+    def __call__(self, observation):
+        return self.command
+
+
+def test_expert_driven_labels_are_the_experts_nearest_commands():
+    data = collect(Pid(), episodes=1, seed=3)
+    assert len(data) == 800 and data.features.shape == (800, Features.size)
+    # replay by hand: the same seeded episode, labels recomputed from the expert's commands
+    episode = run_episode(Pid(), seed=3)
+    expected = [nearest_action(MOTOR_COMMANDS, a) for a in episode.actions]
+    np.testing.assert_array_equal(data.labels, expected)
+
+
+def test_dagger_lets_the_learner_drive():
+    # a learner that never moves falls over: the episode is short, but still labelled by the PID
+    data = collect(Pid(), episodes=1, seed=3, learner=Constant(0.0))
+    assert 0 < len(data) < 800
+    expert_only = collect(Pid(), episodes=1, seed=3)
+    assert not np.array_equal(data.features[-5:], expert_only.features[len(data) - 5:len(data)])
+
+
+def test_fit_reaches_the_threshold_on_a_learnable_rule(tmp_path):
+    # labels decided by the sign of the first feature: separable, so the loss falls well below ln 23
+    rng = np.random.default_rng(0)
+    features = rng.normal(size=(512, Features.size)).astype(np.float32)
+    labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
+    net = new_net(seed=0)
+    log = tmp_path / "loss.csv"
+    losses = fit(net, LabelledStates(features, labels), lr=1e-2, loss_threshold=0.1,
+                 max_epochs=200, label_smoothing=0.0, log_path=log)
+    assert losses[0] > 1.0 and losses[-1] < 0.1
+    with open(log) as handle:
+        rows = list(csv.reader(handle))
+    assert rows[0] == ["epoch", "loss"] and len(rows) == len(losses) + 1
+    predictions = net(torch.from_numpy(features)).argmax(dim=1).numpy()
+    assert np.mean(predictions == labels) > 0.97
+
+
+def test_label_smoothing_keeps_the_network_in_doubt():
+    # With smoothing 0.05 over 23 commands the best target is q = 0.95 + 0.05/23 = 0.95217 on the
+    # expert's command and 0.05/23 on each other one; the loss cannot fall below its entropy,
+    # -(0.95217 ln 0.95217 + 22 (0.05/23) ln(0.05/23)) = 0.3399, and the network's top
+    # probability tends to 0.952 instead of 1.
+    rng = np.random.default_rng(0)
+    features = rng.normal(size=(512, Features.size)).astype(np.float32)
+    labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
+    net = new_net(seed=0)
+    losses = fit(net, LabelledStates(features, labels), lr=1e-2, loss_threshold=0.0,
+                 max_epochs=150, label_smoothing=0.05)
+    assert 0.3399 <= min(losses) < 0.40
+    with torch.no_grad():
+        top = net(torch.from_numpy(features)).exp().max(dim=1).values
+    assert 0.90 < float(top.median()) < 0.97
+
+
+def test_labelled_states_aggregate():
+    a = LabelledStates(np.zeros((2, 4), np.float32), np.array([1, 2]))
+    b = LabelledStates(np.ones((3, 4), np.float32), np.array([3, 4, 5]))
+    both = a + b
+    assert len(both) == 5 and both.labels.tolist() == [1, 2, 3, 4, 5]
+
+
+@pytest.mark.parametrize("episodes", [0, -1])
+def test_collect_needs_episodes(episodes):
+    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
+        collect(Pid(), episodes=episodes)
+
+
+def test_behaviour_cloning_fits_the_experts_episodes():
+    # 2 expert episodes of 800 steps, a few epochs: the data are the expert's, the loss falls
+    net, data, losses = behaviour_cloning(episodes=2, seed=0, max_epochs=5, loss_threshold=0.0)
+    assert len(data) == 1600 and len(losses) == 5 and losses[-1] < losses[0]
+    np.testing.assert_array_equal(data.labels, collect(Pid(), episodes=2, seed=0).labels)
+
+
+def test_dagger_adds_learner_driven_states_labelled_by_the_expert():
+    # one cloning episode (seed 0), then one round: a learner-driven episode on seed 1000 whose
+    # first state is the seeded start, labelled with the expert's nearest command
+    net, data, losses = dagger(iterations=1, episodes=1, expert_episodes=1, seed=0,
+                               max_epochs=3, loss_threshold=0.0)
+    cloned = collect(Pid(), episodes=1, seed=0)
+    assert len(data) > len(cloned) and len(losses) == 6
+    np.testing.assert_array_equal(data.labels[:len(cloned)], cloned.labels)
+    start = run_episode(Pid(), seed=1000).observations[0]
+    np.testing.assert_array_equal(data.features[len(cloned)], Features()(start))
+    assert data.labels[len(cloned)] == nearest_action(MOTOR_COMMANDS, Pid()(start))

@@ -1,0 +1,255 @@
+"""reinforce_step against updates worked out by hand, its baselines, and its input checks; the
+side-by-side training episodes against single ones; train's stopping rule."""
+
+import gymnasium
+import numpy as np
+import pytest
+import torch
+
+from sbrlib import MOTOR_COMMANDS, Net, discounted_returns, run_episode
+from sbrlib.core.episode import Episode
+from sbrlib.course.shipped import MODELS
+from sbrlib.learners.reinforce import (
+    batch_mean_returns,
+    harder_robot,
+    improve_policy,
+    reinforce_step,
+    run_episodes,
+    train,
+)
+from sbrlib.policies.network_policies import NetworkPolicy
+
+STATES = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]], dtype=np.float32)
+
+
+def episode_of(inputs, actions, rewards, fell):
+    """An episode whose inputs before each step are ``inputs`` (the last one repeated after)."""
+    inputs = np.asarray(inputs, dtype=np.float32)
+    observations = np.concatenate([inputs, inputs[-1:]]) if len(inputs) else np.zeros((1, 4))
+    return Episode(observations=observations, actions=np.asarray(actions),
+                   rewards=np.asarray(rewards, dtype=float), terminated=fell)
+
+
+def make_net(seed: int = 0) -> Net:
+    torch.manual_seed(seed)
+    return Net(4, 3, hidden_size=8, hidden_layers=1)
+
+
+def log_pi(net, state, action) -> float:
+    with torch.no_grad():
+        return float(net.log_probabilities(torch.from_numpy(state[None]))[0, action])
+
+
+def assert_same_as_hand_step(net, reference, hand_loss, lr=0.01):
+    """One SGD step on ``reference`` with the loss worked out by hand must give ``net``'s
+    weights."""
+    reference.zero_grad()
+    hand_loss.backward()
+    with torch.no_grad():
+        for p in reference.parameters():
+            p -= lr * p.grad
+    for mine, hand in zip(net.parameters(), reference.parameters(), strict=True):
+        torch.testing.assert_close(mine.detach(), hand.detach())
+
+
+def sgd_step(net, episode, gamma=0.5, lr=0.01):
+    optimizer = torch.optim.SGD(net.parameters(), lr=lr)
+    return improve_policy(net, optimizer, episode, gamma, max_grad_norm=None)
+
+
+def test_batch_mean_baseline_by_hand():
+    # gamma 0.5: rewards (1, 1) give G = (1 + 0.5, 1) = (1.5, 1); (3,) gives G = (3,). Step 0 has
+    # both episodes, (1.5 + 3) / 2 = 2.25; step 1 only the first, which is still running: 1
+    episodes = [episode_of(STATES, np.array([0, 0]), np.array([1.0, 1.0]), fell=False),
+                episode_of(STATES[:1], np.array([0]), np.array([3.0]), fell=False)]
+    np.testing.assert_allclose(batch_mean_returns(episodes, 0.5), [2.25, 1.0])
+
+
+def test_better_than_the_batch_raises_log_prob_and_worse_lowers_it():
+    # one-step episodes with the same state and action. Rewards 3 and 1 against a baseline of 0:
+    # advantages (3, 1), std 1, both positive: the action becomes more likely. A fall (reward 0)
+    # against a baseline of 1: advantage -1 (a single value has std 0 and is left unscaled).
+    net = make_net()
+    before = log_pi(net, STATES[0], 2)
+    up = episode_of(STATES[:1], np.array([2]), np.array([3.0]), fell=False)
+    also_up = episode_of(STATES[:1], np.array([2]), np.array([1.0]), fell=False)
+    optimizer = torch.optim.SGD(net.parameters(), lr=0.01)
+    reinforce_step(net, optimizer, [up, also_up], 0.5, max_grad_norm=None, baseline=[0.0])
+    assert log_pi(net, STATES[0], 2) > before
+    net = make_net()
+    down = episode_of(STATES[:1], np.array([2]), np.array([0.0]), fell=True)
+    reinforce_step(net, torch.optim.SGD(net.parameters(), lr=0.01), [down], 0.5,
+                   max_grad_norm=None, baseline=[1.0])
+    assert log_pi(net, STATES[0], 2) < before
+
+
+def test_equal_episodes_get_no_update():
+    # two identical balanced episodes: G_t = B_t at every step, the gradient is zero
+    net = make_net()
+    before = [p.detach().clone() for p in net.parameters()]
+    states = np.repeat(STATES[:1], 800, axis=0)
+    balanced = episode_of(states, np.zeros(800, dtype=np.int64), np.ones(800), fell=False)
+    sgd_step(net, [balanced, balanced])
+    for old, new in zip(before, net.parameters(), strict=True):
+        torch.testing.assert_close(old, new.detach())
+
+
+def test_two_episode_batch_matches_hand_update():
+    # gamma 0.5. Episode 1: rewards (3, 0) -> G = (3, 0). Episode 2: reward (1,) -> G = (1,).
+    # B = ((3 + 1) / 2, 0 / 1) = (2, 0) (only the first reaches step 1); advantages (+1, 0) and
+    # (-1,); their std is sqrt(2/3), so A = (+1, 0, -1) * sqrt(3/2).
+    # loss = -(A_0 log pi(2|s0) + A_1 log pi(0|s1) + A_2 log pi(1|s0)) / 3
+    gamma, lr = 0.5, 0.01
+    first = episode_of(STATES, np.array([2, 0]), np.array([3.0, 0.0]), fell=True)
+    second = episode_of(STATES[:1], np.array([1]), np.array([1.0]), fell=False)
+    np.testing.assert_allclose(discounted_returns(first.rewards, gamma), [3.0, 0.0])
+    np.testing.assert_allclose(batch_mean_returns([first, second], gamma), [2.0, 0.0])
+
+    net, reference = make_net(), make_net()
+    up_before, down_before = log_pi(net, STATES[0], 2), log_pi(net, STATES[0], 1)
+    sgd_step(net, [first, second], gamma, lr)
+
+    scale = np.sqrt(1.5)
+    log_probs = reference.log_probabilities(torch.from_numpy(STATES))
+    hand_loss = -(scale * log_probs[0, 2] + 0.0 * log_probs[1, 0] - scale * log_probs[0, 1]) / 3
+    assert_same_as_hand_step(net, reference, hand_loss, lr)
+    assert log_pi(net, STATES[0], 2) > up_before
+    assert log_pi(net, STATES[0], 1) < down_before
+
+
+@pytest.mark.parametrize("gamma", [-0.1, 1.0, 1.5, float("nan")])
+def test_gamma_out_of_range_raises(gamma):
+    net = make_net()
+    episode = episode_of(STATES[:1], np.array([0]), np.array([1.0]), fell=False)
+    with pytest.raises(ValueError, match=r"\[0, 1\)"):
+        sgd_step(net, episode, gamma)
+
+
+def test_bad_episodes_raise_and_change_nothing():
+    net = make_net()
+    before = [p.detach().clone() for p in net.parameters()]
+    empty = episode_of(np.zeros((0, 4), np.float32), np.zeros(0, np.int64), np.zeros(0), fell=True)
+    with pytest.raises(ValueError, match="empty"):
+        sgd_step(net, empty)
+    with pytest.raises(ValueError, match="empty"):
+        sgd_step(net, [])
+    with pytest.raises(ValueError, match="needs T\\+1 observations, T actions and T rewards"):
+        sgd_step(net, episode_of(STATES, np.array([0]), np.array([1.0, 1.0]), fell=False))
+    with pytest.raises(ValueError, match="baseline must be"):
+        reinforce_step(net, torch.optim.SGD(net.parameters(), lr=0.01),
+                       episode_of(STATES[:1], [0], [1.0], fell=False), 0.5, baseline="median")
+    with pytest.raises(ValueError, match=r"\[0, 2\]"):
+        sgd_step(net, episode_of(STATES[:1], np.array([3]), np.array([1.0]), fell=False))
+    for old, new in zip(before, net.parameters(), strict=True):
+        torch.testing.assert_close(old, new.detach())
+
+
+def test_explicit_baseline_is_subtracted():
+    # baseline (3, -1) on rewards (3, 0): advantages (0, +1), std 0.5, scaled to (0, 2); only the
+    # second action moves
+    net, reference = make_net(), make_net()
+    episode = episode_of(STATES, np.array([2, 0]), np.array([3.0, 0.0]), fell=True)
+    optimizer = torch.optim.SGD(net.parameters(), lr=0.01)
+    reinforce_step(net, optimizer, episode, 0.5, max_grad_norm=None, baseline=np.array([3.0, -1.0]))
+    hand_loss = -(2.0 * reference.log_probabilities(torch.from_numpy(STATES))[1, 0]) / 2
+    assert_same_as_hand_step(net, reference, hand_loss, 0.01)
+    with pytest.raises(ValueError, match="baseline"):
+        reinforce_step(net, optimizer, episode, 0.5, baseline=np.array([1.0]))
+
+
+def test_geron_mean_baseline_and_no_baseline_by_hand():
+    # one-step episodes, rewards 3 and 1 (G = r): "mean" subtracts 2 -> (+1, -1), std 1;
+    # None keeps (3, 1), std 1 -> (3, 1): the hand loss of each, as in the two-episode test
+    for baseline, weights in (("mean", (1.0, -1.0)), (None, (3.0, 1.0))):
+        net, reference = make_net(), make_net()
+        first = episode_of(STATES[:1], [2], [3.0], fell=False)
+        second = episode_of(STATES[1:], [1], [1.0], fell=False)
+        reinforce_step(net, torch.optim.SGD(net.parameters(), lr=0.01), [first, second], 0.5,
+                       baseline=baseline, max_grad_norm=None)
+        log_probs = reference.log_probabilities(torch.from_numpy(STATES))
+        hand_loss = -(weights[0] * log_probs[0, 2] + weights[1] * log_probs[1, 1]) / 2
+        assert_same_as_hand_step(net, reference, hand_loss, 0.01)
+
+
+def test_improve_policy_is_the_homework_name_of_one_step():
+    assert improve_policy is reinforce_step
+
+
+def test_side_by_side_episodes_are_the_single_episodes():
+    # greedy side-by-side episodes replay the greedy single episode of each seed (run_episode),
+    # step for step; so does sampling at a temperature so low that it is greedy in effect
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    seeds = [3, 4, 5]
+    generator = torch.Generator().manual_seed(0)
+    batch = run_episodes(net, [harder_robot() for _ in seeds], seeds, generator, greedy=True)
+    cold = run_episodes(net, [harder_robot() for _ in seeds], seeds, generator, temperature=1e-6)
+    assert batch == cold
+    for seed, episode in zip(seeds, batch, strict=True):
+        single = run_episode(NetworkPolicy(net), harder=True, seed=seed)
+        assert episode.steps == single.steps and episode.terminated == single.terminated
+        np.testing.assert_array_equal(MOTOR_COMMANDS[episode.actions], single.actions)
+        np.testing.assert_array_equal(episode.rewards, single.rewards)
+
+
+def test_training_is_reproducible_in_one_process():
+    # same seed, same machine, same process: the same episodes and the same weights
+    def run():
+        net = Net.from_checkpoint(MODELS / "imitation.pt")
+        log = train(net, seed=7, batch_episodes=4, max_episodes=8, progress=False)
+        return net, log
+
+    (a, log_a), (b, log_b) = run(), run()
+    assert log_a.lengths == log_b.lengths and a.same_weights(b)
+    assert not a.same_weights(Net.from_checkpoint(MODELS / "imitation.pt"))
+
+
+def test_train_stops_after_the_streak():
+    # the shipped imitation network balances the normal robot: a batch of 2 successes ends a
+    # streak of 1, and nothing else is run
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    normal = lambda: gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0",  # noqa: E731
+                                    observation="features")
+    log = train(net, normal, success_streak=1, batch_episodes=2, max_episodes=4, progress=False)
+    assert log.solved and log.episodes == 2 and log.lengths == [800, 800]
+    assert log.returns == [800.0, 800.0]
+    with pytest.raises(ValueError, match="batch_episodes"):
+        train(net, batch_episodes=0, max_episodes=1, progress=False)
+
+
+def test_train_without_a_streak_runs_the_whole_budget():
+    # the same all-balanced batches: without a streak rule all 3 batches of 2 run (6 >= 5 episodes,
+    # whole batches) and the log is not marked solved
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    normal = lambda: gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0",  # noqa: E731
+                                    observation="features")
+    log = train(net, normal, success_streak=None, batch_episodes=2, max_episodes=5,
+                progress=False)
+    assert not log.solved and log.episodes == 6
+    with pytest.raises(ValueError, match="success_streak"):
+        train(net, success_streak=0, max_episodes=1, progress=False)
+
+
+# --- Chapter 7: CartPole-v1, and greedy episodes of any network scoring the actions -------------
+def test_greedy_episodes_take_the_highest_score_of_a_q_network_too():
+    from sbrlib.policies.networks import QNet
+
+    net = QNet(4, 2, hidden_size=2, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-1].bias.copy_(torch.tensor([-3.0, 5.0]))  # always action 1: push right
+    [episode] = run_episodes(net, [gymnasium.make("CartPole-v1")], [0], None, greedy=True)
+    assert set(episode.actions.tolist()) == {1} and episode.terminated and episode.steps < 60
+
+
+def test_the_cartpole_recipes_train_with_train():
+    from sbrlib.learners.reinforce import CARTPOLE, CARTPOLE_NET, LECTURE, LECTURE_NET, cartpole
+
+    # the lecture's run, exactly: 25 gradient steps on batches of 5, no early stop
+    log = train(Net(**LECTURE_NET), cartpole, progress=False, **LECTURE)
+    assert log.episodes == 125 and not log.solved
+    # the solving recipe, cut short: CartPole-v1's full episodes are successes (truncated at 500)
+    torch.manual_seed(0)
+    short = train(Net(**CARTPOLE_NET), cartpole, progress=False,
+                  **(CARTPOLE | {"max_episodes": 20}))
+    assert short.episodes == 20 and short.returns == [float(n) for n in short.lengths]
