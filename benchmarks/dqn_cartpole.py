@@ -4,10 +4,9 @@ run, one training seed after the other (benchmark-only dependency: benchmarks/re
 
 For each training seed it trains, in turn:
 
-- ``sbrlib``: ``sbrlib.learners.dqn.CARTPOLE``: at most 50,000 steps, validating the greedy policy
-  on 10
-  episodes (seeds 200_000..200_009) every 2,500 steps, keeping the best network, stopping once the
-  validation mean is 500;
+- ``sbrlib``: ``sbrlib.learners.dqn.Config()``, the shipped ``cartpole-dqn``'s recipe: at most
+  50,000 steps, validating the greedy policy on 10 episodes (seeds 200_000..200_009) every 2,500
+  steps, keeping the best network, stopping once the validation mean is 500;
 - ``SB3 zoo``: SB3's DQN with the zoo's settings for the zoo's 50,000 steps, its final network;
 - ``SB3 zoo + eval``: the same given sbrlib's treatment: an ``EvalCallback`` every 2,500 steps on
   10 episodes (a 10-env validation VecEnv seeded 200_000), keeping the best model and stopping
@@ -15,13 +14,13 @@ For each training seed it trains, in turn:
 
 Wall times and this process's CPU times (telling on a machine shared with other jobs) include the
 validations (and, for SB3, saving and loading the best model). Then each network plays the 100
-held-out CartPole-v1 episodes of ``sbrlib.course.shipped.CARTPOLE_HELD_OUT_SEEDS``, never used in
+held-out CartPole-v1 episodes of ``sbrlib.course.registry.CARTPOLE_HELD_OUT``, never used in
 training or selection (aim: a mean of at least 475 within 50,000 steps, in no more wall time than
 SB3).
 
     .venv/bin/python benchmarks/dqn_cartpole.py [SEED INDEX ...]   (default: 0 1 2)
 
-Seed index k trains sbrlib with seed 100_000 + k and SB3 with seed k.
+Seed index k trains sbrlib with seed and init_seed 100_000 + k and SB3 with seed k.
 """
 
 import dataclasses
@@ -33,9 +32,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from sbrlib.course.shipped import CARTPOLE_HELD_OUT_SEEDS, cartpole_held_out_mean
-from sbrlib.learners.dqn import CARTPOLE, train
-from sbrlib.policies.network_policies import GreedyPolicy
+from sbrlib.core.episode import evaluate
+from sbrlib.course.registry import CARTPOLE, CARTPOLE_HELD_OUT, Env
+from sbrlib.learners.dqn import Config, train
 
 #: rl-zoo3 2.9.2 hyperparams/dqn.yml, CartPole-v1 (n_timesteps 5e4, policy MlpPolicy)
 ZOO = dict(learning_rate=2.3e-3, batch_size=64, buffer_size=100_000, learning_starts=1000,
@@ -47,9 +46,15 @@ ZOO_TIMESTEPS = 50_000
 
 def run_sbrlib(k: int):
     start, cpu = time.perf_counter(), time.process_time()
-    q_net, log = train(dataclasses.replace(CARTPOLE, seed=CARTPOLE.seed + k), progress=False)
+    config = Config()
+    config = dataclasses.replace(config, seed=config.seed + k, init_seed=config.init_seed + k)
+    policy, log = train(Env(CARTPOLE).make, config, progress=False)
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
-    return seconds, cpu, log.steps, cartpole_held_out_mean(GreedyPolicy(q_net))
+    return seconds, cpu, log.timesteps, held_out_mean(policy)
+
+
+def held_out_mean(policy) -> float:
+    return evaluate(policy, CARTPOLE, CARTPOLE_HELD_OUT).mean_total_reward
 
 
 def run_sb3(k: int, with_eval: bool):
@@ -79,7 +84,7 @@ def run_sb3(k: int, with_eval: bool):
     def policy(observation):
         return int(model.predict(observation, deterministic=True)[0])
 
-    return seconds, cpu, steps, cartpole_held_out_mean(policy)
+    return seconds, cpu, steps, held_out_mean(policy)
 
 
 def main() -> int:
@@ -101,7 +106,7 @@ def main() -> int:
             rows.append((name, k, seconds, cpu, steps, mean))
             print(f"seed index {k} {name:>15}: {seconds:6.1f} s wall ({cpu:6.1f} s CPU), "
                   f"{steps:6d} steps, test mean {mean:6.1f} over "
-                  f"{len(CARTPOLE_HELD_OUT_SEEDS)} held-out episodes", flush=True)
+                  f"{len(CARTPOLE_HELD_OUT)} held-out episodes", flush=True)
     for k in indices:
         ours = next(r for r in rows if r[0] == "sbrlib" and r[1] == k)
         for name in ("SB3 zoo", "SB3 zoo + eval"):

@@ -17,18 +17,17 @@ import numpy as np
 import torch
 
 import sbrlib
-from sbrlib.core.episode import run_env_episode
-from sbrlib.course.shipped import MODELS_SHIPPED
-from sbrlib.envs.ballchase import REPORT_TESTS, TEST_SEEDS, episode_figures
-from sbrlib.learners.qlearning import SHIPPED, train, train_shipped
-from sbrlib.policies.discretisers import ReportFortyFive, ReportFourStates, TablePolicy
+from sbrlib.core.episode import evaluate
+from sbrlib.course.registry import BALLCHASE, BALLCHASE_TEST, RECIPES
+from sbrlib.envs.ballchase import REPORT_TESTS, report_figures
+from sbrlib.learners.qlearning import Config, train
+from sbrlib.policies.discretisers import ReportFortyFive, ReportFourStates
 
 REPORT_EPISODES = 300  # epsilon reaches 0.01 after 228 of them
 
 
 def test(policy, moving_ball: bool) -> dict:
-    env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving_ball)
-    return episode_figures([run_env_episode(policy, env, seed) for seed in TEST_SEEDS])
+    return report_figures(evaluate(policy, BALLCHASE, BALLCHASE_TEST, moving_ball=moving_ball))
 
 
 def row(name: str, figures: dict, seconds: tuple[float, float] | None = None) -> str:
@@ -48,12 +47,13 @@ def main() -> None:
     print("== The shipped tables (python -m sbrlib.course.shipped ballchase-fixed "
           "ballchase-moving), retrained and tested")
     print(HEADER)
-    for name in SHIPPED:
+    for name in ("ballchase-fixed", "ballchase-moving"):
+        recipe = RECIPES[name]
         cpu = time.process_time()
-        policy, log = train_shipped(name, progress=False)
+        policy, log = train(recipe.trained_on.make, recipe.config, progress=False)
         cpu = time.process_time() - cpu
-        same = np.array_equal(policy.q, TablePolicy.load(MODELS_SHIPPED[name].path).q)
-        moving = SHIPPED[name][0]["moving_ball"]
+        same = np.array_equal(policy.q, sbrlib.load_policy(name).q)
+        moving = recipe.trained_on.kwargs["moving_ball"]
         shipped = test(sbrlib.load_policy(name), moving)
         label = f"{name} ({log.episodes} episodes, {policy.discretiser.n_states} states)"
         print(row(label, shipped, (log.seconds, cpu)))
@@ -76,11 +76,14 @@ def main() -> None:
         print(row(f"the report, {question} (its own test loop)", REPORT_TESTS[question]))
         moving = question == "Q2"
         for name, discretiser, shaping in variants:
-            env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=moving, shaping=shaping)
+            def make_env(moving=moving, shaping=shaping):
+                return gymnasium.make(BALLCHASE, moving_ball=moving, shaping=shaping)
+
             start, cpu = time.perf_counter(), time.process_time()
-            log = train(env, discretiser, episodes=REPORT_EPISODES, progress=False)
+            policy, _ = train(make_env, Config(discretiser, episodes=REPORT_EPISODES),
+                              progress=False)
             seconds = (time.perf_counter() - start, time.process_time() - cpu)
-            print(row(name, test(TablePolicy(log.q, discretiser), moving), seconds))
+            print(row(name, test(policy, moving), seconds))
 
 
 if __name__ == "__main__":

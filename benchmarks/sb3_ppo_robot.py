@@ -2,9 +2,9 @@
 benchmarks/requirements.txt) on ``sbrlib/SelfBalancingRobot-v0`` with ``observation="features"``
 (the course's 4 features) and the action rescaled to [-1, 1] by gymnasium's ``RescaleAction``.
 Trains for 299,008 steps (73 rollouts of 8 x 512) per training seed, then counts the balanced
-episodes out of the first 50 held-out normal episodes (``sbrlib.course.shipped.HELD_OUT_SEEDS[0]``
-on, deterministic actions; training used other seeds) and prints the steps, the wall and CPU seconds
-and the count (aim: at least 45/50 within 300k steps).
+episodes out of the first 50 held-out normal episodes (``sbrlib.course.registry.ROBOT_HELD_OUT[0]``,
+deterministic actions, scored by ``sbrlib.core.episode.evaluate``; training used other seeds) and
+prints the steps, the wall and CPU seconds and the count (aim: at least 45/50 within 300k steps).
 
     .venv/bin/python benchmarks/sb3_ppo_robot.py [TRAINING SEED ...]   (default: 1 2 3)
 """
@@ -13,13 +13,11 @@ import sys
 import time
 
 import gymnasium
-import numpy as np
 import torch
 
-import sbrlib  # noqa: F401  (registers the env)
-from sbrlib.core.episode import run_env_episode
-from sbrlib.course.shipped import HELD_OUT_EPISODES, HELD_OUT_SEEDS
-from sbrlib.envs.robot import ENV_ID
+from sbrlib.core.episode import evaluate
+from sbrlib.course.registry import ROBOT, ROBOT_HELD_OUT
+from sbrlib.worlds.robot import PARAMS
 
 TOTAL_TIMESTEPS = 73 * 8 * 512  # 299,008: whole rollouts of 8 x 512 steps, within 300k
 ENV_KWARGS = {"observation": "features"}
@@ -36,7 +34,7 @@ HYPERPARAMETERS = dict(
 
 
 def make_env() -> gymnasium.Env:
-    return gymnasium.wrappers.RescaleAction(gymnasium.make(ENV_ID, **ENV_KWARGS), -1.0, 1.0)
+    return gymnasium.wrappers.RescaleAction(gymnasium.make(ROBOT, **ENV_KWARGS), -1.0, 1.0)
 
 
 def main() -> int:
@@ -55,16 +53,13 @@ def main() -> int:
         model.learn(TOTAL_TIMESTEPS)
         seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
 
-        def policy(observation, model=model):
-            return model.predict(observation, deterministic=True)[0]
+        def policy(observation, model=model):  # RescaleAction's map from [-1, 1], done here
+            return PARAMS.max_motor_speed * model.predict(observation, deterministic=True)[0]
 
-        env = make_env()
-        episodes = [run_env_episode(policy, env, HELD_OUT_SEEDS[0] + i)
-                    for i in range(HELD_OUT_EPISODES)]
-        balanced = sum(not e.terminated for e in episodes)
+        scores = evaluate(policy, ROBOT, ROBOT_HELD_OUT[0], **ENV_KWARGS)
         print(f"PPO seed {seed}: {model.num_timesteps} steps in {seconds:.0f} s wall ({cpu:.0f} s "
-              f"CPU); balanced {balanced}/{HELD_OUT_EPISODES} held-out normal episodes (mean "
-              f"length {np.mean([e.steps for e in episodes]):.0f})", flush=True)
+              f"CPU); balanced {scores.success_count}/{scores.episodes} held-out normal episodes "
+              f"(mean length {scores.lengths.mean():.0f})", flush=True)
     return 0
 
 

@@ -14,7 +14,8 @@ import importlib
 #: Where each public name lives; ``from sbrlib import X`` imports that module on first use.
 _HOMES = {
     "checks": "sbrlib.course.checks",
-    "CartPole": "sbrlib.envs.homework",
+    "CartPole": "sbrlib.envs.homework",  # the homework's name for HomeworkRobot
+    "HomeworkRobot": "sbrlib.envs.homework",
     "Episode": "sbrlib.core.episode",
     "discounted_returns": "sbrlib.core.returns",
     "GridWorld": "sbrlib.worlds.gridworld",
@@ -28,7 +29,8 @@ _HOMES = {
     "show_gif": "sbrlib.drawing.gif",
     "side_by_side": "sbrlib.drawing.gif",
     "RobotEpisode": "sbrlib.envs.robot_episode",
-    "evaluate": "sbrlib.envs.robot_episode",
+    "evaluate": "sbrlib.core.episode",
+    "Evaluation": "sbrlib.core.episode",
     "run_episode": "sbrlib.envs.robot_episode",
     "MOTOR_COMMANDS": "sbrlib.envs.actions",
     "nearest_action": "sbrlib.envs.actions",
@@ -46,7 +48,7 @@ _HOMES = {
     "OmniArena": "sbrlib.worlds.omni",
     "body_velocity": "sbrlib.worlds.omni",
     "run_env_episode": "sbrlib.core.episode",
-    "TablePolicy": "sbrlib.policies.discretisers",
+    "TablePolicy": "sbrlib.policies.tables",
     "GreedyPolicy": "sbrlib.policies.network_policies",
     "q_update": "sbrlib.learners.qlearning",
     "steps_to_catch": "sbrlib.learners.steps_to_catch",

@@ -1,20 +1,31 @@
-"""The episode record every part of the course shares: what a policy saw, did and was paid.
+"""Episodes: the record every part of the course shares, the loops that play them, and the one
+way a policy is scored.
 
 An episode of T steps holds T+1 observations (the one before each step and the one after the
-last), T actions and T rewards, and whether it *terminated* (ended by the task itself: the robot
-fell, the ball was caught, the goal was reached) rather than being cut off by a step limit.
-Domain records add what their chapters plot: :class:`sbrlib.envs.robot_episode.RobotEpisode` (tilts
-and positions) and :class:`sbrlib.worlds.gridworld.GridEpisode` (grid states); they are declared
-with ``@dataclass(frozen=True, kw_only=True, eq=False)`` so that they keep this equality.
+last), T actions and T rewards, whether it *terminated* (ended by the task itself: the robot
+fell, the ball was caught, the goal was reached) rather than being cut off by a step limit, and
+whether it was a *success* as its env defines it (:func:`success`). Domain records add what their
+chapters plot: :class:`sbrlib.envs.robot_episode.RobotEpisode` (tilts and positions) and
+:class:`sbrlib.worlds.gridworld.GridEpisode` (grid states); they are declared with
+``@dataclass(frozen=True, kw_only=True, eq=False)`` so that they keep this equality.
 
-:func:`run_env_episode` records one seeded episode of any gymnasium env driven by a callable
-policy (the ball chase of Chapter 6, for instance); it is the course's one such loop. (Batches of
-network episodes for REINFORCE run in :func:`sbrlib.learners.reinforce.run_episodes`; the robot's
-own loop, with tilts and positions, is :func:`sbrlib.envs.robot_episode.run_episode`.)
+Words: an episode's *total reward* is the plain sum of its rewards; its *returns* G_t are the
+discounted sums from each step on (:meth:`Episode.returns`).
+
+The loops, for any gymnasium env and any policy ``policy(observation) -> action`` (its
+``reset()``, if it has one, is called at the start of every episode):
+
+- :func:`run_env_episode`: one seeded episode, recorded (and rendered if asked);
+- :func:`run_episodes`: one episode per env and seed, side by side, the actions of all the
+  episodes still running chosen by one call on their stacked observations (how the learners play
+  a batch of network episodes with one forward pass a step);
+- :func:`evaluate`: a policy scored on seeded episodes of a registered env, the course's one way
+  to score a policy (success count and mean total reward).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, fields
 
 import numpy as np
@@ -30,6 +41,8 @@ class Episode:
     observations: (T+1, ...) what the policy saw before each step, and after the last one;
     actions: (T, ...) what it did; rewards: (T,) float, the reward of each step;
     terminated: True if the task ended it (not a step limit);
+    success: True if it succeeded as its env defines it (:func:`success`; False where no env
+    judged it);
     frames: pictures of it (uint8 (H, W, 3)) if it was recorded, else empty.
     """
 
@@ -37,6 +50,7 @@ class Episode:
     actions: np.ndarray
     rewards: np.ndarray
     terminated: bool
+    success: bool = False
     frames: list[np.ndarray] = field(default_factory=list, repr=False)
 
     def __eq__(self, other) -> bool:
@@ -62,6 +76,16 @@ class Episode:
     def returns(self, gamma: float) -> np.ndarray:
         """G_t for every step, float (T,): :func:`sbrlib.core.returns.discounted_returns`."""
         return discounted_returns(self.rewards, gamma)
+
+
+def success(terminated: bool, truncated: bool, info: dict) -> bool:
+    """Whether an episode that ended with this step succeeded, as its env defines it: the env's
+    ``info["is_success"]`` if it reports one (sbrlib's envs do: the robot balanced all its steps,
+    the ball was caught), else the episode ran to its step limit without terminating (CartPole-v1
+    kept its pole up for 500 steps)."""
+    if "is_success" in info:
+        return bool(info["is_success"])
+    return bool(truncated and not terminated)
 
 
 def reset_policy(policy) -> None:
@@ -97,13 +121,139 @@ def run_env_episode(policy, env, seed: int, render: bool = False) -> Episode:
     observations, actions, rewards = [observation], [], []
     frames = [env.render()] if render else []
     terminated = truncated = False
+    info: dict = {}
     while not (terminated or truncated):
         action = policy(observation)
-        observation, reward, terminated, truncated, _ = env.step(action)
+        observation, reward, terminated, truncated, info = env.step(action)
         observations.append(observation)
         actions.append(action)
         rewards.append(float(reward))
         if render:
             frames.append(env.render())
     return Episode(observations=np.array(observations), actions=np.array(actions),
-                   rewards=np.array(rewards), terminated=bool(terminated), frames=frames)
+                   rewards=np.array(rewards), terminated=bool(terminated),
+                   success=success(terminated, truncated, info), frames=frames)
+
+
+def run_episodes(act: Callable[[np.ndarray], Sequence], envs: Sequence, seeds: Iterable[int]
+                 ) -> list[Episode]:
+    """One episode on each env from ``env.reset(seed=seed)``, all played side by side.
+
+    At every step ``act(observations)`` gets the observations of the k episodes still running,
+    stacked into an array (k, ...) in the order of ``envs``, and returns their k actions; an
+    episode leaves the batch when it terminates or is truncated. An ``act`` that draws random
+    numbers draws them in that order, so a seeded run is reproducible.
+
+    Returns one :class:`Episode` per env, in order: observations (T+1, ...) and actions (T, ...)
+    as numpy arrays of what the envs and ``act`` gave, rewards float (T,).
+
+    Raises:
+        ValueError: not one seed per env, or ``act`` returned the wrong number of actions.
+    """
+    seeds = [int(seed) for seed in seeds]
+    if len(seeds) != len(envs):
+        raise ValueError(f"run_episodes needs one seed per env, got {len(seeds)} seeds for "
+                         f"{len(envs)} envs")
+    seen = [[env.reset(seed=seed)[0]] for env, seed in zip(envs, seeds, strict=True)]
+    actions: list[list] = [[] for _ in envs]
+    rewards: list[list[float]] = [[] for _ in envs]
+    ended = [(False, False, {})] * len(envs)
+    running = list(range(len(envs)))
+    while running:
+        chosen = act(np.stack([seen[i][-1] for i in running]))
+        if len(chosen) != len(running):
+            raise ValueError(f"act returned {len(chosen)} actions for {len(running)} "
+                             "observations")
+        still = []
+        for i, action in zip(running, chosen, strict=True):
+            observation, reward, terminated, truncated, info = envs[i].step(action)
+            seen[i].append(observation)
+            actions[i].append(action)
+            rewards[i].append(float(reward))
+            ended[i] = (terminated, truncated, info)
+            if not (terminated or truncated):
+                still.append(i)
+        running = still
+    return [Episode(observations=np.array(obs), actions=np.array(acts), rewards=np.array(rews),
+                    terminated=bool(end[0]), success=success(*end))
+            for obs, acts, rews, end in zip(seen, actions, rewards, ended, strict=True)]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """A policy's score on seeded episodes: one entry per seed, in the order played.
+
+    seeds: int (N,); total_rewards: float (N,), each episode's sum of rewards; lengths: int (N,),
+    steps; successes: bool (N,), :func:`success` of each episode.
+    """
+
+    seeds: np.ndarray
+    total_rewards: np.ndarray
+    lengths: np.ndarray
+    successes: np.ndarray
+
+    @property
+    def episodes(self) -> int:
+        return len(self.seeds)
+
+    @property
+    def success_count(self) -> int:
+        """How many of the episodes succeeded."""
+        return int(self.successes.sum())
+
+    @property
+    def success_rate(self) -> float:
+        """The share of the episodes that succeeded, in [0, 1]."""
+        return self.success_count / self.episodes
+
+    @property
+    def mean_total_reward(self) -> float:
+        """The mean over the episodes of their total rewards (the undiscounted return)."""
+        return float(self.total_rewards.mean())
+
+    def first_seed(self, success: bool = True) -> int | None:
+        """The first seed whose episode succeeded (``success=False``: did not), or None."""
+        match = np.flatnonzero(self.successes == require_flag("success", success))
+        return int(self.seeds[match[0]]) if len(match) else None
+
+
+#: How many episodes :func:`evaluate` plays side by side for a policy that chooses in batches.
+SIDE_BY_SIDE = 50
+
+
+def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluation:
+    """Score ``policy(observation) -> action`` on one episode per seed of
+    ``gymnasium.make(env_id, **env_kwargs)``, from ``env.reset(seed=seed)``; success as the env
+    defines it (:func:`success`).
+
+    A policy with a ``batch(observations) -> actions`` method (a memoryless one, such as
+    :class:`sbrlib.policies.network_policies.GreedyPolicy`) plays up to :data:`SIDE_BY_SIDE`
+    episodes side by side through :func:`run_episodes`, one call a step for all of them; any
+    other policy plays them one after another, its ``reset()`` called before each. Both give the
+    same episodes.
+
+    Raises:
+        ValueError: no seeds, or a seed that is not an integer >= 0 (before any episode);
+            (from gymnasium) an unknown env id or keyword; (from the env) an action outside its
+            action space.
+    """
+    import gymnasium
+
+    seeds = [require_count("seed", seed, least=0) for seed in seeds]
+    if not seeds:
+        raise ValueError("evaluate needs at least one seed")
+    batch = getattr(policy, "batch", None)
+    if callable(batch):
+        envs = [gymnasium.make(env_id, **env_kwargs) for _ in seeds[:SIDE_BY_SIDE]]
+        episodes = []
+        for first in range(0, len(seeds), SIDE_BY_SIDE):
+            chunk = seeds[first:first + SIDE_BY_SIDE]
+            episodes += run_episodes(batch, envs[:len(chunk)], chunk)
+    else:
+        envs = [gymnasium.make(env_id, **env_kwargs)]
+        episodes = [run_env_episode(policy, envs[0], seed) for seed in seeds]
+    for env in envs:
+        env.close()
+    return Evaluation(np.array(seeds), np.array([e.total_reward for e in episodes]),
+                      np.array([e.steps for e in episodes]),
+                      np.array([e.success for e in episodes], dtype=bool))

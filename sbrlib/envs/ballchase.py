@@ -44,8 +44,9 @@ ball rolls at 0.3 to 0.7 m/s (:mod:`sbrlib.worlds.omni` has the details). Drawn 
 ``self.np_random``.
 
 Episode end: ``terminated`` on the step the robot catches the ball (their centres within 20 cm;
-``info["caught"]`` is True on that step only), ``truncated`` after 1000 steps (the registered
-``max_episode_steps``, and the env itself stops there too).
+``info["is_success"]``, the key stable-baselines3 reads, is True on that step only),
+``truncated`` after 1000 steps (the registered ``max_episode_steps``, and the env itself stops
+there too).
 
 ``render_mode="rgb_array"``: ``render()`` returns a (308, 308, 3) uint8 top view
 (:mod:`sbrlib.drawing.omni`); show episodes with ``sbrlib.show_gif(frames)``
@@ -62,8 +63,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from sbrlib.core.episode import run_env_episode
-from sbrlib.core.validation import require_count, require_flag, require_index
+from sbrlib.core.validation import require_flag, require_index
 from sbrlib.drawing.omni import draw_frame
 from sbrlib.worlds.omni import ACTIONS, PARAMS, OmniArena, OmniParams, relative_view
 
@@ -130,7 +130,7 @@ class BallChaseEnv(gymnasium.Env):
         self.arena.reset(self.np_random, **options)
         self._previous_action = None
         self._toward = 0.0
-        return self._observe(self.arena.state()), {"caught": False}
+        return self._observe(self.arena.state()), {}
 
     def step(self, action):
         """One 0.1 s control step: (observation, reward, terminated, truncated, info)."""
@@ -148,7 +148,7 @@ class BallChaseEnv(gymnasium.Env):
         else:
             reward = self.params.step_reward
         self._previous_action = index
-        return (self._observe(state), reward, caught, arena.truncated, {"caught": caught})
+        return (self._observe(state), reward, caught, arena.truncated, {"is_success": caught})
 
     def _shaped_reward(self, before, after, index: int) -> float:
         """The report's chain for a step that did not catch the ball (module docstring)."""
@@ -179,13 +179,8 @@ class BallChaseEnv(gymnasium.Env):
         return draw_frame(self.arena)
 
 
-#: The seeds of the test episodes every ball-chase figure is measured on; no training uses them
-#: (the course's learners train from seed 100_000 up).
-TEST_SEEDS = range(50)
-
-
 #: The student report's printed test figures (50 greedy episodes each) under the keys of
-#: :func:`episode_figures`: Q1 the fixed ball with its 4 states, Q2 the moving ball with its 45
+#: :func:`report_figures`: Q1 the fixed ball with its 4 states, Q2 the moving ball with its 45
 #: (NaN: not printed).
 REPORT_TESTS = {
     "Q1": {"mean": 51.29, "std": 221.73, "max": 1000.0, "worst": -11.81, "caught of 50": 3,
@@ -195,29 +190,15 @@ REPORT_TESTS = {
 }
 
 
-def episode_figures(episodes) -> dict[str, float]:
-    """What the report printed of its test episodes, and more: the mean, spread (population
-    std), best and worst of the returns, how many of the episodes caught the ball (the key says
-    "of 50", the test's size) and their mean length in steps."""
-    returns = np.array([episode.total_reward for episode in episodes])
-    return {"mean": returns.mean(), "std": returns.std(), "max": returns.max(),
-            "worst": returns.min(), "caught of 50": sum(e.terminated for e in episodes),
-            "mean steps": float(np.mean([episode.steps for episode in episodes]))}
-
-
-def caught(episode) -> bool:
-    """Success for the ball chase: the episode ended with a catch (for ``reinforce.train``)."""
-    return episode.terminated
-
-
-def catches(policy, episodes: int = len(TEST_SEEDS), seed: int = TEST_SEEDS.start,
-            **env_kwargs) -> int:
-    """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...; by default the
-    :data:`TEST_SEEDS`) ``policy(observation) -> action index`` ends by catching the ball;
-    ``env_kwargs`` go to ``gymnasium.make`` (e.g. ``moving_ball=True``)."""
-    count = require_count("episodes", episodes)
-    env = gymnasium.make(ENV_ID, **env_kwargs)
-    return sum(run_env_episode(policy, env, seed + i).terminated for i in range(count))
+def report_figures(evaluation) -> dict[str, float]:
+    """What the report printed of its test episodes, and more, from an
+    :class:`~sbrlib.core.episode.Evaluation`: the mean, spread (population std), best and worst
+    of the total rewards, how many of the episodes caught the ball (the key says "of 50", the
+    test's size) and their mean length in steps."""
+    totals = evaluation.total_rewards
+    return {"mean": totals.mean(), "std": totals.std(), "max": totals.max(),
+            "worst": totals.min(), "caught of 50": evaluation.success_count,
+            "mean steps": float(evaluation.lengths.mean())}
 
 
 def register() -> None:

@@ -1,4 +1,5 @@
-"""The homework's interface to the robot, ``CartPole``, as the homework sheet's ``pole.py`` has it.
+"""The homework's interface to the robot, :class:`HomeworkRobot`, as the homework sheet's
+``pole.py`` has it; the sheet calls it ``CartPole``, and so may you (:data:`CartPole`).
 
     SBR = CartPole()
     SBR.rendering = True   # record the episode and show it as an inline GIF when it ends
@@ -20,7 +21,7 @@ from sbrlib.drawing.robot import draw_frame, is_recorded_step
 from sbrlib.worlds.robot import Robot
 
 
-class CartPole:
+class HomeworkRobot:
     """The homework's robot: ``reset() -> observation``, ``step(action) -> (observation, done,
     reward)``.
 
@@ -77,6 +78,10 @@ class CartPole:
             if done:
                 _display_inline(self.frames)
         return observation, done, self.robot.reward
+
+
+#: The homework sheet's name for the robot (its ``pole.py``); the same class.
+CartPole = HomeworkRobot
 
 
 def _display_inline(frames) -> None:

@@ -19,7 +19,8 @@ specification is the docstring of :mod:`sbrlib.worlds.robot`):
     and the integral need, exactly as the course's network policies do;
 - reward 1.0 per step the robot is still up and 0.0 on the step it falls
   (:func:`sbrlib.worlds.robot.reward`); ``terminated`` when it falls (|tilt| > 30 degrees),
-  ``truncated`` after 800 steps;
+  ``truncated`` after 800 steps; ``info["is_success"]`` (the key stable-baselines3 reads) is
+  True on the 800th step of a robot that never fell;
 - ``harder=True``: a slower gearbox, sensor noise and a varied payload;
 - ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
 
@@ -106,7 +107,8 @@ class SelfBalancingRobotEnv(gymnasium.Env):
         else:  # the features of the float64 readings, exactly as a NetworkPolicy computes them
             observation, fallen = self.robot.step(self._command(action))
             observation = self.features(observation)
-        return observation, self.robot.reward, fallen, self.robot.truncated, {}
+        truncated = self.robot.truncated
+        return observation, self.robot.reward, fallen, truncated, {"is_success": truncated}
 
     def render(self) -> np.ndarray | None:
         """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""

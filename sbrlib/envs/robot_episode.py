@@ -1,9 +1,11 @@
-"""Running policies on the robot: one recorded episode, or a success count over seeded episodes.
+"""The robot's recorded episode: what a policy saw and did, with the tilts and positions the
+chapters plot (and the frames of its GIF). Scores over many episodes come from
+:func:`sbrlib.core.episode.evaluate` on ``sbrlib/SelfBalancingRobot-v0``.
 
 A policy is any callable ``policy(observation) -> motor command`` (observation: float array (3,),
 ``(left_sensor cm, right_sensor cm, motor_encoder deg)``); if it has a ``reset()`` method, that is
-called at the start of every episode. Episode ``i`` of a run with ``seed`` uses seed ``seed + i``,
-the same start as ``CartPole().reset(seed=seed + i)`` or ``env.reset(seed=seed + i)``.
+called at the start of every episode. The episode of ``seed`` has the start of
+``HomeworkRobot().reset(seed=seed)`` and of ``env.reset(seed=seed)``.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sbrlib.core.episode import Episode, reset_policy
-from sbrlib.core.validation import require_count, require_flag
+from sbrlib.core.validation import require_flag
 from sbrlib.drawing.robot import draw_frame, is_recorded_step
 from sbrlib.worlds.robot import PARAMS, Robot
 
@@ -68,11 +70,5 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
             frames.append(draw_frame(robot))
     return RobotEpisode(observations=np.array(observations), actions=np.array(actions),
                         rewards=np.array(rewards), terminated=robot.fallen,
+                        success=not robot.fallen,
                         tilts=np.degrees(tilts), positions=np.array(positions), frames=frames)
-
-
-def evaluate(policy, episodes: int = 100, harder: bool = False, seed: int = 0) -> int:
-    """How many of ``episodes`` seeded episodes (seeds seed, seed+1, ...) the policy balances
-    for all 800 steps."""
-    count = require_count("episodes", episodes)
-    return sum(run_episode(policy, harder, seed + i).balanced for i in range(count))

@@ -26,30 +26,30 @@ linearly from ``start_e`` to ``end_e`` over the first ``exploration_fraction`` o
 
 Checkpoint selection: every ``eval_frequency`` steps (once learning has started) the greedy policy
 plays ``eval_episodes`` validation episodes with the seeds ``validation_seed + k``, used neither
-for training nor for the held-out tests (:mod:`sbrlib.course.shipped`); they run side by side
-through :func:`sbrlib.learners.reinforce.run_episodes` (greedy). The network with the best
+for training nor for the held-out tests (:mod:`sbrlib.course.registry`); they run side by side
+(:func:`sbrlib.core.episode.run_episodes`, one forward pass a step). The network with the best
 validation mean so far is the result, and training stops early once that mean reaches
-``stop_return``. The validations are part of the training's time.
+``stop_total_reward``. The validations are part of the training's time.
 
-Why these hyperparameters (:data:`CARTPOLE`): they are RL Zoo's tuned values for DQN on
-CartPole-v1 (rl-zoo3 hyperparams/dqn.yml: Adam 2.3e-3, batch 64, gamma 0.99, 1000 random steps
-first, a training round of 128 gradient steps every 256 environment steps, epsilon 1 -> 0.04 over
-the first 16% of 50,000 steps), with two changes. The Q-network is 64 x 64 instead of 256 x 256:
-17 times fewer weights make each gradient step cheaper. The target network is refreshed once per
-training round (every 256 steps), which is what the zoo's refresh every 10 environment steps
-amounts to when the gradient steps come in rounds of 128 every 256 steps. Training in rounds,
-against a target that stays put for 128 gradient steps, is close to fitting Q by regression round
-by round, which is steadier than one gradient step per environment step (CleanRL's cadence).
-``benchmarks/dqn_cartpole.py`` measures the result on three training seeds. The replay buffer
-holds the whole run.
+Why these hyperparameters (:class:`Config`'s defaults, the shipped ``cartpole-dqn``): they are RL
+Zoo's tuned values for DQN on CartPole-v1 (rl-zoo3 hyperparams/dqn.yml: Adam 2.3e-3, batch 64, gamma
+0.99, 1000 random steps first, a training round of 128 gradient steps every 256 environment steps,
+epsilon 1 -> 0.04 over the first 16% of 50,000 steps), with two changes. The Q-network is 64 x 64
+instead of 256 x 256: 17 times fewer weights make each gradient step cheaper. The target network is
+refreshed once per training round (every 256 steps), which is what the zoo's refresh every 10
+environment steps amounts to when the gradient steps come in rounds of 128 every 256 steps. Training
+in rounds, against a target that stays put for 128 gradient steps, is close to fitting Q by
+regression round by round, which is steadier than one gradient step per environment step (CleanRL's
+cadence). ``benchmarks/dqn_cartpole.py`` measures the result on three training seeds. The replay
+buffer holds the whole run.
 
-Seeding: ``seed`` seeds torch (the network's initial weights), the generator behind exploration
-and minibatches, and the training env's first reset (later resets continue the env's own
-generator). Same seed, same machine: the same network, bit for bit.
+Seeding: ``seed`` seeds the generator behind exploration and minibatches and the training env's
+first reset (later resets continue the env's own generator); ``init_seed`` the Q-network's first
+weights. Same seeds, same machine: the same network, bit for bit.
 
-The shipped ``cartpole-dqn`` and ``robot-dqn`` are retrained with :data:`CARTPOLE` and
-:data:`ROBOT` by ``python -m sbrlib.course.shipped cartpole-dqn robot-dqn`` (``make models``);
-``benchmarks/dqn_cartpole.py`` and ``benchmarks/dqn_robot.py`` measure them.
+The recipes of the shipped ``cartpole-dqn`` and ``robot-dqn`` are in
+:mod:`sbrlib.course.registry`; ``benchmarks/dqn_cartpole.py`` and ``benchmarks/dqn_robot.py``
+measure them.
 """
 
 from __future__ import annotations
@@ -64,10 +64,11 @@ import torch.nn.functional as F
 from gymnasium import spaces
 from tqdm.auto import tqdm
 
+from sbrlib.core.episode import run_episodes, success
 from sbrlib.core.progress import finish_early
 from sbrlib.core.validation import require_count, require_flag, require_number
-from sbrlib.envs.robot import DISCRETE_ENV_ID
-from sbrlib.learners.reinforce import run_episodes
+from sbrlib.learners.log import TrainingLog as BaseLog
+from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.networks import QNet
 
 
@@ -80,11 +81,10 @@ class Config:
         ValueError: a setting outside its range (the message names it).
     """
 
-    env_id: str = "CartPole-v1"
-    env_kwargs: dict = field(default_factory=dict)  # passed to gymnasium.make
-    seed: int = 100_000  # training seeds start here; held-out tests use others
+    seed: int = 100_000  # the training env's first reset and the learner's draws
+    init_seed: int = 100_000  # the Q-network's first weights
     total_timesteps: int = 50_000  # environment steps at most (RL Zoo's budget for CartPole-v1)
-    learning_rate: float = 2.3e-3  # Adam
+    lr: float = 2.3e-3  # Adam
     buffer_size: int = 50_000  # transitions the replay buffer holds (the oldest go first)
     gamma: float = 0.99  # discount factor
     target_network_frequency: int = 256  # steps between copies of the Q-network to the target
@@ -101,45 +101,29 @@ class Config:
     eval_frequency: int = 2_500  # steps between validations of the greedy policy
     eval_episodes: int = 10  # validation episodes each time
     validation_seed: int = 200_000  # validation episode k uses seed validation_seed + k
-    stop_return: float | None = 500.0  # stop once the validation mean reaches this (None: never)
+    stop_total_reward: float | None = 500.0  # stop at this validation mean (None: never)
     target_network: bool = True  # False (an ablation): the targets come from the Q-network itself
 
     def __post_init__(self):
-        if not isinstance(self.env_id, str) or not isinstance(self.env_kwargs, dict):
-            raise ValueError(f"env_id must be a string and env_kwargs a dict, got "
-                             f"{self.env_id!r} and {self.env_kwargs!r}")
         for name in ("total_timesteps", "buffer_size", "target_network_frequency", "batch_size",
                      "train_frequency", "gradient_steps", "hidden_size", "hidden_layers",
                      "eval_frequency", "eval_episodes"):
             require_count(name, getattr(self, name))
-        for name in ("seed", "learning_starts", "validation_seed"):
+        for name in ("seed", "init_seed", "learning_starts", "validation_seed"):
             require_count(name, getattr(self, name), least=0)
-        require_number("learning_rate", self.learning_rate, 0.0, include_low=False)
+        require_number("lr", self.lr, 0.0, include_low=False)
         require_number("gamma", self.gamma, 0.0, 1.0)
         require_number("start_e", self.start_e, 0.0, 1.0)
         require_number("end_e", self.end_e, 0.0, self.start_e)
         require_number("exploration_fraction", self.exploration_fraction, 0.0, 1.0,
                        include_low=False)
         require_number("max_grad_norm", self.max_grad_norm, 0.0, include_low=False)
-        if self.stop_return is not None:
-            require_number("stop_return", self.stop_return)
+        if self.stop_total_reward is not None:
+            require_number("stop_total_reward", self.stop_total_reward)
         require_flag("target_network", self.target_network)
         if self.buffer_size < self.batch_size:
             raise ValueError(f"buffer_size ({self.buffer_size}) must hold at least one batch "
                              f"({self.batch_size})")
-
-
-#: The shipped CartPole-v1 network (``cartpole-dqn``).
-CARTPOLE = Config()
-
-#: The shipped robot network (``robot-dqn``): the discrete normal robot with the course's 4
-#: features observed, the CartPole settings otherwise. 800-step episodes and 23 actions get a
-#: budget of up to 150,000 steps, a shorter exploration (10%) and validations every 10,000 steps;
-#: training stops once 10 validation episodes all balance (return 800).
-ROBOT = Config(env_id=DISCRETE_ENV_ID, env_kwargs={"observation": "features"},
-               total_timesteps=150_000, buffer_size=100_000, learning_starts=2_000,
-               exploration_fraction=0.1, stop_return=800.0, eval_frequency=10_000,
-               eval_episodes=10)
 
 
 # --- epsilon schedule -----------------------------------------------------------------------
@@ -234,71 +218,65 @@ def dqn_loss(q_net: QNet, target_net: QNet, batch: Batch, gamma: float) -> torch
 
 # --- training -------------------------------------------------------------------------------
 @dataclass
-class TrainingLog:
-    """What :func:`train` did: every finished training episode's return and the step it ended
-    at, every validation (step, mean return), the steps taken, the seconds (validations
-    included) and the step and validation mean of the returned (best) network."""
+class TrainingLog(BaseLog):
+    """What :func:`train` did (see :class:`sbrlib.learners.log.TrainingLog`; a finished episode's
+    success is its env's), and: the step at which each training episode ended, every validation
+    (step, mean total reward), the environment steps taken in all (``timesteps``, the unfinished
+    last episode's included) and the step and validation mean of the returned (best) network."""
 
-    episode_returns: list[float] = field(default_factory=list)
     episode_end_steps: list[int] = field(default_factory=list)
     validations: list[tuple[int, float]] = field(default_factory=list)
-    steps: int = 0
-    seconds: float = 0.0
+    timesteps: int = 0
     best_step: int = 0
     best_validation: float = -np.inf
 
 
-def make_env(config: Config) -> gymnasium.Env:
-    """``gymnasium.make(config.env_id, **config.env_kwargs)``, checked for Discrete actions and a
-    flat Box observation.
+def checked(env: gymnasium.Env) -> gymnasium.Env:
+    """``env``, checked for Discrete actions and a flat Box observation.
 
     Raises:
         ValueError: an env DQN cannot learn (its spaces are named).
     """
-    env = gymnasium.make(config.env_id, **config.env_kwargs)
+    name = env.spec.id if env.spec is not None else type(env).__name__
     if not isinstance(env.action_space, spaces.Discrete):
-        raise ValueError(f"DQN needs Discrete actions; {config.env_id} has {env.action_space}")
+        raise ValueError(f"DQN needs Discrete actions; {name} has {env.action_space}")
     if not (isinstance(env.observation_space, spaces.Box)
             and len(env.observation_space.shape) == 1):
-        raise ValueError(f"DQN needs a flat Box observation; {config.env_id} has "
+        raise ValueError(f"DQN needs a flat Box observation; {name} has "
                          f"{env.observation_space}")
     return env
 
 
-def validation_mean(q_net: torch.nn.Module, envs, seeds) -> float:
-    """The mean return of one greedy episode per seed, side by side (one network call per step):
-    ``q_net`` is a :class:`~sbrlib.policies.networks.QNet` or any network that scores the
-    actions."""
-    return float(np.mean([episode.total_reward for episode in
-                          run_episodes(q_net, envs, seeds, None, greedy=True)]))
+def train(make_env, config: Config = Config(), *,
+          progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
+    """Train a Q-network with DQN on envs from ``make_env()`` as the module docstring says;
+    returns (the greedy policy of the best network, log).
 
-
-def train(config: Config = CARTPOLE, progress: bool = True) -> tuple[QNet, TrainingLog]:
-    """Train a Q-network with DQN as the module docstring says; returns (best network, log).
-
-    The progress bar counts environment steps and shows the mean return of the last 20 training
+    The progress bar counts environment steps and shows the mean total reward of the last 20
+    training
     episodes and epsilon; it ends finished when training stops early.
     """
     start = time.perf_counter()
-    torch.manual_seed(config.seed)
     rng = np.random.default_rng(config.seed)
-    env = make_env(config)
-    validation_envs = [make_env(config) for _ in range(config.eval_episodes)]
+    env = checked(make_env())
+    validation_envs = [checked(make_env()) for _ in range(config.eval_episodes)]
     validation_seeds = [config.validation_seed + k for k in range(config.eval_episodes)]
     n_actions = int(env.action_space.n)
     observation_size = env.observation_space.shape[0]
 
-    q_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers)
-    target_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers)
-    target_net.load_state_dict(q_net.state_dict())
-    optimizer = torch.optim.Adam(q_net.parameters(), lr=config.learning_rate)
+    q_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers,
+                 seed=config.init_seed)
+    target_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers,
+                      seed=config.init_seed)  # the same weights: a copy
+    greedy = GreedyPolicy(q_net)
+    optimizer = torch.optim.Adam(q_net.parameters(), lr=config.lr)
     buffer = ReplayBuffer(config.buffer_size, observation_size)
     log = TrainingLog()
     best_state = {k: v.clone() for k, v in q_net.state_dict().items()}
     exploration_steps = config.exploration_fraction * config.total_timesteps
 
     observation, _ = env.reset(seed=config.seed)
-    episode_return = 0.0
+    episode_total, episode_steps = 0.0, 0
     bar = tqdm(total=config.total_timesteps, desc="DQN", disable=not progress, mininterval=0.5)
     for global_step in range(config.total_timesteps):
         # act: epsilon-greedy
@@ -308,15 +286,16 @@ def train(config: Config = CARTPOLE, progress: bool = True) -> tuple[QNet, Train
         else:
             with torch.no_grad():
                 action = int(q_net(torch.as_tensor(observation)).argmax())
-        next_observation, reward, terminated, truncated, _ = env.step(action)
+        next_observation, reward, terminated, truncated, info = env.step(action)
         buffer.add(observation, action, reward, next_observation, terminated)
-        episode_return += float(reward)
+        episode_total += float(reward)
+        episode_steps += 1
         observation = next_observation
         if terminated or truncated:
-            log.episode_returns.append(episode_return)
+            log.record(episode_total, episode_steps, success(terminated, truncated, info))
             log.episode_end_steps.append(global_step + 1)
             observation, _ = env.reset()
-            episode_return = 0.0
+            episode_total, episode_steps = 0.0, 0
 
         # learn: gradient steps on minibatches from the replay buffer
         if global_step >= config.learning_starts:
@@ -332,25 +311,26 @@ def train(config: Config = CARTPOLE, progress: bool = True) -> tuple[QNet, Train
                 target_net.load_state_dict(q_net.state_dict())
 
         # validate the greedy policy; keep the best network
-        log.steps = global_step + 1
-        if global_step >= config.learning_starts and log.steps % config.eval_frequency == 0:
-            mean = validation_mean(q_net, validation_envs, validation_seeds)
-            log.validations.append((log.steps, mean))
+        log.timesteps = global_step + 1
+        if global_step >= config.learning_starts and log.timesteps % config.eval_frequency == 0:
+            mean = float(np.mean([episode.total_reward for episode in
+                                  run_episodes(greedy.batch, validation_envs, validation_seeds)]))
+            log.validations.append((log.timesteps, mean))
             if mean > log.best_validation:
-                log.best_validation, log.best_step = mean, log.steps
+                log.best_validation, log.best_step = mean, log.timesteps
                 best_state = {k: v.clone() for k, v in q_net.state_dict().items()}
-            if config.stop_return is not None and mean >= config.stop_return:
+            if config.stop_total_reward is not None and mean >= config.stop_total_reward:
                 break
-        if log.steps % 500 == 0:
-            bar.update(log.steps - bar.n)
-            if log.episode_returns:
-                bar.set_postfix(ret=f"{np.mean(log.episode_returns[-20:]):.0f}",
+        if log.timesteps % 500 == 0:
+            bar.update(log.timesteps - bar.n)
+            if log.total_rewards:
+                bar.set_postfix(total=f"{np.mean(log.total_rewards[-20:]):.0f}",
                                 eps=f"{epsilon:.2f}")
-    bar.update(log.steps - bar.n)
+    bar.update(log.timesteps - bar.n)
     finish_early(bar)
     for e in [env, *validation_envs]:
         e.close()
     if log.validations:
         q_net.load_state_dict(best_state)
     log.seconds = time.perf_counter() - start
-    return q_net, log
+    return greedy, log

@@ -15,12 +15,18 @@ fall below the target's entropy (0.34 for 0.05 over 23 commands).
   would have done in the states the learner visits, adds those pairs to the data and refits. It
   covers the states the learner really meets, so small mistakes do not compound.
 
-The shipped checkpoint is retrained by ``python -m sbrlib.course.shipped imitation``.
+``train(make_env, config)`` is the learner: DAgger's rounds on the expert's episodes, with
+``dagger_iterations=0`` plain behaviour cloning. Every hyperparameter is a field of
+:class:`Config`, whose defaults are the shipped network's (its recipe is in
+:mod:`sbrlib.course.registry`). The episodes are played on envs from ``make_env()``, the
+robot's gymnasium env with its sensor readings observed (``sbrlib/SelfBalancingRobot-v0``), so
+the expert and the learner see what they see when they are evaluated.
 """
 
 from __future__ import annotations
 
 import csv
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,27 +34,47 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from sbrlib.core.episode import reset_policy
+from sbrlib.core.episode import reset_policy, success
 from sbrlib.core.progress import finish_early
-from sbrlib.core.validation import require_count
+from sbrlib.core.validation import require_count, require_number
 from sbrlib.envs.actions import MOTOR_COMMANDS, nearest_action
 from sbrlib.envs.sensing import Features
+from sbrlib.learners.log import TrainingLog as BaseLog
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.networks import Net
 from sbrlib.policies.pid import Pid
-from sbrlib.worlds.robot import Robot
 
-# Hyperparameters of the shipped imitation network, all in one place.
-HIDDEN_SIZE = 32
-HIDDEN_LAYERS = 2
-LEARNING_RATE = 3e-3
-BATCH_SIZE = 256
-LABEL_SMOOTHING = 0.05  # share of the target spread evenly over all commands
-LOSS_THRESHOLD = 0.6  # stop fitting once an epoch's mean loss is below this (its floor is 0.34)
-MAX_EPOCHS = 300
-EXPERT_EPISODES = 8  # behaviour-cloning episodes driven by the expert
-DAGGER_ITERATIONS = 3  # rounds of learner-driven episodes labelled by the expert
-DAGGER_EPISODES = 4  # learner-driven episodes per round
+
+@dataclass(frozen=True)
+class Config:
+    """Every hyperparameter of one imitation run (defaults: the shipped network's).
+
+    Raises:
+        ValueError: a setting outside its range (the message names it).
+    """
+
+    seed: int = 0  # cloning episode i is seeded seed + i, DAgger round k's seed + 1000 k + i
+    init_seed: int = 0  # a new network's first weights
+    hidden_size: int = 32  # a new network's width ...
+    hidden_layers: int = 2  # ... and hidden layers
+    lr: float = 3e-3  # Adam
+    batch_size: int = 256
+    label_smoothing: float = 0.05  # share of the target spread evenly over all commands
+    loss_threshold: float = 0.6  # stop fitting once an epoch's mean loss is below this
+    max_epochs: int = 300
+    expert_episodes: int = 8  # behaviour-cloning episodes driven by the expert
+    dagger_iterations: int = 3  # rounds of learner-driven episodes labelled by the expert
+    dagger_episodes: int = 4  # learner-driven episodes per round
+
+    def __post_init__(self):
+        for name in ("seed", "init_seed", "dagger_iterations"):
+            require_count(name, getattr(self, name), least=0)
+        for name in ("hidden_size", "hidden_layers", "batch_size", "max_epochs",
+                     "expert_episodes", "dagger_episodes"):
+            require_count(name, getattr(self, name))
+        require_number("lr", self.lr, 0.0, include_low=False)
+        require_number("label_smoothing", self.label_smoothing, 0.0, 1.0, include_high=False)
+        require_number("loss_threshold", self.loss_threshold, 0.0)
 
 
 @dataclass
@@ -67,50 +93,69 @@ class LabelledStates:
                               np.concatenate([self.labels, other.labels]))
 
 
-def collect(expert, episodes: int, harder: bool = False, seed: int = 0, learner=None,
-            actions=MOTOR_COMMANDS) -> LabelledStates:
-    """Run seeded episodes and label every visited state with the expert's action index.
+@dataclass
+class TrainingLog(BaseLog):
+    """What :func:`train` did: every episode it played (the expert's, then the learner's; see
+    :class:`sbrlib.learners.log.TrainingLog`), the mean loss of every epoch of every fit, and the
+    aggregated data set."""
 
+    losses: list[float] | None = None
+    data: LabelledStates | None = None
+
+
+def collect(expert, env, episodes: int, seed: int = 0, learner=None, actions=MOTOR_COMMANDS,
+            log: BaseLog | None = None) -> LabelledStates:
+    """Run seeded episodes on ``env`` and label every visited state with the expert's action
+    index.
+
+    ``env`` is the robot's gymnasium env with the sensor readings observed
+    (``sbrlib/SelfBalancingRobot-v0``); both policies map its observation to a motor command.
     The expert drives, unless a ``learner`` policy is given (DAgger): then the learner drives and
-    the expert only labels. Episode ``i`` uses seed ``seed + i``.
+    the expert only labels. Episode ``i`` uses seed ``seed + i``; each is recorded in ``log`` if
+    one is given.
     """
-    robot, features = Robot(harder), Features()
+    features = Features()
     rows, labels = [], []
     for i in range(require_count("episodes", episodes)):
-        observation = robot.reset(np.random.default_rng(seed + i))
+        observation, _ = env.reset(seed=seed + i)
         for policy in (expert, learner, features):
             reset_policy(policy)
-        while not robot.done:
+        total, steps, terminated, truncated, info = 0.0, 0, False, False, {}
+        while not (terminated or truncated):
             rows.append(features(observation))
             expert_command = expert(observation)
             labels.append(nearest_action(actions, expert_command))
             command = expert_command if learner is None else learner(observation)
-            observation, _ = robot.step(command)
+            observation, reward, terminated, truncated, info = env.step(command)
+            total += float(reward)
+            steps += 1
+        if log is not None:
+            log.record(total, steps, success(terminated, truncated, info))
     return LabelledStates(np.array(rows, dtype=np.float32), np.array(labels, dtype=np.int64))
 
 
-def fit(net: torch.nn.Module, data: LabelledStates, lr: float = LEARNING_RATE,
-        batch_size: int = BATCH_SIZE, loss_threshold: float = LOSS_THRESHOLD,
-        max_epochs: int = MAX_EPOCHS, seed: int = 0, label_smoothing: float = LABEL_SMOOTHING,
+def fit(net: torch.nn.Module, data: LabelledStates, config: Config = Config(), *, seed: int = 0,
         log_path=None, progress: bool = False) -> list[float]:
-    """Fit ``net`` to ``data`` with a label-smoothed cross-entropy and Adam; returns the mean loss
-    of every epoch (with ``label_smoothing=0`` it is the plain NLL of the expert's commands).
+    """Fit ``net`` to ``data`` with a label-smoothed cross-entropy and Adam (``config``'s
+    ``lr``, ``batch_size``, ``label_smoothing``); returns the mean loss of every epoch (with
+    ``label_smoothing=0`` it is the plain NLL of the expert's commands).
 
-    Stops after the first epoch whose mean loss is below ``loss_threshold`` (or ``max_epochs``).
-    With ``log_path`` the losses are also written as CSV (epoch, loss), the homework's log.
+    Stops after the first epoch whose mean loss is below ``config.loss_threshold`` (or after
+    ``config.max_epochs``). ``seed`` orders the minibatches. With ``log_path`` the losses are
+    also written as CSV (epoch, loss), the homework's log.
     """
     generator = torch.Generator().manual_seed(seed)
     x, y = torch.from_numpy(data.features), torch.from_numpy(data.labels)
-    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+    optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
     # The net outputs log-probabilities; log_softmax leaves them unchanged, so this is their NLL.
-    loss_fn = torch.nn.CrossEntropyLoss(label_smoothing=label_smoothing)
+    loss_fn = torch.nn.CrossEntropyLoss(label_smoothing=config.label_smoothing)
     losses: list[float] = []
-    bar = tqdm(total=max_epochs, desc="fitting", disable=not progress)
-    for _ in range(max_epochs):
+    bar = tqdm(total=config.max_epochs, desc="fitting", disable=not progress)
+    for _ in range(config.max_epochs):
         order = torch.randperm(len(y), generator=generator)
         total = 0.0
-        for start in range(0, len(y), batch_size):
-            batch = order[start:start + batch_size]
+        for start in range(0, len(y), config.batch_size):
+            batch = order[start:start + config.batch_size]
             loss = loss_fn(net(x[batch]), y[batch])
             optimizer.zero_grad()
             loss.backward()
@@ -119,7 +164,7 @@ def fit(net: torch.nn.Module, data: LabelledStates, lr: float = LEARNING_RATE,
         losses.append(total / len(y))
         bar.update()
         bar.set_postfix(loss=f"{losses[-1]:.3f}")
-        if losses[-1] < loss_threshold:
+        if losses[-1] < config.loss_threshold:
             break
     finish_early(bar)
     if log_path is not None:
@@ -127,44 +172,38 @@ def fit(net: torch.nn.Module, data: LabelledStates, lr: float = LEARNING_RATE,
     return losses
 
 
-def new_net(seed: int = 0) -> Net:
-    """An untrained network of the shipped size, seeded."""
-    torch.manual_seed(seed)
-    return Net(Features.size, len(MOTOR_COMMANDS), HIDDEN_SIZE, HIDDEN_LAYERS)
+def train(make_env, config: Config = Config(), *, expert=None, net: torch.nn.Module | None = None,
+          progress: bool = False) -> tuple[NetworkPolicy, TrainingLog]:
+    """Behaviour cloning of ``expert`` (default the course's :class:`~sbrlib.policies.pid.Pid`),
+    then ``config.dagger_iterations`` rounds of DAgger, on an env from ``make_env()``; returns
+    (the network's greedy :class:`~sbrlib.policies.network_policies.NetworkPolicy`, log).
 
-
-def behaviour_cloning(expert=None, episodes: int = EXPERT_EPISODES, harder: bool = False,
-                      seed: int = 0, progress: bool = False, net=None, **fit_kwargs):
-    """Clone ``expert`` (default the course's Pid) from expert-driven episodes.
-
-    ``net`` is the network to train (default :func:`new_net` of ``seed``): any torch module from
-    the 4 features to log-probabilities over the 23 commands. Returns (net, data, losses).
+    ``net`` is the network to train (in place): any torch module from the 4 features to
+    log-probabilities over the 23 commands; without one a new ``Net(4, 23, config.hidden_size,
+    config.hidden_layers, seed=config.init_seed)``. Round ``k`` (from 1) runs
+    ``dagger_episodes`` learner-driven episodes from seed ``seed + 1000 k``, labels them with
+    the expert, aggregates everything and refits the same network (minibatch order seeded the
+    same way).
     """
+    start = time.perf_counter()
     expert = Pid() if expert is None else expert
-    data = collect(expert, episodes, harder, seed)
-    net = new_net(seed) if net is None else net
-    losses = fit(net, data, seed=seed, progress=progress, **fit_kwargs)
-    return net, data, losses
-
-
-def dagger(expert=None, iterations: int = DAGGER_ITERATIONS, episodes: int = DAGGER_EPISODES,
-           expert_episodes: int = EXPERT_EPISODES, harder: bool = False, seed: int = 0,
-           progress: bool = False, net=None, **fit_kwargs):
-    """Behaviour cloning, then ``iterations`` rounds of DAgger; returns (net, data, losses).
-
-    Round ``k`` runs ``episodes`` learner-driven episodes (seeds distinct from the cloning ones),
-    labels them with the expert, aggregates everything and refits the same network (``net``, as
-    for :func:`behaviour_cloning`).
-    """
-    expert = Pid() if expert is None else expert
-    net, data, losses = behaviour_cloning(expert, expert_episodes, harder, seed, progress, net,
-                                          **fit_kwargs)
-    for k in tqdm(range(iterations), desc="DAgger rounds", disable=not progress):
-        learner = NetworkPolicy(net)
-        round_seed = seed + 1000 * (k + 1)
-        data = data + collect(expert, episodes, harder, round_seed, learner=learner)
-        losses += fit(net, data, seed=round_seed, **fit_kwargs)
-    return net, data, losses
+    env = make_env()
+    if net is None:
+        net = Net(Features.size, len(MOTOR_COMMANDS), config.hidden_size, config.hidden_layers,
+                  seed=config.init_seed)
+    log = TrainingLog()
+    data = collect(expert, env, config.expert_episodes, config.seed, log=log)
+    losses = fit(net, data, config, seed=config.seed, progress=progress)
+    for k in tqdm(range(1, config.dagger_iterations + 1), desc="DAgger rounds",
+                  disable=not progress):
+        round_seed = config.seed + 1000 * k
+        data = data + collect(expert, env, config.dagger_episodes, round_seed,
+                              learner=NetworkPolicy(net), log=log)
+        losses += fit(net, data, config, seed=round_seed)
+    env.close()
+    log.losses, log.data = losses, data
+    log.seconds = time.perf_counter() - start
+    return NetworkPolicy(net), log
 
 
 def _write_loss_log(path, losses) -> None:

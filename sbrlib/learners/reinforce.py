@@ -19,10 +19,10 @@ without normalisation). Baselines (``baseline=``):
   discounted returns" of Geron's REINFORCE (the sampled action as the label: its log pi);
 - ``None``: no baseline; or a 1-D array B_t of your own.
 
-The hyperparameters below are Chapter 5's: the imitation network improved on the harder robot
-(``sbrlib/SelfBalancingRobotDiscrete-v0``, ``harder=True``, ``observation="features"``).
-Chapter 7's, for gymnasium's CartPole-v1, follow them: :data:`CARTPOLE` (what solves it, the
-shipped ``cartpole-reinforce``) and :data:`LECTURE` (the lecture's run, exactly as given).
+``train(make_env, config)`` is the learner, in one place from top to bottom; every
+hyperparameter is a field of :class:`Config`, whose defaults are Chapter 5's (the imitation
+network improved on the harder robot). The recipes of the shipped networks and Chapter 7's
+lecture run are in :mod:`sbrlib.course.registry`.
 """
 
 from __future__ import annotations
@@ -31,110 +31,60 @@ import math
 import time
 from dataclasses import dataclass
 
-import gymnasium
 import numpy as np
 import torch
 from tqdm.auto import tqdm
 
-from sbrlib.core.episode import Episode
+from sbrlib.core.episode import Episode, run_episodes
 from sbrlib.core.progress import finish_early
 from sbrlib.core.returns import discounted_returns
-from sbrlib.core.validation import require_count, require_number
-from sbrlib.envs.robot import DISCRETE_ENV_ID
+from sbrlib.core.validation import require_count, require_flag, require_number
+from sbrlib.learners.log import TrainingLog as BaseLog
+from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.networks import Net
 
-SEED = 100_000  # training episode i is seeded SEED + i; evaluations use other seeds
-GAMMA = 0.98  # the return looks ~1 / (1 - gamma) = 50 steps (1 s) ahead
-LEARNING_RATE = 6e-4  # Adam
-TEMPERATURE = 1.0  # sampling temperature of the softmax policy
-BATCH_EPISODES = 16  # episodes run side by side per gradient step
-BASELINE = "batch_mean"
-NORMALISE = True  # divide the advantages by their standard deviation
-MAX_GRAD_NORM = 1.0  # gradient clipping (None: off)
-SUCCESS_STREAK = 10  # the homework stops after this many successful episodes in a row
-MAX_EPISODES = 4000  # give up after this many training episodes
+BASELINES = ("batch_mean", "mean", None)
 
 
-def harder_robot() -> gymnasium.Env:
-    """Chapter 5's training env: the harder robot, discrete motor commands, features observed."""
-    return gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
+@dataclass(frozen=True)
+class Config:
+    """Every hyperparameter of one REINFORCE run (defaults: Chapter 5's, on the harder robot).
 
-
-def cartpole() -> gymnasium.Env:
-    """Chapter 7's first env, gymnasium's CartPole-v1 (4 numbers observed, 2 actions, +1 a step,
-    at most 500 steps)."""
-    return gymnasium.make("CartPole-v1")
-
-
-#: What solves CartPole-v1 (the shipped ``cartpole-reinforce``): ``Net(**CARTPOLE_NET)`` from
-#: torch seed 0, then ``train(net, cartpole, **CARTPOLE)``. A wider network than the lecture's,
-#: a larger step, a longer horizon (gamma 0.99: ~100 steps, 2 s, ahead) and Chapter 5's baseline;
-#: it stops after 10 episodes in a row that run to the 500-step limit.
-CARTPOLE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 32, "hidden_layers": 1}
-CARTPOLE = {"gamma": 0.99, "lr": 0.01, "batch_episodes": 10, "baseline": "batch_mean",
-            "normalise": True, "max_grad_norm": None, "success_streak": 10,
-            "max_episodes": 3000}
-#: Chapter 6's recipe for the ball chase (``sbrlib/BallChase-v0``, ``observation="relative"``):
-#: ``Net(4, 27, **CHASER_SIZES)`` and ``train(net, make_env, **CHASER_REINFORCE,
-#: success=sbrlib.envs.ballchase.caught, ...)`` with a budget; the notebook and the shipped
-#: ``ballchase-network`` train with it.
-CHASER_SIZES = {"hidden_size": 64, "hidden_layers": 2}
-CHASER_REINFORCE = {"gamma": 0.98, "lr": 3e-3, "temperature": 1.0, "batch_episodes": 16,
-                    "baseline": "batch_mean", "normalise": True, "max_grad_norm": 1.0}
-#: The lecture's run (Geron's variant of REINFORCE): 4 hidden units, 25 iterations of 5
-#: episodes, Adam with lr 0.002, Geron's normalised returns (the mean baseline, normalised) with
-#: gamma 0.95, no early stop.
-LECTURE_NET = {"in_size": 4, "out_size": 2, "hidden_size": 4, "hidden_layers": 1}
-LECTURE = {"gamma": 0.95, "lr": 0.002, "batch_episodes": 5, "baseline": "mean",
-           "normalise": True, "max_grad_norm": None, "success_streak": None, "max_episodes": 125}
-
-
-def survived(episode: Episode) -> bool:
-    """Success for balancing tasks: the episode ran to its step limit without terminating (the
-    robot's 800 steps, CartPole-v1's 500)."""
-    return not episode.terminated
-
-
-def run_episodes(net: Net, envs, seeds, generator: torch.Generator | None,
-                 temperature: float = TEMPERATURE, greedy: bool = False) -> list[Episode]:
-    """One seeded episode on each env, side by side, every action sampled from the tempered
-    policy (or, with ``greedy``, its most probable action) with one network call per step for all
-    envs still running.
-
-    With ``greedy`` the action is the one the network scores highest, so any network scoring the
-    actions will do: a :class:`~sbrlib.policies.networks.Net` (its most probable action, whatever
-    the temperature) or a :class:`~sbrlib.policies.networks.QNet` (its largest Q-value; DQN's
-    validation episodes run here); ``generator`` is then not used and may be None.
-
-    Returns one :class:`~sbrlib.core.episode.Episode` per env: observations float32 (T+1, in_size),
-    action indices int64 (T,), rewards float (T,).
+    Raises:
+        ValueError: a setting outside its range (the message names it).
     """
-    seen = [[env.reset(seed=int(seed))[0]] for env, seed in zip(envs, seeds, strict=True)]
-    actions: list[list[int]] = [[] for _ in envs]
-    rewards: list[list[float]] = [[] for _ in envs]
-    terminated = [False] * len(envs)
-    running = list(range(len(envs)))
-    while running:
-        inputs = torch.from_numpy(np.stack([seen[i][-1] for i in running]).astype(np.float32))
-        with torch.no_grad():
-            if greedy:  # softmax and temperature keep the order of the scores
-                chosen = net(inputs).argmax(dim=1).tolist()
-            else:
-                chosen = torch.multinomial(net.log_probabilities(inputs, temperature).exp(), 1,
-                                           generator=generator)[:, 0].tolist()
-        still = []
-        for i, action in zip(running, chosen, strict=True):
-            observation, reward, terminated[i], truncated, _ = envs[i].step(action)
-            seen[i].append(observation)
-            actions[i].append(action)
-            rewards[i].append(float(reward))
-            if not (terminated[i] or truncated):
-                still.append(i)
-        running = still
-    return [Episode(observations=np.array(obs, dtype=np.float32),
-                    actions=np.array(acts, dtype=np.int64), rewards=np.array(rews),
-                    terminated=bool(ended))
-            for obs, acts, rews, ended in zip(seen, actions, rewards, terminated, strict=True)]
+
+    seed: int = 100_000  # training episode i is seeded seed + i; the action sampling too
+    gamma: float = 0.98  # the return looks ~1 / (1 - gamma) = 50 steps (1 s) ahead
+    lr: float = 6e-4  # Adam's step size, alpha
+    temperature: float = 1.0  # sampling temperature of the softmax policy
+    batch_episodes: int = 16  # episodes run side by side per gradient step
+    baseline: str | None = "batch_mean"  # "batch_mean", "mean" or None (module docstring)
+    normalise: bool = True  # divide the advantages by their standard deviation
+    max_grad_norm: float | None = 1.0  # gradient clipping (None: off)
+    greedy: bool = False  # act greedily instead of sampling (the homework's loop)
+    success_streak: int | None = 10  # stop after this many successes in a row (None: never)
+    max_episodes: int = 4000  # give up (or, without a streak, stop) after this many episodes
+    hidden_size: int = 32  # a new network's width (when train is given no network) ...
+    hidden_layers: int = 1  # ... and hidden layers ...
+    init_seed: int = 0  # ... and the seed of its first weights
+
+    def __post_init__(self):
+        require_count("seed", self.seed, least=0)
+        require_number("gamma", self.gamma, 0.0, 1.0, include_high=False)
+        require_number("lr", self.lr, 0.0, include_low=False)
+        require_number("temperature", self.temperature, 0.0, include_low=False)
+        for name in ("batch_episodes", "max_episodes", "hidden_size", "hidden_layers"):
+            require_count(name, getattr(self, name))
+        require_count("init_seed", self.init_seed, least=0)
+        if self.baseline not in BASELINES:
+            raise ValueError(f"baseline must be one of {BASELINES}, got {self.baseline!r}")
+        require_flag("normalise", self.normalise)
+        require_flag("greedy", self.greedy)
+        if self.max_grad_norm is not None:
+            require_number("max_grad_norm", self.max_grad_norm, 0.0, include_low=False)
+        if self.success_streak is not None:
+            require_count("success_streak", self.success_streak)
 
 
 def batch_mean_returns(episodes, gamma: float) -> np.ndarray:
@@ -149,9 +99,8 @@ def batch_mean_returns(episodes, gamma: float) -> np.ndarray:
 
 
 def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: float, *,
-                   baseline=BASELINE, normalise: bool = NORMALISE,
-                   temperature: float = TEMPERATURE,
-                   max_grad_norm: float | None = MAX_GRAD_NORM) -> float:
+                   baseline="batch_mean", normalise: bool = True, temperature: float = 1.0,
+                   max_grad_norm: float | None = 1.0) -> float:
     """One REINFORCE step over a batch: theta += alpha * mean_t A_t grad log pi(a_t | s_t).
 
     A baseline B_t may depend on the step but not on the action without biasing the gradient,
@@ -231,64 +180,73 @@ def _baseline_per_step(baseline, episodes, returns, gamma: float) -> np.ndarray:
 
 
 @dataclass
-class TrainingLog:
-    """What :func:`train` did: every episode's length and undiscounted return (in seed order),
-    the seconds it took, and whether it reached its success streak."""
+class TrainingLog(BaseLog):
+    """What :func:`train` did (see :class:`sbrlib.learners.log.TrainingLog`), and whether it
+    reached its success streak."""
 
-    lengths: list[int]
-    returns: list[float]
-    seconds: float
-    solved: bool
-
-    @property
-    def episodes(self) -> int:
-        return len(self.lengths)
+    solved: bool = False
 
 
-def train(net: Net, make_env=harder_robot, *, seed: int = SEED, gamma: float = GAMMA,
-          lr: float = LEARNING_RATE, temperature: float = TEMPERATURE,
-          batch_episodes: int = BATCH_EPISODES, baseline=BASELINE, normalise: bool = NORMALISE,
-          max_grad_norm: float | None = MAX_GRAD_NORM, greedy: bool = False, success=survived,
-          success_streak: int | None = SUCCESS_STREAK, max_episodes: int = MAX_EPISODES,
-          progress: bool = True) -> TrainingLog:
-    """REINFORCE on envs from ``make_env()`` until ``success_streak`` successes in a row, or
-    for ``max_episodes`` episodes.
+def sampled_actions(net: Net, temperature: float, generator: torch.Generator):
+    """``act(observations (k, in_size)) -> k action indices`` drawn from the tempered policy,
+    one forward pass for all k (for :func:`sbrlib.core.episode.run_episodes`)."""
+    def act(observations: np.ndarray) -> list[int]:
+        inputs = torch.from_numpy(observations.astype(np.float32))
+        with torch.no_grad():
+            probabilities = net.log_probabilities(inputs, temperature).exp()
+        return torch.multinomial(probabilities, 1, generator=generator)[:, 0].tolist()
+    return act
+
+
+def train(make_env, config: Config = Config(), *, net: Net | None = None,
+          progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
+    """REINFORCE on envs from ``make_env()`` until ``config.success_streak`` successes in a row,
+    or for ``config.max_episodes`` episodes; returns (the greedy policy of the network, log).
+
+    ``make_env()`` returns a gymnasium env with ``Discrete`` actions and a flat float
+    observation. ``net`` is the network to improve (in place); without one a new
+    ``Net(observation size, actions, config.hidden_size, config.hidden_layers,
+    seed=config.init_seed)`` is trained.
 
     Episodes run in batches of ``batch_episodes`` side by side, episode ``i`` seeded
     ``seed + i``; the action sampling is seeded with ``seed`` too, so a run is reproducible on one
     machine. ``greedy`` takes the most probable action instead of sampling one (the homework's
-    loop; its gradient is then not the policy gradient, see Chapter 5). ``success(episode)``
-    judges an episode (default :func:`survived`). The streak counts episodes in seed order, so
-    it may span two batches; training stops at the end of the batch in which it is reached, or
-    after ``max_episodes`` (rounded up to whole batches). ``success_streak=None`` never stops
-    early: a fixed budget of ``max_episodes``, and ``solved`` stays False. The progress bar shows
-    the mean length of the last 100 episodes and the current streak.
+    loop; its gradient is then not the policy gradient, see Chapter 5). An episode's success is
+    its env's (:func:`sbrlib.core.episode.success`: the robot balanced, the ball was caught,
+    CartPole-v1 ran its 500 steps). The streak counts episodes in seed order, so it may span two
+    batches; training stops at the end of the batch in which it is reached, or after
+    ``max_episodes`` (rounded up to whole batches). ``success_streak=None`` never stops early: a
+    fixed budget of ``max_episodes``, and ``solved`` stays False. The progress bar shows the mean
+    length of the last 100 episodes and the current streak.
     """
-    batch_episodes = require_count("batch_episodes", batch_episodes)
-    if success_streak is not None:
-        success_streak = require_count("success_streak", success_streak)
-    target = math.inf if success_streak is None else success_streak
-    max_episodes = require_count("max_episodes", max_episodes)
-    generator = torch.Generator().manual_seed(seed)
-    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
-    envs = [make_env() for _ in range(batch_episodes)]
-    log = TrainingLog([], [], 0.0, solved=False)
-    streak = 0
     start = time.perf_counter()
-    bar = tqdm(total=max_episodes, desc="REINFORCE", disable=not progress)
-    while log.episodes < max_episodes and streak < target:
-        seeds = range(seed + log.episodes, seed + log.episodes + batch_episodes)
-        batch = run_episodes(net, envs, seeds, generator, temperature, greedy)
+    envs = [make_env() for _ in range(config.batch_episodes)]
+    if net is None:
+        net = Net(envs[0].observation_space.shape[0], int(envs[0].action_space.n),
+                  config.hidden_size, config.hidden_layers, seed=config.init_seed)
+    policy = GreedyPolicy(net)
+    generator = torch.Generator().manual_seed(config.seed)
+    act = policy.batch if config.greedy else sampled_actions(net, config.temperature, generator)
+    optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
+    target = math.inf if config.success_streak is None else config.success_streak
+    log = TrainingLog()
+    streak = 0
+    bar = tqdm(total=config.max_episodes, desc="REINFORCE", disable=not progress)
+    while log.episodes < config.max_episodes and streak < target:
+        first = config.seed + log.episodes
+        batch = run_episodes(act, envs, range(first, first + config.batch_episodes))
         for episode in batch:
-            log.lengths.append(episode.steps)
-            log.returns.append(episode.total_reward)
-            streak = streak + 1 if success(episode) else 0
+            log.record(episode.total_reward, episode.steps, episode.success)
+            streak = streak + 1 if episode.success else 0
         bar.update(len(batch))
         bar.set_postfix(length=f"{np.mean(log.lengths[-100:]):.0f}", streak=streak)
         if streak < target:
-            reinforce_step(net, optimizer, batch, gamma, baseline=baseline, normalise=normalise,
-                           temperature=temperature, max_grad_norm=max_grad_norm)
+            reinforce_step(net, optimizer, batch, config.gamma, baseline=config.baseline,
+                           normalise=config.normalise, temperature=config.temperature,
+                           max_grad_norm=config.max_grad_norm)
     finish_early(bar)
+    for env in envs:
+        env.close()
     log.seconds = time.perf_counter() - start
     log.solved = streak >= target
-    return log
+    return policy, log

@@ -62,7 +62,7 @@ def collect(policy, rows: int = ROWS, seed: int = SEED, moving_ball: bool = Fals
         episode = run_env_episode(policy, env, seed + i)
         starts.append(episode.observations[0])
         steps.append(episode.steps)
-        caught.append(episode.terminated)
+        caught.append(episode.success)
     return Dataset(np.array(starts, dtype=float), np.array(steps), np.array(caught),
                    np.arange(seed, seed + rows))
 

@@ -59,6 +59,10 @@ class NetworkPolicy:
         """Forget the episode so far (the features' memory)."""
         self.features.reset()
 
+    def save(self, path) -> None:
+        """Write the network's checkpoint to ``path`` (``net.save``)."""
+        self.net.save(path)
+
     def __call__(self, observation) -> float:
         inputs = torch.from_numpy(self.features(observation))
         with torch.no_grad():
@@ -92,9 +96,9 @@ def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None
 class GreedyPolicy:
     """``policy(observation) -> action index``: the action a network scores highest, on a
     gymnasium env with ``Discrete`` actions. For a :class:`~sbrlib.policies.networks.QNet` that is
-    argmax_a Q(s, a), for a :class:`~sbrlib.policies.networks.Net` its most probable action; the
-    same choice as :func:`sbrlib.learners.reinforce.run_episodes` with ``greedy=True``. It has no
-    memory.
+    argmax_a Q(s, a), for a :class:`~sbrlib.policies.networks.Net` its most probable action. It
+    has no memory; :meth:`batch` chooses for many observations at once, with one forward pass
+    (:func:`sbrlib.core.episode.run_episodes` plays episodes side by side with it).
 
     The network scores ``view(observation)``, a float vector of ``net.in_size`` numbers;
     ``view`` (default: the observation itself) lets a network trained on one observation drive an
@@ -118,3 +122,18 @@ class GreedyPolicy:
                              f"shape {tuple(inputs.shape)}")
         with torch.no_grad():  # as a batch of one, like the batched episodes
             return int(torch.argmax(self.net(inputs[None])[0]))
+
+    def batch(self, observations) -> list[int]:
+        """The action indices for observations stacked into an array (k, ...), one forward pass
+        for all k; the same choices as k calls."""
+        seen = observations if self.view is None else [self.view(o) for o in observations]
+        inputs = torch.as_tensor(np.asarray(seen, dtype=np.float32))
+        if inputs.ndim != 2 or inputs.shape[1] != self.in_size:
+            raise ValueError(f"this policy reads observations of {self.in_size} numbers, got a "
+                             f"batch of shape {tuple(inputs.shape)}")
+        with torch.no_grad():
+            return self.net(inputs).argmax(dim=1).tolist()
+
+    def save(self, path) -> None:
+        """Write the network's checkpoint to ``path`` (``net.save``)."""
+        self.net.save(path)

@@ -6,6 +6,10 @@ A network maps inputs of shape (batch, in_size), or one input of shape (in_size,
 state dicts written by :meth:`MLP.save`; reading one refuses, with a ``ValueError`` that names the
 file and what is wrong, anything that is not a complete checkpoint of finite weights of the
 expected sizes, before a single weight is changed.
+
+Seeding: ``Net(..., seed=s)`` draws its first weights from torch's generator seeded with ``s``
+without touching the global generator (the course's one way to seed a network); without
+``seed`` they come from the global generator, as for any torch module.
 """
 
 from __future__ import annotations
@@ -27,27 +31,38 @@ class MLP(nn.Module):
     """in_size -> hidden_layers x (Linear, ReLU) of hidden_size -> Linear to out_size.
 
     Subclasses may append an output module without weights (``output``, e.g. a log-softmax).
+    ``seed`` (an integer >= 0, or None) seeds the first weights; see the module docstring.
 
     Raises:
-        ValueError: a size that is not a positive integer (out_size at least 2).
+        ValueError: a size that is not a positive integer (out_size at least 2), or a bad seed.
     """
 
     output: type[nn.Module] | None = None
 
-    def __init__(self, in_size: int, out_size: int, hidden_size: int = 64, hidden_layers: int = 2):
+    def __init__(self, in_size: int, out_size: int, hidden_size: int = 64, hidden_layers: int = 2,
+                 *, seed: int | None = None):
         super().__init__()
         self.in_size = require_count("in_size", in_size)
         self.out_size = require_count("out_size", out_size, least=2)
         self.hidden_size = require_count("hidden_size", hidden_size)
         self.hidden_layers = require_count("hidden_layers", hidden_layers)
-        widths = [in_size] + [hidden_size] * hidden_layers
+        if seed is None:
+            self.layers = self._new_layers()
+        else:
+            with torch.random.fork_rng(devices=[]):
+                torch.manual_seed(require_count("seed", seed, least=0))
+                self.layers = self._new_layers()
+
+    def _new_layers(self) -> nn.Sequential:
+        """The layers, their first weights drawn from torch's global generator."""
+        widths = [self.in_size] + [self.hidden_size] * self.hidden_layers
         layers: list[nn.Module] = []
         for width_in, width_out in zip(widths[:-1], widths[1:], strict=True):
             layers += [nn.Linear(width_in, width_out), nn.ReLU()]
-        layers.append(nn.Linear(hidden_size, out_size))
+        layers.append(nn.Linear(self.hidden_size, self.out_size))
         if self.output is not None:
             layers.append(self.output(dim=-1))
-        self.layers = nn.Sequential(*layers)
+        return nn.Sequential(*layers)
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
         return self.layers(inputs)

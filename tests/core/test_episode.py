@@ -1,12 +1,12 @@
-"""The shared episode record (lengths, totals, discounted returns) and the one recorded episode of
-any gymnasium env."""
+"""The shared episode record (lengths, totals, discounted returns, success), the recorded episode
+of any gymnasium env, episodes played side by side, and the one evaluate."""
 
 import gymnasium
 import numpy as np
 import pytest
 
 import sbrlib  # noqa: F401  (registers the envs)
-from sbrlib.core.episode import Episode, run_env_episode
+from sbrlib.core.episode import Episode, evaluate, run_env_episode, run_episodes, success
 from sbrlib.envs.robot import DISCRETE_ENV_ID
 from sbrlib.envs.robot_episode import run_episode
 
@@ -86,3 +86,100 @@ def test_run_env_episode_on_the_robot_env_is_run_episode():
     np.testing.assert_array_equal(episode.rewards, robot.rewards)
     np.testing.assert_array_equal(episode.observations, robot.observations.astype(np.float32))
     assert len(episode.frames) == episode.steps + 1 and episode.frames[0].shape == (200, 400, 3)
+
+
+def test_success_is_the_envs_word_else_a_run_to_the_step_limit():
+    assert success(False, True, {"is_success": False}) is False  # the env's word wins
+    assert success(True, False, {"is_success": True}) is True
+    assert success(False, True, {}) is True  # CartPole-v1: 500 steps up
+    assert success(True, False, {}) is False  # the pole fell
+    assert success(True, True, {}) is False
+
+
+class Pushes:
+    """CartPole-v1: push right if the pole leans right, else left (balances some episodes)."""
+
+    resets = 0
+
+    def reset(self):
+        self.resets += 1
+
+    def __call__(self, observation):
+        return int(observation[2] + 0.5 * observation[3] > 0)
+
+
+def test_evaluate_agrees_with_episodes_played_one_by_one():
+    policy, env, seeds = Pushes(), gymnasium.make("CartPole-v1"), range(20, 30)
+    one_by_one = [run_env_episode(policy, env, seed) for seed in seeds]
+    scores = evaluate(policy, "CartPole-v1", seeds)
+    assert policy.resets == 20  # reset before every episode, both ways
+    assert scores.seeds.tolist() == list(seeds) and scores.episodes == 10
+    assert scores.lengths.tolist() == [e.steps for e in one_by_one]
+    assert scores.total_rewards.tolist() == [e.total_reward for e in one_by_one]
+    assert scores.successes.tolist() == [e.steps == 500 for e in one_by_one]
+    assert scores.success_count == sum(e.success for e in one_by_one)
+    assert scores.success_rate == scores.success_count / 10
+    assert scores.mean_total_reward == pytest.approx(np.mean([e.steps for e in one_by_one]))
+
+
+def test_evaluate_counts_the_robots_balanced_episodes_and_the_caught_balls():
+    from sbrlib.policies.pid import Pid
+
+    robot = evaluate(Pid(), "sbrlib/SelfBalancingRobot-v0", range(3))
+    assert robot.success_count == 3 and robot.lengths.tolist() == [800] * 3
+    assert robot.total_rewards.tolist() == [800.0] * 3  # 1 for each step up
+    still = evaluate(lambda observation: 0.0, "sbrlib/SelfBalancingRobot-v0", range(3))
+    assert still.success_count == 0 and still.first_seed() is None
+    assert still.first_seed(success=False) == 0
+    # the ball chase's env kwargs pass through; standing still catches no ball in 20 steps
+    chase = evaluate(lambda observation: 13, "sbrlib/BallChase-v0", [5], moving_ball=True,
+                     max_episode_steps=20)
+    assert chase.success_count == 0 and chase.lengths.tolist() == [20]
+    assert chase.total_rewards[0] == pytest.approx(-0.2)
+
+
+@pytest.mark.parametrize("seeds, message", [([], "at least one seed"),
+                                            ([1, -1], "seed must be an integer >= 0"),
+                                            ([1.5], "seed must be an integer >= 0")])
+def test_evaluate_refuses_bad_seeds(seeds, message):
+    with pytest.raises(ValueError, match=message):
+        evaluate(Pushes(), "CartPole-v1", seeds)
+
+
+def test_episodes_side_by_side_are_the_episodes_played_one_by_one():
+    policy, seeds = Pushes(), [3, 4, 5, 6]
+    envs = [gymnasium.make("CartPole-v1") for _ in seeds]
+    calls = []
+
+    def act(observations):
+        calls.append(len(observations))
+        return [policy(o) for o in observations]
+
+    together = run_episodes(act, envs, seeds)
+    alone = [run_env_episode(policy, envs[0], seed) for seed in seeds]
+    assert together == alone  # every observation, action, reward and ending
+    longest = max(e.steps for e in alone)
+    assert len(calls) == longest and calls[0] == 4  # one call a step, for those still running
+    assert calls == [sum(e.steps > t for e in alone) for t in range(longest)]
+    with pytest.raises(ValueError, match="one seed per env"):
+        run_episodes(act, envs, seeds[:2])
+    with pytest.raises(ValueError, match="returned 1 actions for 4"):
+        run_episodes(lambda observations: [0], envs, seeds)
+
+
+def test_a_batch_policy_is_scored_side_by_side_with_the_same_episodes(monkeypatch):
+    from sbrlib.core import episode
+    from sbrlib.policies.network_policies import GreedyPolicy
+    from sbrlib.policies.networks import QNet
+
+    monkeypatch.setattr(episode, "SIDE_BY_SIDE", 4)  # 10 seeds: chunks of 4, 4 and 2
+    greedy = GreedyPolicy(QNet(4, 2, hidden_size=8, hidden_layers=1, seed=5))
+    calls = []
+    batch = greedy.batch
+    greedy.batch = lambda observations: calls.append(len(observations)) or batch(observations)
+    together = evaluate(greedy, "CartPole-v1", range(40, 50))
+    one_by_one = evaluate(lambda observation: greedy(observation), "CartPole-v1",
+                          range(40, 50))
+    assert calls and max(calls) == 4  # it did play side by side, four at a time
+    for field_ in ("seeds", "total_rewards", "lengths", "successes"):
+        np.testing.assert_array_equal(getattr(together, field_), getattr(one_by_one, field_))

@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-import sbrlib
 from sbrlib.envs.ballchase import ENV_ID, BallChaseEnv, relative_view
 from sbrlib.worlds.omni import ACTIONS
 
@@ -44,10 +43,10 @@ def test_spaces_and_types():
     np.testing.assert_allclose(env.observation_space.high, [2, 2, math.pi, 2, 2, 0.7, 0.7],
                                rtol=1e-6)
     observation, info = env.reset(seed=0)
-    assert env.observation_space.contains(observation) and info == {"caught": False}
+    assert env.observation_space.contains(observation) and info == {}
     observation, reward, terminated, truncated, info = env.step(STILL)
     assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
-    assert reward == -0.01 and info == {"caught": False}
+    assert reward == -0.01 and info == {"is_success": False}
     relative = make(observation="relative")
     assert relative.observation_space.shape == (4,)
     np.testing.assert_allclose(relative.observation_space.high, [4 * math.sqrt(2)] * 2 + [0.7] * 2,
@@ -69,7 +68,7 @@ def test_catch_pays_10_terminates_and_sets_info_caught_once():
     results = [env.step(FORWARD) for _ in range(3)]
     assert [r[1] for r in results] == [-0.01, -0.01, 10.0]
     assert [r[2] for r in results] == [False, False, True]
-    assert [r[4]["caught"] for r in results] == [False, False, True]
+    assert [r[4]["is_success"] for r in results] == [False, False, True]
     assert not any(r[3] for r in results)
 
 
@@ -197,16 +196,6 @@ def test_render_gives_a_top_view_frame():
     assert plain.render() is None
 
 
-def test_catches_counts_seeded_catches():
-    from sbrlib.envs.ballchase import catches
-
-    assert catches(lambda observation: STILL, episodes=2) == 0
-    policy = sbrlib.load_policy("ballchase-fixed")
-    assert catches(policy, episodes=3, seed=0) == 3
-    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
-        catches(policy, episodes=0)
-
-
 def test_the_position_observation_is_the_robots_x_y_only():
     env, full = make(observation="position"), make()
     assert env.observation_space.shape == (2,)
@@ -214,16 +203,14 @@ def test_the_position_observation_is_the_robots_x_y_only():
     np.testing.assert_array_equal(observation, full.reset(seed=3)[0][:2])
 
 
-def test_episode_figures_of_two_hand_made_episodes():
-    from sbrlib.core.episode import Episode
-    from sbrlib.envs.ballchase import REPORT_TESTS, episode_figures
+def test_report_figures_of_two_hand_made_episodes():
+    from sbrlib.core.episode import Evaluation
+    from sbrlib.envs.ballchase import REPORT_TESTS, report_figures
 
-    catch = Episode(observations=np.zeros((3, 7)), actions=np.array([11, 11]),
-                    rewards=np.array([1.0, 2.0]), terminated=True)
-    miss = Episode(observations=np.zeros((2, 7)), actions=np.array([0]),
-                   rewards=np.array([-1.0]), terminated=False)
-    # returns 3 and -1: mean 1, population std 2; one catch; 1.5 steps on average
-    assert episode_figures([catch, miss]) == {"mean": 1.0, "std": 2.0, "max": 3.0,
-                                              "worst": -1.0, "caught of 50": 1,
-                                              "mean steps": 1.5}
-    assert REPORT_TESTS["Q1"].keys() == episode_figures([catch]).keys()
+    # a catch with rewards 1 and 2, a miss with -1: totals 3 and -1, mean 1, population std 2;
+    # one catch; 1.5 steps on average
+    scores = Evaluation(seeds=np.array([0, 1]), total_rewards=np.array([3.0, -1.0]),
+                        lengths=np.array([2, 1]), successes=np.array([True, False]))
+    assert report_figures(scores) == {"mean": 1.0, "std": 2.0, "max": 3.0, "worst": -1.0,
+                                      "caught of 50": 1, "mean steps": 1.5}
+    assert REPORT_TESTS["Q1"].keys() == report_figures(scores).keys()

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+import sbrlib
 from sbrlib.envs.homework import CartPole
 
 
@@ -49,3 +50,9 @@ def test_flags_and_actions_must_be_what_they_say():
         sbr.step(True)
     with pytest.raises(ValueError, match="rendering must be True or False"):
         CartPole(rendering=1)
+
+
+def test_cartpole_is_the_homeworks_name_for_the_homework_robot():
+    from sbrlib.envs.homework import HomeworkRobot
+
+    assert CartPole is HomeworkRobot and sbrlib.CartPole is sbrlib.HomeworkRobot

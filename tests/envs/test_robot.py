@@ -205,3 +205,17 @@ def test_discrete_env_is_seeded_like_the_robot():
 def test_a_bad_render_mode_is_refused_through_make(env_id):
     with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
         gymnasium.make(env_id, render_mode="video")
+
+
+def test_info_says_success_on_the_last_step_of_a_balanced_episode_only():
+    from sbrlib.policies.pid import Pid
+
+    env = gymnasium.make("sbrlib/SelfBalancingRobot-v0")
+    for policy, balances in ((Pid(), True), (lambda observation: 0.0, False)):
+        observation, _ = env.reset(seed=4)
+        infos, terminated, truncated = [], False, False
+        while not (terminated or truncated):
+            observation, _, terminated, truncated, info = env.step(policy(observation))
+            infos.append(info["is_success"])
+        assert infos[-1] is balances and not any(infos[:-1])
+        assert truncated is balances and terminated is not balances

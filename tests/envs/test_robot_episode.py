@@ -1,13 +1,13 @@
-"""Running policies on the robot: recorded episodes, success counts, seeds shared with CartPole and
-the env."""
+"""The robot's recorded episode: falls, frames, success, and seeds shared with the homework's
+robot and the env."""
 
 import gymnasium
 import numpy as np
 import pytest
 
 import sbrlib  # noqa: F401  (registers the env)
-from sbrlib.envs.homework import CartPole
-from sbrlib.envs.robot_episode import evaluate, run_episode
+from sbrlib.envs.homework import HomeworkRobot
+from sbrlib.envs.robot_episode import run_episode
 from sbrlib.policies.pid import Pid
 
 
@@ -25,32 +25,17 @@ def test_run_episode_records_a_fall():
     assert episode.terminated and episode.rewards.tolist() == [1.0] * (episode.steps - 1) + [0.0]
 
 
-def test_seeds_match_cartpole_and_the_gym_env():
+def test_seeds_match_the_homework_robot_and_the_gym_env():
     first = run_episode(still, seed=11).observations[0]
-    np.testing.assert_array_equal(first, CartPole().reset(seed=11))
+    np.testing.assert_array_equal(first, HomeworkRobot().reset(seed=11))
     env_first, _ = gymnasium.make("sbrlib/SelfBalancingRobot-v0").reset(seed=11)
     np.testing.assert_array_equal(first.astype(np.float32), env_first)
 
 
-def test_evaluate_counts_balanced_episodes_and_resets_the_policy():
-    class CountingPid(Pid):
-        resets = 0
-
-        def reset(self):
-            CountingPid.resets += 1
-            super().reset()
-
-    assert evaluate(CountingPid(), episodes=3, seed=0) == 3
-    assert CountingPid.resets == 3
-    assert evaluate(still, episodes=3) == 0
+def test_a_recorded_episode_succeeds_when_the_robot_balances():
     full = run_episode(Pid(), seed=1)
-    assert full.balanced and full.steps == 800
-
-
-@pytest.mark.parametrize("bad", [0, -1, 2.5, True])
-def test_evaluate_needs_a_positive_episode_count(bad):
-    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
-        evaluate(still, episodes=bad)
+    assert full.balanced and full.success and full.steps == 800
+    assert not run_episode(still, seed=1).success
 
 
 def test_a_policy_that_answers_a_bool_is_refused():

@@ -9,19 +9,15 @@ import pytest
 import torch
 from gymnasium import spaces
 
-from sbrlib.core.episode import run_env_episode
 from sbrlib.learners.dqn import (
-    CARTPOLE,
-    ROBOT,
     Batch,
     Config,
     ReplayBuffer,
+    checked,
     dqn_loss,
     linear_schedule,
-    make_env,
     td_target,
     train,
-    validation_mean,
 )
 from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.networks import QNet
@@ -64,7 +60,8 @@ def test_epsilon_schedule_values():
     assert linear_schedule(1.0, 0.05, 1000, 500) == pytest.approx(0.525)
     assert linear_schedule(1.0, 0.05, 1000, 1000) == pytest.approx(0.05)
     assert linear_schedule(1.0, 0.05, 1000, 5000) == 0.05
-    # CARTPOLE: 1.0 -> 0.04 over 0.16 * 50_000 = 8000 steps; halfway 0.52
+    # the defaults: 1.0 -> 0.04 over 0.16 * 50_000 = 8000 steps; halfway 0.52
+    CARTPOLE = Config()
     duration = CARTPOLE.exploration_fraction * CARTPOLE.total_timesteps
     assert linear_schedule(CARTPOLE.start_e, CARTPOLE.end_e, duration, 4000) == \
         pytest.approx(0.52)
@@ -99,12 +96,12 @@ def test_replay_buffer_keeps_the_last_transitions_and_samples_among_them():
     ({"buffer_size": 10, "batch_size": 64}, "at least one batch"),
     ({"batch_size": 0}, "batch_size must be an integer >= 1"),
     ({"total_timesteps": 2.5}, "total_timesteps must be an integer"),
-    ({"learning_rate": 0.0}, "learning_rate must be a finite number > 0"),
+    ({"lr": 0.0}, "lr must be a finite number > 0"),
     ({"end_e": 0.5, "start_e": 0.2}, r"end_e must be a finite number in \[0, 0.2\]"),
     ({"exploration_fraction": 0.0}, "exploration_fraction"),
     ({"target_network": "no"}, "target_network must be True or False"),
-    ({"stop_return": float("nan")}, "stop_return"),
-    ({"env_kwargs": None}, "env_kwargs a dict"),
+    ({"stop_total_reward": float("nan")}, "stop_total_reward"),
+    ({"init_seed": -1}, "init_seed must be an integer >= 0"),
 ])
 def test_bad_hyperparameters_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
@@ -112,9 +109,12 @@ def test_bad_hyperparameters_are_refused(kwargs, message):
 
 
 def test_envs_dqn_cannot_learn_are_refused():
+    with pytest.raises(ValueError, match="Discrete actions; sbrlib/SelfBalancingRobot-v0 has"):
+        checked(gymnasium.make("sbrlib/SelfBalancingRobot-v0"))
     with pytest.raises(ValueError, match="Discrete actions"):
-        make_env(Config(env_id="sbrlib/SelfBalancingRobot-v0"))
-    assert make_env(ROBOT).observation_space.shape == (4,)  # the features, not the sensors
+        train(lambda: gymnasium.make("Pendulum-v1"), progress=False)
+    features = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", observation="features")
+    assert checked(features) is features
 
 
 class _Chain(gymnasium.Env):
@@ -136,49 +136,48 @@ class _Chain(gymnasium.Env):
 
 
 gymnasium.register("sbrlib-test/Chain-v0", entry_point=_Chain)
-CHAIN = Config(env_id="sbrlib-test/Chain-v0", seed=7, total_timesteps=700, learning_rate=1e-2,
+CHAIN = Config(seed=7, init_seed=7, total_timesteps=700, lr=1e-2,
                buffer_size=1000, learning_starts=100, train_frequency=2, gradient_steps=1,
                target_network_frequency=20, batch_size=32, exploration_fraction=0.5,
                end_e=0.2, hidden_size=16, hidden_layers=1, eval_frequency=350, eval_episodes=2,
-               stop_return=None)
+               stop_total_reward=None)
+
+
+def chain():
+    return gymnasium.make("sbrlib-test/Chain-v0")
 
 
 def test_dqn_learns_the_chains_true_q_values():
-    q_net, log = train(CHAIN, progress=False)
+    policy, log = train(chain, CHAIN, progress=False)
+    assert isinstance(policy, GreedyPolicy) and policy(np.ones(1, dtype=np.float32)) == 1
     with torch.no_grad():
-        q = q_net(torch.tensor([[0.0], [1.0]]))
+        q = policy.net(torch.tensor([[0.0], [1.0]]))
     torch.testing.assert_close(q, torch.tensor([[0.9, 0.9], [0.0, 1.0]]), atol=0.1, rtol=0)
-    assert log.steps == 700 and [s for s, _ in log.validations] == [350, 700]
+    assert log.timesteps == 700 and [s for s, _ in log.validations] == [350, 700]
     assert log.episode_end_steps[:3] == [2, 4, 6] and log.best_validation == 1.0
+    assert log.episodes == 350 and log.lengths[:3] == [2, 2, 2] and log.steps == 700
+    assert log.successes == [False] * 350  # the chain defines no success, and never runs long
 
 
-def test_training_stops_once_the_validation_mean_reaches_stop_return():
-    q_net, log = train(dataclasses.replace(CHAIN, stop_return=1.0, eval_frequency=100,
-                                           total_timesteps=5000), progress=False)
-    assert log.validations[-1][1] == 1.0 and log.steps == log.validations[-1][0] < 5000
-    assert log.best_step == log.steps and log.best_validation == 1.0
+def test_training_stops_once_the_validation_mean_reaches_stop_total_reward():
+    _, log = train(chain, dataclasses.replace(CHAIN, stop_total_reward=1.0, eval_frequency=100,
+                                              total_timesteps=5000), progress=False)
+    assert log.validations[-1][1] == 1.0 and log.timesteps == log.validations[-1][0] < 5000
+    assert log.best_step == log.timesteps and log.best_validation == 1.0
 
 
 def test_training_is_reproducible_with_its_seed():
     short = dataclasses.replace(CHAIN, total_timesteps=150)
-    first, _ = train(short, progress=False)
-    second, _ = train(short, progress=False)
-    other, _ = train(dataclasses.replace(short, seed=8), progress=False)
-    assert first.same_weights(second) and not first.same_weights(other)
+    first, _ = train(chain, short, progress=False)
+    second, _ = train(chain, short, progress=False)
+    other, _ = train(chain, dataclasses.replace(short, seed=8), progress=False)
+    other_start, _ = train(chain, dataclasses.replace(short, init_seed=8), progress=False)
+    assert first.net.same_weights(second.net) and not first.net.same_weights(other.net)
+    assert not first.net.same_weights(other_start.net)
 
 
 def test_the_ablation_without_a_target_network_takes_targets_from_the_q_network():
     short = dataclasses.replace(CHAIN, total_timesteps=300)
-    with_target, _ = train(short, progress=False)
-    without, _ = train(dataclasses.replace(short, target_network=False), progress=False)
-    assert not with_target.same_weights(without)
-
-
-def test_side_by_side_validation_plays_the_episodes_run_env_episode_plays():
-    torch.manual_seed(0)
-    net = QNet(4, 2, hidden_size=8, hidden_layers=1)
-    seeds = [5, 6, 7]
-    together = validation_mean(net, [gymnasium.make("CartPole-v1") for _ in seeds], seeds)
-    env = gymnasium.make("CartPole-v1")
-    one_by_one = [run_env_episode(GreedyPolicy(net), env, seed).total_reward for seed in seeds]
-    assert together == np.mean(one_by_one)
+    with_target, _ = train(chain, short, progress=False)
+    without, _ = train(chain, dataclasses.replace(short, target_network=False), progress=False)
+    assert not with_target.net.same_weights(without.net)

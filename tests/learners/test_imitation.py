@@ -2,22 +2,27 @@
 
 import csv
 
+import gymnasium
 import numpy as np
 import pytest
 import torch
 
+from sbrlib.core.episode import run_env_episode
 from sbrlib.envs.actions import MOTOR_COMMANDS, nearest_action
-from sbrlib.envs.robot_episode import run_episode
 from sbrlib.envs.sensing import Features
-from sbrlib.learners.imitation import (
-    LabelledStates,
-    behaviour_cloning,
-    collect,
-    dagger,
-    fit,
-    new_net,
-)
+from sbrlib.learners.imitation import Config, LabelledStates, collect, fit, train
+from sbrlib.learners.log import TrainingLog
+from sbrlib.policies.network_policies import NetworkPolicy
+from sbrlib.policies.networks import Net
 from sbrlib.policies.pid import Pid
+
+
+def robot(harder=False):
+    return gymnasium.make("sbrlib/SelfBalancingRobot-v0", harder=harder)
+
+
+def new_net(seed=0):
+    return Net(Features.size, len(MOTOR_COMMANDS), 32, 2, seed=seed)
 
 
 class Constant:
@@ -31,19 +36,21 @@ class Constant:
 
 
 def test_expert_driven_labels_are_the_experts_nearest_commands():
-    data = collect(Pid(), episodes=1, seed=3)
+    log = TrainingLog()
+    data = collect(Pid(), robot(), episodes=1, seed=3, log=log)
     assert len(data) == 800 and data.features.shape == (800, Features.size)
     # replay by hand: the same seeded episode, labels recomputed from the expert's commands
-    episode = run_episode(Pid(), seed=3)
+    episode = run_env_episode(Pid(), robot(), seed=3)
     expected = [nearest_action(MOTOR_COMMANDS, a) for a in episode.actions]
     np.testing.assert_array_equal(data.labels, expected)
+    assert log.lengths == [800] and log.successes == [True] and log.total_rewards == [800.0]
 
 
 def test_dagger_lets_the_learner_drive():
     # a learner that never moves falls over: the episode is short, but still labelled by the PID
-    data = collect(Pid(), episodes=1, seed=3, learner=Constant(0.0))
+    data = collect(Pid(), robot(), episodes=1, seed=3, learner=Constant(0.0))
     assert 0 < len(data) < 800
-    expert_only = collect(Pid(), episodes=1, seed=3)
+    expert_only = collect(Pid(), robot(), episodes=1, seed=3)
     assert not np.array_equal(data.features[-5:], expert_only.features[len(data) - 5:len(data)])
 
 
@@ -54,8 +61,9 @@ def test_fit_reaches_the_threshold_on_a_learnable_rule(tmp_path):
     labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
     net = new_net(seed=0)
     log = tmp_path / "loss.csv"
-    losses = fit(net, LabelledStates(features, labels), lr=1e-2, loss_threshold=0.1,
-                 max_epochs=200, label_smoothing=0.0, log_path=log)
+    losses = fit(net, LabelledStates(features, labels),
+                 Config(lr=1e-2, loss_threshold=0.1, max_epochs=200, label_smoothing=0.0),
+                 log_path=log)
     assert losses[0] > 1.0 and losses[-1] < 0.1
     with open(log) as handle:
         rows = list(csv.reader(handle))
@@ -73,8 +81,8 @@ def test_label_smoothing_keeps_the_network_in_doubt():
     features = rng.normal(size=(512, Features.size)).astype(np.float32)
     labels = np.where(features[:, 0] > 0, 20, 2).astype(np.int64)
     net = new_net(seed=0)
-    losses = fit(net, LabelledStates(features, labels), lr=1e-2, loss_threshold=0.0,
-                 max_epochs=150, label_smoothing=0.05)
+    losses = fit(net, LabelledStates(features, labels),
+                 Config(lr=1e-2, loss_threshold=0.0, max_epochs=150, label_smoothing=0.05))
     assert 0.3399 <= min(losses) < 0.40
     with torch.no_grad():
         top = net(torch.from_numpy(features)).exp().max(dim=1).values
@@ -91,24 +99,48 @@ def test_labelled_states_aggregate():
 @pytest.mark.parametrize("episodes", [0, -1])
 def test_collect_needs_episodes(episodes):
     with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
-        collect(Pid(), episodes=episodes)
+        collect(Pid(), robot(), episodes=episodes)
 
 
-def test_behaviour_cloning_fits_the_experts_episodes():
+def test_behaviour_cloning_is_dagger_without_rounds():
     # 2 expert episodes of 800 steps, a few epochs: the data are the expert's, the loss falls
-    net, data, losses = behaviour_cloning(episodes=2, seed=0, max_epochs=5, loss_threshold=0.0)
-    assert len(data) == 1600 and len(losses) == 5 and losses[-1] < losses[0]
-    np.testing.assert_array_equal(data.labels, collect(Pid(), episodes=2, seed=0).labels)
+    config = Config(expert_episodes=2, dagger_iterations=0, max_epochs=5, loss_threshold=0.0)
+    policy, log = train(robot, config)
+    assert isinstance(policy, NetworkPolicy)
+    assert len(log.data) == 1600 and len(log.losses) == 5 and log.losses[-1] < log.losses[0]
+    np.testing.assert_array_equal(log.data.labels,
+                                  collect(Pid(), robot(), episodes=2, seed=0).labels)
+    assert log.episodes == 2 and log.successes == [True, True]  # the expert balances
 
 
 def test_dagger_adds_learner_driven_states_labelled_by_the_expert():
     # one cloning episode (seed 0), then one round: a learner-driven episode on seed 1000 whose
     # first state is the seeded start, labelled with the expert's nearest command
-    net, data, losses = dagger(iterations=1, episodes=1, expert_episodes=1, seed=0,
-                               max_epochs=3, loss_threshold=0.0)
-    cloned = collect(Pid(), episodes=1, seed=0)
-    assert len(data) > len(cloned) and len(losses) == 6
+    config = Config(dagger_iterations=1, dagger_episodes=1, expert_episodes=1, max_epochs=3,
+                    loss_threshold=0.0)
+    net = new_net(seed=0)
+    policy, log = train(robot, config, net=net)
+    assert policy.net is net and log.episodes == 2
+    data = log.data
+    cloned = collect(Pid(), robot(), episodes=1, seed=0)
+    assert len(data) > len(cloned) and len(log.losses) == 6
     np.testing.assert_array_equal(data.labels[:len(cloned)], cloned.labels)
-    start = run_episode(Pid(), seed=1000).observations[0]
+    start, _ = robot().reset(seed=1000)
     np.testing.assert_array_equal(data.features[len(cloned)], Features()(start))
     assert data.labels[len(cloned)] == nearest_action(MOTOR_COMMANDS, Pid()(start))
+
+
+def test_without_a_network_train_builds_the_configs():
+    config = Config(hidden_size=5, hidden_layers=1, init_seed=4, expert_episodes=1,
+                    dagger_iterations=0, max_epochs=1)
+    policy, _ = train(robot, config)
+    assert (policy.net.in_size, policy.net.out_size, policy.net.hidden_size) == (4, 23, 5)
+
+
+@pytest.mark.parametrize("setting, message", [
+    ({"lr": 0.0}, "lr"), ({"label_smoothing": 1.0}, "label_smoothing"),
+    ({"dagger_iterations": -1}, "dagger_iterations"), ({"expert_episodes": 0}, "expert_episodes"),
+])
+def test_a_config_outside_its_ranges_is_refused(setting, message):
+    with pytest.raises(ValueError, match=message):
+        Config(**setting)

@@ -5,8 +5,9 @@ import gymnasium
 import numpy as np
 import pytest
 
-from sbrlib.learners.qlearning import epsilon_greedy, epsilon_schedule, q_update, train
+from sbrlib.learners.qlearning import Config, epsilon_greedy, epsilon_schedule, q_update, train
 from sbrlib.policies.discretisers import Grid, ReportFourStates
+from sbrlib.policies.tables import TablePolicy
 
 
 class Corridor(gymnasium.Env):
@@ -47,17 +48,11 @@ def test_q_update_on_a_two_state_toy_by_hand():
 
 
 def test_epsilon_schedule_is_the_reports():
-    e = epsilon_schedule(300)
+    e = epsilon_schedule(Config(episodes=300))
     np.testing.assert_allclose(e[:3], [1.0, 0.98, 0.9604])
     # 0.98**227 = 0.0102 > 0.01 >= 0.98**228
     assert e[227] == pytest.approx(0.98**227) and e[227] > 0.01
     assert e[228] == 0.01 and np.all(e[228:] == 0.01)
-    with pytest.raises(ValueError, match=r"decay must be a finite number in \[0, 1\]"):
-        epsilon_schedule(5, decay=1.5)
-    with pytest.raises(ValueError, match="episodes must be an integer >= 1"):
-        epsilon_schedule(0)
-    with pytest.raises(ValueError, match="decay must be a real number"):
-        epsilon_schedule(5, decay="0.98")
 
 
 def test_epsilon_greedy():
@@ -76,42 +71,51 @@ def test_q_learning_finds_the_corridors_values():
         v = q_star.max(axis=1)
         q_star = np.array([[gamma * v[0], gamma * v[1]], [gamma * v[0], 1.0]])
     np.testing.assert_allclose(q_star, [[0.81, 0.9], [0.81, 1.0]])
-    log = train(Corridor(), Identity(), episodes=400, learning_rate=0.5, discount_factor=gamma,
-                epsilon_decay=0.99, epsilon_min=0.3, progress=False)
-    np.testing.assert_allclose(log.q, q_star, atol=1e-3)
+    config = Config(Identity(), episodes=400, lr=0.5, gamma=gamma, epsilon_decay=0.99,
+                    epsilon_min=0.3)
+    policy, log = train(Corridor, config, progress=False)
+    assert isinstance(policy, TablePolicy) and policy.discretiser is config.discretiser
+    np.testing.assert_allclose(policy.q, q_star, atol=1e-3)
     assert log.visits.sum() == log.steps == sum(log.lengths)
-    assert log.episodes == 400 and log.terminated[-1]
+    # the corridor reports no success; an episode ended by its 20-step limit counts as one
+    assert log.episodes == 400 and log.successes == [n == 20 for n in log.lengths]
 
 
 def test_training_is_reproducible_bit_for_bit():
-    env = gymnasium.make("sbrlib/BallChase-v0")
-    first = train(env, ReportFourStates(), episodes=8, seed=5, progress=False)
-    second = train(env, ReportFourStates(), episodes=8, seed=5, progress=False)
+    def chase():
+        return gymnasium.make("sbrlib/BallChase-v0")
+
+    first, first_log = train(chase, Config(ReportFourStates(), episodes=8, seed=5),
+                             progress=False)
+    second, second_log = train(chase, Config(ReportFourStates(), episodes=8, seed=5),
+                               progress=False)
     np.testing.assert_array_equal(first.q, second.q)
-    assert first.lengths == second.lengths
-    third = train(env, ReportFourStates(), episodes=8, seed=6, progress=False)
+    assert first_log.lengths == second_log.lengths
+    third, _ = train(chase, Config(ReportFourStates(), episodes=8, seed=6), progress=False)
     assert not np.array_equal(first.q, third.q)
 
 
 def test_the_same_learner_runs_on_cartpole_through_a_grid():
     grid = Grid(low=(-2.4, -3, -0.21, -3.5), high=(2.4, 3, 0.21, 3.5), bins=(3, 3, 6, 3))
-    log = train(gymnasium.make("CartPole-v1"), grid, episodes=20, progress=False)
-    assert log.q.shape == (162, 2) and np.any(log.q != 0)
-    assert log.returns == [float(n) for n in log.lengths]  # CartPole pays 1 per step
+    policy, log = train(lambda: gymnasium.make("CartPole-v1"), Config(grid, episodes=20),
+                        progress=False)
+    assert policy.q.shape == (162, 2) and np.any(policy.q != 0)
+    assert log.total_rewards == [float(n) for n in log.lengths]  # CartPole pays 1 per step
 
 
-def test_bad_input_raises_and_changes_nothing():
-    env = gymnasium.make("sbrlib/BallChase-v0")
-    q = np.ones((4, 27))
-    for kwargs, message in (({"learning_rate": 0.0}, "alpha"), ({"discount_factor": 1.5}, "gamma"),
-                            ({"episodes": -1}, "integer >= 1"),
-                            ({"epsilon_min": 2.0}, "minimum must be"),
-                            ({"progress": "no"}, "progress must be True or False")):
-        with pytest.raises(ValueError, match=message):
-            train(env, ReportFourStates(), q=q, **({"progress": False} | kwargs))
-    np.testing.assert_array_equal(q, 1.0)
-    with pytest.raises(ValueError, match="shape"):
-        train(env, ReportFourStates(), q=np.zeros((5, 27)), progress=False)
+@pytest.mark.parametrize("setting, message", [
+    ({"lr": 0.0}, "alpha"), ({"gamma": 1.5}, "gamma"), ({"episodes": -1}, "integer >= 1"),
+    ({"epsilon_min": 2.0}, "epsilon_min must be"), ({"epsilon_decay": "0.98"}, "real number"),
+    ({"discretiser": object()}, "discretiser must be a callable"),
+])
+def test_a_config_outside_its_ranges_is_refused(setting, message):
+    with pytest.raises(ValueError, match=message):
+        Config(**setting)
+
+
+def test_envs_it_cannot_learn_are_refused():
     with pytest.raises(ValueError, match="Discrete actions"):
-        train(gymnasium.make("Pendulum-v1"), Grid((-1, -1, -8), (1, 1, 8), (2, 2, 2)),
-              progress=False)
+        train(lambda: gymnasium.make("Pendulum-v1"),
+              Config(Grid((-1, -1, -8), (1, 1, 8), (2, 2, 2))), progress=False)
+    with pytest.raises(ValueError, match="progress must be True or False"):
+        train(Corridor, Config(Identity()), progress="no")

@@ -1,23 +1,25 @@
 """reinforce_step against updates worked out by hand, its baselines, and its input checks; the
 side-by-side training episodes against single ones; train's stopping rule."""
 
+import dataclasses
+
 import gymnasium
 import numpy as np
 import pytest
 import torch
 
 from sbrlib import MOTOR_COMMANDS, Net, discounted_returns, run_episode
-from sbrlib.core.episode import Episode
+from sbrlib.core.episode import Episode, run_episodes
 from sbrlib.course.shipped import MODELS
 from sbrlib.learners.reinforce import (
+    Config,
     batch_mean_returns,
-    harder_robot,
     improve_policy,
     reinforce_step,
-    run_episodes,
+    sampled_actions,
     train,
 )
-from sbrlib.policies.network_policies import NetworkPolicy
+from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy
 
 STATES = np.array([[1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0]], dtype=np.float32)
 
@@ -175,14 +177,24 @@ def test_improve_policy_is_the_homework_name_of_one_step():
     assert improve_policy is reinforce_step
 
 
-def test_side_by_side_episodes_are_the_single_episodes():
+def harder_robot():
+    return gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", harder=True,
+                          observation="features")
+
+
+def normal_robot():
+    return gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", observation="features")
+
+
+def test_greedy_and_cold_sampled_episodes_are_the_greedy_single_episodes():
     # greedy side-by-side episodes replay the greedy single episode of each seed (run_episode),
     # step for step; so does sampling at a temperature so low that it is greedy in effect
     net = Net.from_checkpoint(MODELS / "imitation.pt")
     seeds = [3, 4, 5]
     generator = torch.Generator().manual_seed(0)
-    batch = run_episodes(net, [harder_robot() for _ in seeds], seeds, generator, greedy=True)
-    cold = run_episodes(net, [harder_robot() for _ in seeds], seeds, generator, temperature=1e-6)
+    batch = run_episodes(GreedyPolicy(net).batch, [harder_robot() for _ in seeds], seeds)
+    cold = run_episodes(sampled_actions(net, 1e-6, generator), [harder_robot() for _ in seeds],
+                        seeds)
     assert batch == cold
     for seed, episode in zip(seeds, batch, strict=True):
         single = run_episode(NetworkPolicy(net), harder=True, seed=seed)
@@ -191,11 +203,26 @@ def test_side_by_side_episodes_are_the_single_episodes():
         np.testing.assert_array_equal(episode.rewards, single.rewards)
 
 
+def test_sampled_actions_follow_the_tempered_probabilities():
+    # a network that scores action 1 at log 3 over action 0: p(1) = 3/4 at temperature 1 and
+    # 3^2 / (1 + 3^2) = 0.9 at temperature 1/2
+    net = Net(4, 2, hidden_size=2, hidden_layers=1)
+    with torch.no_grad():
+        for p in net.parameters():
+            p.zero_()
+        net.layers[-2].bias.copy_(torch.tensor([0.0, float(np.log(3.0))]))
+    observations = np.zeros((20_000, 4), dtype=np.float32)
+    for temperature, p_one in ((1.0, 0.75), (0.5, 0.9)):
+        act = sampled_actions(net, temperature, torch.Generator().manual_seed(1))
+        assert np.mean(act(observations)) == pytest.approx(p_one, abs=0.01)
+
+
 def test_training_is_reproducible_in_one_process():
     # same seed, same machine, same process: the same episodes and the same weights
     def run():
         net = Net.from_checkpoint(MODELS / "imitation.pt")
-        log = train(net, seed=7, batch_episodes=4, max_episodes=8, progress=False)
+        _, log = train(harder_robot, Config(seed=7, batch_episodes=4, max_episodes=8), net=net,
+                       progress=False)
         return net, log
 
     (a, log_a), (b, log_b) = run(), run()
@@ -207,49 +234,56 @@ def test_train_stops_after_the_streak():
     # the shipped imitation network balances the normal robot: a batch of 2 successes ends a
     # streak of 1, and nothing else is run
     net = Net.from_checkpoint(MODELS / "imitation.pt")
-    normal = lambda: gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0",  # noqa: E731
-                                    observation="features")
-    log = train(net, normal, success_streak=1, batch_episodes=2, max_episodes=4, progress=False)
+    policy, log = train(normal_robot, Config(success_streak=1, batch_episodes=2, max_episodes=4),
+                        net=net, progress=False)
+    assert isinstance(policy, GreedyPolicy) and policy.net is net
     assert log.solved and log.episodes == 2 and log.lengths == [800, 800]
-    assert log.returns == [800.0, 800.0]
-    with pytest.raises(ValueError, match="batch_episodes"):
-        train(net, batch_episodes=0, max_episodes=1, progress=False)
+    assert log.total_rewards == [800.0, 800.0] and log.successes == [True, True]
+    assert log.seconds > 0
 
 
 def test_train_without_a_streak_runs_the_whole_budget():
     # the same all-balanced batches: without a streak rule all 3 batches of 2 run (6 >= 5 episodes,
     # whole batches) and the log is not marked solved
     net = Net.from_checkpoint(MODELS / "imitation.pt")
-    normal = lambda: gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0",  # noqa: E731
-                                    observation="features")
-    log = train(net, normal, success_streak=None, batch_episodes=2, max_episodes=5,
-                progress=False)
+    _, log = train(normal_robot, Config(success_streak=None, batch_episodes=2, max_episodes=5),
+                   net=net, progress=False)
     assert not log.solved and log.episodes == 6
-    with pytest.raises(ValueError, match="success_streak"):
-        train(net, success_streak=0, max_episodes=1, progress=False)
 
 
-# --- Chapter 7: CartPole-v1, and greedy episodes of any network scoring the actions -------------
-def test_greedy_episodes_take_the_highest_score_of_a_q_network_too():
-    from sbrlib.policies.networks import QNet
+@pytest.mark.parametrize("setting, message", [
+    ({"batch_episodes": 0}, "batch_episodes"), ({"success_streak": 0}, "success_streak"),
+    ({"gamma": 1.0}, "gamma"), ({"lr": 0.0}, "lr"), ({"baseline": "median"}, "baseline"),
+    ({"temperature": 0.0}, "temperature"), ({"greedy": 1}, "greedy"),
+    ({"max_grad_norm": -1.0}, "max_grad_norm"), ({"seed": -1}, "seed"),
+])
+def test_a_config_outside_its_ranges_is_refused(setting, message):
+    with pytest.raises(ValueError, match=message):
+        Config(**setting)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        Config().gamma = 0.5
 
-    net = QNet(4, 2, hidden_size=2, hidden_layers=1)
-    with torch.no_grad():
-        for p in net.parameters():
-            p.zero_()
-        net.layers[-1].bias.copy_(torch.tensor([-3.0, 5.0]))  # always action 1: push right
-    [episode] = run_episodes(net, [gymnasium.make("CartPole-v1")], [0], None, greedy=True)
-    assert set(episode.actions.tolist()) == {1} and episode.terminated and episode.steps < 60
+
+def test_without_a_network_train_builds_one_of_the_configs_size_and_seed():
+    config = Config(success_streak=None, batch_episodes=2, max_episodes=2, hidden_size=6,
+                    init_seed=3)
+    policy, _ = train(lambda: gymnasium.make("CartPole-v1"), config, progress=False)
+    assert (policy.net.in_size, policy.net.out_size, policy.net.hidden_size) == (4, 2, 6)
+    untrained = Net(4, 2, 6, 1, seed=3)
+    assert not policy.net.same_weights(untrained)  # trained from there: one gradient step
+    assert policy.net.layers[0].weight.shape == untrained.layers[0].weight.shape
 
 
+# --- Chapter 7: CartPole-v1 ---------------------------------------------------------------------
 def test_the_cartpole_recipes_train_with_train():
-    from sbrlib.learners.reinforce import CARTPOLE, CARTPOLE_NET, LECTURE, LECTURE_NET, cartpole
+    from sbrlib.course.registry import CARTPOLE_REINFORCE, LECTURE_REINFORCE
 
+    cartpole = lambda: gymnasium.make("CartPole-v1")  # noqa: E731
     # the lecture's run, exactly: 25 gradient steps on batches of 5, no early stop
-    log = train(Net(**LECTURE_NET), cartpole, progress=False, **LECTURE)
+    _, log = train(cartpole, LECTURE_REINFORCE, progress=False)
     assert log.episodes == 125 and not log.solved
     # the solving recipe, cut short: CartPole-v1's full episodes are successes (truncated at 500)
-    torch.manual_seed(0)
-    short = train(Net(**CARTPOLE_NET), cartpole, progress=False,
-                  **(CARTPOLE | {"max_episodes": 20}))
-    assert short.episodes == 20 and short.returns == [float(n) for n in short.lengths]
+    _, short = train(cartpole, dataclasses.replace(CARTPOLE_REINFORCE, max_episodes=20),
+                     progress=False)
+    assert short.episodes == 20 and short.total_rewards == [float(n) for n in short.lengths]
+    assert short.successes == [n == 500 for n in short.lengths]

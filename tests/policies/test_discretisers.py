@@ -11,7 +11,6 @@ from sbrlib.policies.discretisers import (
     Grid,
     ReportFortyFive,
     ReportFourStates,
-    TablePolicy,
     from_spec,
 )
 
@@ -121,22 +120,3 @@ def test_bad_discretiser_settings_and_observations():
         BearingDistance(distance_edges=(1.0, 0.5))
     with pytest.raises(ValueError, match="7 numbers"):
         ReportFourStates()([0.0, 0.0, 0.0])
-
-
-def test_table_policy_is_greedy_first_on_ties_and_round_trips(tmp_path):
-    d = ReportFourStates()
-    q = np.zeros((4, 27))
-    q[0, 11] = 1.0
-    q[2, [5, 7]] = 2.0
-    policy = TablePolicy(q, d)
-    assert policy(obs(ball=(1.0, 0.0))) == 11
-    assert policy(obs(ball=(0.0, 1.0))) == 5
-    assert policy(obs(ball=(-1.0, 0.0))) == 0
-    policy.save(tmp_path / "t.npz", episodes=3)
-    loaded = TablePolicy.load(tmp_path / "t.npz")
-    np.testing.assert_array_equal(loaded.q, q)
-    assert loaded.discretiser.spec() == d.spec() and loaded.metadata == {"episodes": 3}
-    with pytest.raises(ValueError, match="shape"):
-        TablePolicy(np.zeros((5, 27)), d)
-    with pytest.raises(FileNotFoundError):
-        TablePolicy.load(tmp_path / "missing.npz")

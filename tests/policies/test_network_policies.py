@@ -81,3 +81,17 @@ def test_greedy_policy_takes_the_highest_q_value_and_checks_the_input_size():
     assert policy(np.zeros(4)) == 2 and type(policy(np.zeros(4))) is int
     with pytest.raises(ValueError, match="observations of 4 numbers"):
         policy(np.zeros(3))
+
+
+def test_a_greedy_batch_chooses_what_one_call_at_a_time_chooses(tmp_path):
+    net = QNet(4, 3, hidden_size=8, hidden_layers=1, seed=2)
+    observations = np.random.default_rng(0).normal(size=(50, 4)).astype(np.float32)
+    policy = GreedyPolicy(net)
+    assert policy.batch(observations) == [policy(o) for o in observations]
+    assert len(set(policy.batch(observations))) > 1  # the check would be empty otherwise
+    viewed = GreedyPolicy(net, view=lambda observation: np.roll(observation, 1))
+    assert viewed.batch(observations) == [policy(np.roll(o, 1)) for o in observations]
+    with pytest.raises(ValueError, match="observations of 4 numbers, got a batch of shape"):
+        policy.batch(observations[:, :3])
+    policy.save(tmp_path / "q.pt")
+    assert QNet.from_checkpoint(tmp_path / "q.pt").same_weights(net)

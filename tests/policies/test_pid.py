@@ -5,8 +5,10 @@ import math
 import numpy as np
 import pytest
 
-from sbrlib.envs.robot_episode import evaluate
+from sbrlib.core.episode import evaluate
 from sbrlib.policies.pid import Pid
+
+ROBOT = "sbrlib/SelfBalancingRobot-v0"
 
 
 def test_pid_law_term_by_term():
@@ -31,12 +33,12 @@ def test_pid_command_is_clamped_and_bad_input_is_refused():
 
 
 def test_pid_balances_normal_robots_and_p_alone_does_not():
-    assert evaluate(Pid(), episodes=5, seed=0) == 5
-    assert evaluate(Pid(ki=0.0, kd=0.0, ke=0.0), episodes=5, seed=0) == 0
+    assert evaluate(Pid(), ROBOT, range(5)).success_count == 5
+    assert evaluate(Pid(ki=0.0, kd=0.0, ke=0.0), ROBOT, range(5)).success_count == 0
 
 
 def test_expert_copes_with_the_harder_robot():
-    assert evaluate(Pid(), episodes=10, harder=True, seed=0) == 10
+    assert evaluate(Pid(), ROBOT, range(10), harder=True).success_count == 10
 
 
 def test_pd_law_checker_accepts_the_law_and_explains_a_flipped_sign():
