@@ -1,7 +1,11 @@
 """sbrlib: the small library behind the course *Learning to Balance*.
 
 Every chapter notebook imports it; it holds the reference implementation of what the chapters
-build. Names are imported on first use (``sbrlib.Net`` imports torch, ``sbrlib.GridWorld`` does
+build, in one subpackage per layer, each importing only those before it: ``core``, ``worlds``
+(the physics), ``drawing``, ``envs``, ``policies``, ``learners``, ``course``. The names below are
+the ones the chapters meet, the homework's among them (``CartPole``, ``Pid``, ``Net``,
+``SpeedMemory``, ``nearest_action``, ``improve_policy``, ``load_policy``, ``checks``). Names are
+imported on first use (``sbrlib.Net`` imports torch, ``sbrlib.GridWorld`` does
 not), so the grid-world chapters start without loading torch. Importing sbrlib registers its
 gymnasium environments (``gymnasium.make("sbrlib/SelfBalancingRobot-v0")``,
 ``gymnasium.make("sbrlib/BallChase-v0")``).

@@ -12,13 +12,14 @@ chapters plot: :class:`sbrlib.envs.robot_episode.RobotEpisode` (tilts and positi
 Words: an episode's *total reward* is the plain sum of its rewards; its *returns* G_t are the
 discounted sums from each step on (:meth:`Episode.returns`).
 
-The loops, for any gymnasium env and any policy ``policy(observation) -> action`` (its
-``reset()``, if it has one, is called at the start of every episode):
+The loops, for any gymnasium env:
 
-- :func:`run_env_episode`: one seeded episode, recorded (and rendered if asked);
+- :func:`run_env_episode`: one seeded episode of a policy ``policy(observation) -> action``,
+  recorded (and rendered if asked); the policy's ``reset()``, if it has one, is called first;
 - :func:`run_episodes`: one episode per env and seed, side by side, the actions of all the
-  episodes still running chosen by one call on their stacked observations (how the learners play
-  a batch of network episodes with one forward pass a step);
+  episodes still running chosen by one call ``act(observations)`` on their stacked observations
+  (how the learners play a batch of network episodes with one forward pass a step); ``act`` has
+  no memory of its own episodes, so nothing is reset;
 - :func:`evaluate`: a policy scored on seeded episodes of a registered env, the course's one way
   to score a policy (success count and mean total reward).
 """
@@ -226,11 +227,11 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     ``gymnasium.make(env_id, **env_kwargs)``, from ``env.reset(seed=seed)``; success as the env
     defines it (:func:`success`).
 
-    A policy with a ``batch(observations) -> actions`` method (a memoryless one, such as
-    :class:`sbrlib.policies.network_policies.GreedyPolicy`) plays up to :data:`SIDE_BY_SIDE`
-    episodes side by side through :func:`run_episodes`, one call a step for all of them; any
-    other policy plays them one after another, its ``reset()`` called before each. Both give the
-    same episodes.
+    A memoryless policy with a ``batch(observations) -> actions`` method that makes the choices of
+    as many calls (such as :class:`sbrlib.policies.network_policies.GreedyPolicy`) plays up to
+    :data:`SIDE_BY_SIDE` episodes side by side through :func:`run_episodes`, one call a step for
+    all of them; any other policy, and any with a ``reset()`` (a memory), plays them one after
+    another, its ``reset()`` called before each. Both give the same episodes.
 
     Raises:
         ValueError: no seeds, or a seed that is not an integer >= 0 (before any episode);
@@ -243,7 +244,7 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     if not seeds:
         raise ValueError("evaluate needs at least one seed")
     batch = getattr(policy, "batch", None)
-    if callable(batch):
+    if callable(batch) and not callable(getattr(policy, "reset", None)):
         envs = [gymnasium.make(env_id, **env_kwargs) for _ in seeds[:SIDE_BY_SIDE]]
         episodes = []
         for first in range(0, len(seeds), SIDE_BY_SIDE):

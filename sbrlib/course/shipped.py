@@ -93,6 +93,12 @@ def retrain(recipe: Recipe, path: Path, starts: Path = MODELS) -> None:
     policy, log = learner.train(recipe.trained_on.make, recipe.config, **extra, progress=True)
     print(f"{recipe.name}: {log.episodes} training episodes ({log.steps} steps) in "
           f"{log.seconds:.0f} s")
+    if getattr(recipe.config, "success_streak", None) is not None and not log.solved:
+        print(f"{recipe.name}: training did not reach its streak of "
+              f"{recipe.config.success_streak} successes")
+    if recipe.learner == "dqn":
+        print(f"{recipe.name}: best validation mean {log.best_validation:g} at step "
+              f"{log.best_step} of {log.timesteps}")
     if isinstance(policy, TablePolicy):
         policy.save(path, env_kwargs=dict(recipe.trained_on.kwargs), episodes=log.episodes,
                     seed=recipe.config.seed, lr=recipe.config.lr, gamma=recipe.config.gamma)

@@ -10,8 +10,10 @@ specification is the docstring of :mod:`sbrlib.worlds.robot`):
   :data:`sbrlib.envs.actions.MOTOR_COMMANDS`;
 - observation, chosen with ``observation=``:
 
-  - ``"sensors"`` (default): float32 array (3,), ``(left_sensor cm, right_sensor cm,
-    motor_encoder deg)``, what the homework's robot reports. It holds no velocities, so a
+  - ``"sensors"`` (default): float64 array (3,), ``(left_sensor cm, right_sensor cm,
+    motor_encoder deg)``, the very readings the homework's robot reports
+    (:class:`sbrlib.envs.homework.HomeworkRobot`, :func:`sbrlib.envs.robot_episode.run_episode`),
+    so a policy plays the same episode of a seed on any of them. They hold no velocities, so a
     memoryless learner cannot tell which way the robot is falling;
   - ``"features"``: float32 array (4,), :class:`sbrlib.envs.sensing.Features`: the tilt error, its
     integral, its rate and the encoder, each divided by its typical size (about +-1 while the
@@ -84,9 +86,8 @@ class SelfBalancingRobotEnv(gymnasium.Env):
         if self.features is None:
             sensor_top = PARAMS.sensor_range_cm
             self.observation_space = spaces.Box(
-                low=np.array([0.0, 0.0, -np.inf], dtype=np.float32),
-                high=np.array([sensor_top, sensor_top, np.inf], dtype=np.float32),
-                dtype=np.float32)
+                low=np.array([0.0, 0.0, -np.inf]), high=np.array([sensor_top, sensor_top, np.inf]),
+                dtype=np.float64)
         else:
             self.observation_space = spaces.Box(-np.inf, np.inf, shape=(Features.size,),
                                                 dtype=np.float32)
@@ -97,15 +98,12 @@ class SelfBalancingRobotEnv(gymnasium.Env):
         if self.features is not None:
             self.features.reset()
         sensors = self.robot.reset(self.np_random)
-        return (sensors.astype(np.float32) if self.features is None
-                else self.features(sensors)), {}
+        return (sensors if self.features is None else self.features(sensors)), {}
 
     def step(self, action):
         """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
-        if self.features is None:  # the float32 array straight from the robot
-            observation, fallen = self.robot.step(self._command(action), np.float32)
-        else:  # the features of the float64 readings, exactly as a NetworkPolicy computes them
-            observation, fallen = self.robot.step(self._command(action))
+        observation, fallen = self.robot.step(self._command(action))
+        if self.features is not None:  # exactly as a NetworkPolicy computes them
             observation = self.features(observation)
         truncated = self.robot.truncated
         return observation, self.robot.reward, fallen, truncated, {"is_success": truncated}

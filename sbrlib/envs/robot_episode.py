@@ -4,8 +4,9 @@ chapters plot (and the frames of its GIF). Scores over many episodes come from
 
 A policy is any callable ``policy(observation) -> motor command`` (observation: float array (3,),
 ``(left_sensor cm, right_sensor cm, motor_encoder deg)``); if it has a ``reset()`` method, that is
-called at the start of every episode. The episode of ``seed`` has the start of
-``HomeworkRobot().reset(seed=seed)`` and of ``env.reset(seed=seed)``.
+called at the start of every episode. The episode of ``seed`` is the one the policy plays on
+``HomeworkRobot().reset(seed=seed)`` and on ``sbrlib/SelfBalancingRobot-v0`` from
+``env.reset(seed=seed)``, reading for reading.
 """
 
 from __future__ import annotations

@@ -4,11 +4,11 @@ Both learn a classifier: for each visited state, the features of
 :class:`~sbrlib.envs.sensing.Features` and the index of the discrete motor command nearest the
 expert's (:func:`~sbrlib.envs.actions.nearest_action`). The network is fitted with a cross-entropy
 loss and Adam until the epoch's mean loss falls below a threshold. The loss uses **label
-smoothing**: the target puts ``1 - LABEL_SMOOTHING`` on the expert's command and spreads
-``LABEL_SMOOTHING`` evenly over all 23, so the network never becomes certain of a command. That
-matters for Chapter 5: the REINFORCE gradient of log pi(a | s) with respect to the chosen command's
-score is 1 - pi(a | s), and a command of probability ~0 is never tried. The smoothed loss cannot
-fall below the target's entropy (0.34 for 0.05 over 23 commands).
+smoothing**: the target puts ``1 - label_smoothing`` (a field of :class:`Config`) on the expert's
+command and spreads ``label_smoothing`` evenly over all 23, so the network never becomes certain of
+a command. That matters for Chapter 5: the REINFORCE gradient of log pi(a | s) with respect to the
+chosen command's score is 1 - pi(a | s), and a command of probability ~0 is never tried. The
+smoothed loss cannot fall below the target's entropy (0.34 for 0.05 over 23 commands).
 
 - **Behaviour cloning** collects states from episodes the *expert* drives.
 - **DAgger** (Ross, Gordon & Bagnell, 2011) then lets the *learner* drive, asks the expert what it

@@ -17,7 +17,7 @@ without normalisation). Baselines (``baseline=``):
   still running at step t;
 - ``"mean"``: the mean of all the batch's returns; with normalisation this is the "normalised
   discounted returns" of Geron's REINFORCE (the sampled action as the label: its log pi);
-- ``None``: no baseline; or a 1-D array B_t of your own.
+- ``None``: no baseline; or, for one :func:`reinforce_step`, a 1-D array B_t of your own.
 
 ``train(make_env, config)`` is the learner, in one place from top to bottom; every
 hyperparameter is a field of :class:`Config`, whose defaults are Chapter 5's (the imitation

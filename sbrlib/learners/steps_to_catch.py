@@ -30,6 +30,7 @@ from tqdm.auto import tqdm
 from sbrlib.core.episode import run_env_episode
 from sbrlib.core.validation import require_count, require_flag, require_number
 from sbrlib.envs.ballchase import ENV_ID
+from sbrlib.policies.networks import seeded_weights
 
 SEED = 200_000  # start i is env.reset(seed=SEED + i)
 ROWS = 5000
@@ -102,8 +103,7 @@ class StepsRegressor:
     def __init__(self, hidden=HIDDEN, seed: int = 0):
         widths = [len(FEATURES), *hidden]
         layers: list[nn.Module] = []
-        with torch.random.fork_rng(devices=[]):
-            torch.manual_seed(seed)
+        with seeded_weights(seed):
             for a, b in zip(widths[:-1], widths[1:], strict=True):
                 layers += [nn.Linear(a, b), nn.ReLU()]
             self.net = nn.Sequential(*layers, nn.Linear(widths[-1], 1))

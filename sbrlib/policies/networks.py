@@ -7,9 +7,11 @@ state dicts written by :meth:`MLP.save`; reading one refuses, with a ``ValueErro
 file and what is wrong, anything that is not a complete checkpoint of finite weights of the
 expected sizes, before a single weight is changed.
 
-Seeding: ``Net(..., seed=s)`` draws its first weights from torch's generator seeded with ``s``
-without touching the global generator (the course's one way to seed a network); without
-``seed`` they come from the global generator, as for any torch module.
+Seeding, the course's one way: ``Net(..., seed=s)`` draws its first weights inside
+``seeded_weights(s)``, from torch's generator seeded with ``s``, and leaves the global generator as
+it was; any other module is built the same way inside ``with seeded_weights(s):``. Without a seed
+the weights come from the global generator, as for any torch module. Random draws during
+training come from a ``torch.Generator`` of their own.
 """
 
 from __future__ import annotations
@@ -17,6 +19,8 @@ from __future__ import annotations
 import pickle
 import re
 import zipfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import torch
@@ -25,6 +29,19 @@ from torch import nn
 from sbrlib.core.validation import require_count, require_number
 
 _KEY = re.compile(r"layers\.(\d+)\.(weight|bias)")
+
+
+@contextmanager
+def seeded_weights(seed: int) -> Iterator[None]:
+    """Inside, torch's global generator is seeded with ``seed`` (an integer >= 0); after, it is
+    as it was before, so building a network here changes no other draw.
+
+    Raises:
+        ValueError: a seed that is not an integer >= 0.
+    """
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(require_count("seed", seed, least=0))
+        yield
 
 
 class MLP(nn.Module):
@@ -49,8 +66,7 @@ class MLP(nn.Module):
         if seed is None:
             self.layers = self._new_layers()
         else:
-            with torch.random.fork_rng(devices=[]):
-                torch.manual_seed(require_count("seed", seed, least=0))
+            with seeded_weights(seed):
                 self.layers = self._new_layers()
 
     def _new_layers(self) -> nn.Sequential:

@@ -143,12 +143,11 @@ class Robot:
         self.last_action = 0.0
         return self.observation()
 
-    def step(self, action, dtype=np.float64) -> tuple[np.ndarray, bool]:
+    def step(self, action) -> tuple[np.ndarray, bool]:
         """Apply a motor command for one control step; returns (observation, fallen).
 
         Args:
             action: the motor command (see :func:`motor_command`).
-            dtype: the observation array's dtype (the gymnasium env asks for float32).
 
         Raises:
             ValueError: the action is not a finite number (nothing changes).
@@ -168,7 +167,7 @@ class Robot:
         self.steps += 1
         angle = lib.cpBodyGetAngle(self._cp_chassis)
         self.fallen = fallen = abs(angle) > self._max_tilt
-        return np.array(self._observe(angle), dtype), fallen
+        return np.array(self._observe(angle)), fallen
 
     @property
     def reward(self) -> float:

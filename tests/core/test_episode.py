@@ -84,7 +84,7 @@ def test_run_env_episode_on_the_robot_env_is_run_episode():
     robot = run_episode(lambda observation: 0.0, seed=4)
     assert episode.steps == robot.steps and episode.terminated == robot.terminated
     np.testing.assert_array_equal(episode.rewards, robot.rewards)
-    np.testing.assert_array_equal(episode.observations, robot.observations.astype(np.float32))
+    np.testing.assert_array_equal(episode.observations, robot.observations)
     assert len(episode.frames) == episode.steps + 1 and episode.frames[0].shape == (200, 400, 3)
 
 

@@ -13,11 +13,14 @@ from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.tables import TablePolicy
 
 
-def test_every_recipe_has_its_file_and_a_loader():
+def test_every_recipe_has_its_file_a_loader_and_a_promise_it_can_keep():
     assert set(LOADERS) == set(RECIPES)
     for name, recipe in RECIPES.items():
         assert (MODELS / recipe.file).is_file(), f"{name}: {recipe.file} is missing; make models"
         assert callable(load_policy(name))
+        assert recipe.figure in ("success_count", "mean_total_reward"), name
+        assert 0 < recipe.minimum <= recipe.best, name
+    assert RECIPES["imitation"].best == 250 and RECIPES["cartpole-dqn"].best == 500
     assert sbrlib.load_policy is load_policy
 
 def test_unknown_policy_name():

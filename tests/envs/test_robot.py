@@ -32,7 +32,7 @@ def test_registered_env_passes_the_gymnasium_checker(env_id, observation, harder
 def test_step_types_and_spaces():
     env = gymnasium.make(ENV_ID)
     observation, info = env.reset(seed=0)
-    assert observation.dtype == np.float32 and observation.shape == (3,) and info == {}
+    assert observation.dtype == np.float64 and observation.shape == (3,) and info == {}
     assert env.observation_space.contains(observation)
     observation, reward, terminated, truncated, _ = env.step(np.array([5.0], dtype=np.float32))
     assert type(terminated) is bool and type(truncated) is bool and type(reward) is float

@@ -25,11 +25,26 @@ def test_run_episode_records_a_fall():
     assert episode.terminated and episode.rewards.tolist() == [1.0] * (episode.steps - 1) + [0.0]
 
 
-def test_seeds_match_the_homework_robot_and_the_gym_env():
-    first = run_episode(still, seed=11).observations[0]
-    np.testing.assert_array_equal(first, HomeworkRobot().reset(seed=11))
-    env_first, _ = gymnasium.make("sbrlib/SelfBalancingRobot-v0").reset(seed=11)
-    np.testing.assert_array_equal(first.astype(np.float32), env_first)
+def test_a_seed_is_one_episode_for_the_recorder_the_homework_robot_and_the_gym_env():
+    # the harder robot, whose noise and payload come from the seed too, driven by the imitation
+    # network (its features remember the readings): every reading equal, to the bit
+    from sbrlib.core.episode import run_env_episode
+    from sbrlib.course.shipped import load_policy
+
+    policy = load_policy("imitation")
+    recorded = run_episode(policy, harder=True, seed=11)
+    env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", harder=True)
+    played = run_env_episode(policy, env, seed=11)
+    np.testing.assert_array_equal(played.observations, recorded.observations)
+    assert played.terminated == recorded.terminated and recorded.steps > 10
+    homework = HomeworkRobot(harder=True)
+    policy.reset()
+    observations = [homework.reset(seed=11)]
+    done = False
+    while not done:
+        observation, done, _ = homework.step(policy(observations[-1]))
+        observations.append(observation)
+    np.testing.assert_array_equal(np.array(observations), recorded.observations)
 
 
 def test_a_recorded_episode_succeeds_when_the_robot_balances():

@@ -130,11 +130,17 @@ def test_dagger_adds_learner_driven_states_labelled_by_the_expert():
     assert data.labels[len(cloned)] == nearest_action(MOTOR_COMMANDS, Pid()(start))
 
 
-def test_without_a_network_train_builds_the_configs():
+def test_without_a_network_train_builds_the_configs(monkeypatch):
+    from sbrlib.learners import imitation
+
+    monkeypatch.setattr(imitation, "fit", lambda *args, **kwargs: [])  # keep the first weights
     config = Config(hidden_size=5, hidden_layers=1, init_seed=4, expert_episodes=1,
-                    dagger_iterations=0, max_epochs=1)
+                    dagger_iterations=0)
     policy, _ = train(robot, config)
-    assert (policy.net.in_size, policy.net.out_size, policy.net.hidden_size) == (4, 23, 5)
+    assert (policy.net.in_size, policy.net.out_size, policy.net.hidden_size,
+            policy.net.hidden_layers) == (4, 23, 5, 1)
+    assert policy.net.same_weights(Net(4, 23, 5, 1, seed=4))
+    assert not policy.net.same_weights(Net(4, 23, 5, 1, seed=0))
 
 
 @pytest.mark.parametrize("setting, message", [

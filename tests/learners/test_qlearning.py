@@ -77,8 +77,10 @@ def test_q_learning_finds_the_corridors_values():
     assert isinstance(policy, TablePolicy) and policy.discretiser is config.discretiser
     np.testing.assert_allclose(policy.q, q_star, atol=1e-3)
     assert log.visits.sum() == log.steps == sum(log.lengths)
-    # the corridor reports no success; an episode ended by its 20-step limit counts as one
-    assert log.episodes == 400 and log.successes == [n == 20 for n in log.lengths]
+    # the corridor reports no success, so one is an episode cut off by its step limit: one that
+    # never reached the goal (total reward 0); the last one, acting greedily, reached it
+    assert log.episodes == 400 and log.total_rewards[-1] == 1.0
+    assert log.successes == [total == 0.0 for total in log.total_rewards]
 
 
 def test_training_is_reproducible_bit_for_bit():

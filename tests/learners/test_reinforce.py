@@ -264,14 +264,19 @@ def test_a_config_outside_its_ranges_is_refused(setting, message):
         Config().gamma = 0.5
 
 
-def test_without_a_network_train_builds_one_of_the_configs_size_and_seed():
+def test_without_a_network_train_builds_one_of_the_configs_size_and_seed(monkeypatch):
+    from sbrlib.learners import reinforce
+
+    steps = []
+    monkeypatch.setattr(reinforce, "reinforce_step", lambda *args, **kwargs: steps.append(1))
     config = Config(success_streak=None, batch_episodes=2, max_episodes=2, hidden_size=6,
-                    init_seed=3)
+                    hidden_layers=2, init_seed=3)
     policy, _ = train(lambda: gymnasium.make("CartPole-v1"), config, progress=False)
-    assert (policy.net.in_size, policy.net.out_size, policy.net.hidden_size) == (4, 2, 6)
-    untrained = Net(4, 2, 6, 1, seed=3)
-    assert not policy.net.same_weights(untrained)  # trained from there: one gradient step
-    assert policy.net.layers[0].weight.shape == untrained.layers[0].weight.shape
+    assert steps == [1]  # one batch, its gradient step left out: the first weights remain
+    assert (policy.net.in_size, policy.net.out_size, policy.net.hidden_size,
+            policy.net.hidden_layers) == (4, 2, 6, 2)
+    assert policy.net.same_weights(Net(4, 2, 6, 2, seed=3))
+    assert not policy.net.same_weights(Net(4, 2, 6, 2, seed=4))
 
 
 # --- Chapter 7: CartPole-v1 ---------------------------------------------------------------------

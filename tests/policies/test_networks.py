@@ -161,3 +161,21 @@ def test_qnet_outputs_plain_q_values_and_round_trips(tmp_path):
     assert isinstance(rebuilt, QNet) and rebuilt.same_weights(net)
     with pytest.raises(ValueError, match="has 2 outputs, 3 are needed"):
         QNet.from_checkpoint(tmp_path / "q.pt", out_size=3)
+
+
+def test_seeded_weights_are_the_seeds_and_leave_the_global_generator_alone():
+    from sbrlib.policies.networks import seeded_weights
+
+    torch.manual_seed(123)
+    before = torch.random.get_rng_state()
+    with seeded_weights(4):
+        inside = torch.rand(3)
+    assert torch.equal(torch.random.get_rng_state(), before)
+    torch.manual_seed(4)
+    assert torch.equal(inside, torch.rand(3))  # the draws of a generator seeded with 4
+    torch.manual_seed(4)
+    by_hand = Net(4, 3, 8, 1)
+    assert Net(4, 3, 8, 1, seed=4).same_weights(by_hand)
+    assert not Net(4, 3, 8, 1, seed=5).same_weights(by_hand)
+    with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+        Net(4, 3, seed=-1)

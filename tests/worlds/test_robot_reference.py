@@ -166,7 +166,7 @@ def test_run_episode_of_the_expert_matches_the_reference(harder):
 
 
 @pytest.mark.parametrize("harder", [False, True])
-def test_the_env_replays_the_reference_in_float32(harder):
+def test_the_env_replays_the_reference(harder):
     env = gymnasium.make(ENV_ID, harder=harder)
     for seed in range(14, 18):
         actions = np.random.default_rng(seed).uniform(-70, 70, (800, 1)).astype(np.float32)
@@ -180,7 +180,7 @@ def test_the_env_replays_the_reference_in_float32(harder):
         reference = ReferenceRobot(harder)
         want = [reference.reset(np.random.default_rng(seed))]
         want += [reference.step(action)[0] for action in actions[:len(ends)]]
-        assert_same([np.array(observations)], [np.array(want).astype(np.float32)])
+        assert_same([np.array(observations)], [np.array(want)])
         fell = reference.fallen
         assert ends == [(1.0, False, False)] * (len(ends) - 1) + [(float(not fell), fell, not fell)]
 
