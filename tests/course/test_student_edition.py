@@ -15,7 +15,7 @@ from sbrlib.course.student_edition import (
     write_student_edition,
 )
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 SOLUTION = '''import math
@@ -90,6 +90,10 @@ def test_problems_finds_a_leak_and_a_missing_stub():
     no_stub = make_student_notebook(original)
     no_stub.cells[1].source = "import math"
     assert any("no stub left for ['Counter', 'area']" in p for p in problems(original, no_stub))
+
+
+def test_every_chapter_is_among_the_notebooks_checked():
+    assert [p.name[:2] for p in NOTEBOOKS] == ["01", "02", "03", "04", "05", "06", "07"]
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
