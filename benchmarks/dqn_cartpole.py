@@ -32,9 +32,11 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import CARTPOLE, CARTPOLE_HELD_OUT, Env
-from sbrlib.learners.dqn import Config, train
+from sbrlib.course.registry import CARTPOLE_HELD_OUT, RECIPES
+from sbrlib.course.shipped import score
+from sbrlib.learners.dqn import train
+
+RECIPE = RECIPES["cartpole-dqn"]  # its env, Config and the figure it is judged by
 
 #: rl-zoo3 2.9.2 hyperparams/dqn.yml, CartPole-v1 (n_timesteps 5e4, policy MlpPolicy)
 ZOO = dict(learning_rate=2.3e-3, batch_size=64, buffer_size=100_000, learning_starts=1000,
@@ -46,15 +48,11 @@ ZOO_TIMESTEPS = 50_000
 
 def run_sbrlib(k: int):
     start, cpu = time.perf_counter(), time.process_time()
-    config = Config()
-    config = dataclasses.replace(config, seed=config.seed + k, init_seed=config.init_seed + k)
-    policy, log = train(Env(CARTPOLE).make, config, progress=False)
+    config = dataclasses.replace(RECIPE.config, seed=RECIPE.config.seed + k,
+                                 init_seed=RECIPE.config.init_seed + k)
+    policy, log = train(RECIPE.trained_on.make, config, progress=False)
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
-    return seconds, cpu, log.timesteps, held_out_mean(policy)
-
-
-def held_out_mean(policy) -> float:
-    return evaluate(policy, CARTPOLE, CARTPOLE_HELD_OUT).mean_total_reward
+    return seconds, cpu, log.timesteps, score(RECIPE, policy)
 
 
 def run_sb3(k: int, with_eval: bool):
@@ -68,11 +66,11 @@ def run_sb3(k: int, with_eval: bool):
     with tempfile.TemporaryDirectory() as folder:
         callback = None
         if with_eval:
-            validation = make_vec_env("CartPole-v1", n_envs=CARTPOLE.eval_episodes,
-                                      seed=CARTPOLE.validation_seed)
+            validation = make_vec_env("CartPole-v1", n_envs=RECIPE.config.eval_episodes,
+                                      seed=RECIPE.config.validation_seed)
             callback = EvalCallback(
-                validation, n_eval_episodes=CARTPOLE.eval_episodes,
-                eval_freq=CARTPOLE.eval_frequency, deterministic=True,
+                validation, n_eval_episodes=RECIPE.config.eval_episodes,
+                eval_freq=RECIPE.config.eval_frequency, deterministic=True,
                 best_model_save_path=folder, verbose=0,
                 callback_on_new_best=StopTrainingOnRewardThreshold(500.0, verbose=0))
         model.learn(ZOO_TIMESTEPS, callback=callback)
@@ -84,7 +82,7 @@ def run_sb3(k: int, with_eval: bool):
     def policy(observation):
         return int(model.predict(observation, deterministic=True)[0])
 
-    return seconds, cpu, steps, held_out_mean(policy)
+    return seconds, cpu, steps, score(RECIPE, policy)
 
 
 def main() -> int:

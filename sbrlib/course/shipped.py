@@ -46,17 +46,27 @@ from sbrlib.worlds.omni import relative_view
 
 MODELS = Path(__file__).parents[1] / "models"
 
+def _robot_network(path: Path) -> NetworkPolicy:
+    """A robot policy over the sensor readings from a policy network's checkpoint."""
+    return NetworkPolicy(Net.from_checkpoint(path))
+
+
+def _greedy_q_network(path: Path) -> GreedyPolicy:
+    """The greedy policy of a Q-network's checkpoint."""
+    return GreedyPolicy(QNet.from_checkpoint(path))
+
+
 #: How each shipped file becomes a policy on the env it is scored on.
 LOADERS = {
-    "imitation": lambda path: NetworkPolicy(Net.from_checkpoint(path)),
-    "improved": lambda path: NetworkPolicy(Net.from_checkpoint(path)),
+    "imitation": _robot_network,
+    "improved": _robot_network,
     "ballchase-fixed": TablePolicy.load,
     "ballchase-moving": TablePolicy.load,
     "ballchase-network": lambda path: GreedyPolicy(Net.from_checkpoint(path, in_size=4),
                                                    view=relative_view),
     "cartpole-reinforce": lambda path: GreedyPolicy(Net.from_checkpoint(path)),
-    "cartpole-dqn": lambda path: GreedyPolicy(QNet.from_checkpoint(path)),
-    "robot-dqn": lambda path: GreedyPolicy(QNet.from_checkpoint(path)),
+    "cartpole-dqn": _greedy_q_network,
+    "robot-dqn": _greedy_q_network,
 }
 
 
@@ -91,14 +101,7 @@ def retrain(recipe: Recipe, path: Path, starts: Path = MODELS) -> None:
                                            else MODELS / RECIPES[recipe.starts_from].file)
     torch.set_num_threads(1)
     policy, log = learner.train(recipe.trained_on.make, recipe.config, **extra, progress=True)
-    print(f"{recipe.name}: {log.episodes} training episodes ({log.steps} steps) in "
-          f"{log.seconds:.0f} s")
-    if getattr(recipe.config, "success_streak", None) is not None and not log.solved:
-        print(f"{recipe.name}: training did not reach its streak of "
-              f"{recipe.config.success_streak} successes")
-    if recipe.learner == "dqn":
-        print(f"{recipe.name}: best validation mean {log.best_validation:g} at step "
-              f"{log.best_step} of {log.timesteps}")
+    print(f"{recipe.name}: {log.summary()}")
     if isinstance(policy, TablePolicy):
         policy.save(path, env_kwargs=dict(recipe.trained_on.kwargs), episodes=log.episodes,
                     seed=recipe.config.seed, lr=recipe.config.lr, gamma=recipe.config.gamma)

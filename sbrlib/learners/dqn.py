@@ -230,6 +230,10 @@ class TrainingLog(BaseLog):
     best_step: int = 0
     best_validation: float = -np.inf
 
+    def summary(self) -> str:
+        return (f"{super().summary()}; best validation mean {self.best_validation:g} at step "
+                f"{self.best_step} of {self.timesteps}")
+
 
 def checked(env: gymnasium.Env) -> gymnasium.Env:
     """``env``, checked for Discrete actions and a flat Box observation.
@@ -266,8 +270,8 @@ def train(make_env, config: Config = Config(), *,
 
     q_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers,
                  seed=config.init_seed)
-    target_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers,
-                      seed=config.init_seed)  # the same weights: a copy
+    target_net = QNet(observation_size, n_actions, config.hidden_size, config.hidden_layers)
+    target_net.load_state_dict(q_net.state_dict())  # a copy
     greedy = GreedyPolicy(q_net)
     optimizer = torch.optim.Adam(q_net.parameters(), lr=config.lr)
     buffer = ReplayBuffer(config.buffer_size, observation_size)

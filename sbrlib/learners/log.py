@@ -37,3 +37,7 @@ class TrainingLog:
     def steps(self) -> int:
         """The steps of all finished training episodes."""
         return int(sum(self.lengths))
+
+    def summary(self) -> str:
+        """One line on what training did; a learner's own log adds what only it records."""
+        return f"{self.episodes} training episodes ({self.steps} steps) in {self.seconds:.0f} s"

@@ -181,10 +181,17 @@ def _baseline_per_step(baseline, episodes, returns, gamma: float) -> np.ndarray:
 
 @dataclass
 class TrainingLog(BaseLog):
-    """What :func:`train` did (see :class:`sbrlib.learners.log.TrainingLog`), and whether it
-    reached its success streak."""
+    """What :func:`train` did (see :class:`sbrlib.learners.log.TrainingLog`), the success streak
+    it was to stop at (None: a fixed budget) and whether it reached it."""
 
+    success_streak: int | None = None
     solved: bool = False
+
+    def summary(self) -> str:
+        if self.success_streak is None:
+            return super().summary()
+        reached = "reached" if self.solved else "did not reach"
+        return f"{super().summary()}; {reached} its streak of {self.success_streak} successes"
 
 
 def sampled_actions(net: Net, temperature: float, generator: torch.Generator):
@@ -229,7 +236,7 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None,
     act = policy.batch if config.greedy else sampled_actions(net, config.temperature, generator)
     optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
     target = math.inf if config.success_streak is None else config.success_streak
-    log = TrainingLog()
+    log = TrainingLog(success_streak=config.success_streak)
     streak = 0
     bar = tqdm(total=config.max_episodes, desc="REINFORCE", disable=not progress)
     while log.episodes < config.max_episodes and streak < target:

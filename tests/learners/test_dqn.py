@@ -157,6 +157,7 @@ def test_dqn_learns_the_chains_true_q_values():
     assert log.episode_end_steps[:3] == [2, 4, 6] and log.best_validation == 1.0
     assert log.episodes == 350 and log.lengths[:3] == [2, 2, 2] and log.steps == 700
     assert log.successes == [False] * 350  # the chain defines no success, and never runs long
+    assert log.summary().endswith("; best validation mean 1 at step 350 of 700")
 
 
 def test_training_stops_once_the_validation_mean_reaches_stop_total_reward():

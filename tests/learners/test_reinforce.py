@@ -240,6 +240,8 @@ def test_train_stops_after_the_streak():
     assert log.solved and log.episodes == 2 and log.lengths == [800, 800]
     assert log.total_rewards == [800.0, 800.0] and log.successes == [True, True]
     assert log.seconds > 0
+    assert log.summary().startswith("2 training episodes (1600 steps) in ")
+    assert log.summary().endswith("; reached its streak of 1 successes")
 
 
 def test_train_without_a_streak_runs_the_whole_budget():
