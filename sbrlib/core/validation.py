@@ -55,6 +55,8 @@ def require_index(name: str, value, size: int, what: str = "") -> int:
     """``value`` as an int in [0, ``size``): a Python or numpy integer (not a bool), or an integer
     array of shape () or (1,) (what gymnasium's ``Discrete.sample`` and outside learners hand an
     env). ``what`` says what it indexes, for the message."""
+    if type(value) is int and 0 <= value < size:  # the common case, at a tenth of the cost
+        return value
     index = value
     if isinstance(value, np.ndarray) and value.shape in ((), (1,)) and value.dtype.kind in "iu":
         index = value.reshape(-1)[0]

@@ -49,11 +49,12 @@ from sbrlib.core.validation import require_flag, require_index
 from sbrlib.drawing.robot import draw_frame
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.sensing import Features
-from sbrlib.worlds.robot import PARAMS, Robot
+from sbrlib.worlds.robot import PARAMS, Robot, reward
 
 ENV_ID = "sbrlib/SelfBalancingRobot-v0"
 DISCRETE_ENV_ID = "sbrlib/SelfBalancingRobotDiscrete-v0"
 OBSERVATIONS = ("sensors", "features")
+_COMMANDS = tuple(MOTOR_COMMANDS.tolist())  # as Python floats, read at a fifth of the cost
 
 
 class SelfBalancingRobotEnv(gymnasium.Env):
@@ -102,11 +103,12 @@ class SelfBalancingRobotEnv(gymnasium.Env):
 
     def step(self, action):
         """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
-        observation, fallen = self.robot.step(self._command(action))
+        robot = self.robot
+        observation, fallen = robot.step(self._command(action))
         if self.features is not None:  # exactly as a NetworkPolicy computes them
             observation = self.features(observation)
-        truncated = self.robot.truncated
-        return observation, self.robot.reward, fallen, truncated, {"is_success": truncated}
+        truncated = robot.truncated
+        return observation, reward(fallen), fallen, truncated, {"is_success": truncated}
 
     def render(self) -> np.ndarray | None:
         """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""
@@ -135,8 +137,7 @@ class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
         self.action_space = spaces.Discrete(len(MOTOR_COMMANDS))
 
     def _command(self, action) -> float:
-        return float(MOTOR_COMMANDS[require_index("the action", action, len(MOTOR_COMMANDS),
-                                                  "MOTOR_COMMANDS")])
+        return _COMMANDS[require_index("the action", action, len(_COMMANDS), "MOTOR_COMMANDS")]
 
 
 def register() -> None:

@@ -57,6 +57,15 @@ from sbrlib.core.validation import require_flag
 # why)
 from sbrlib.worlds.chipmunk import lib, pointer
 
+# what every control step calls, looked up once
+_space_step, _get_angle, _get_position, _set_rate = (
+    lib.cpSpaceStep, lib.cpBodyGetAngle, lib.cpBodyGetPosition, lib.cpSimpleMotorSetRate)
+
+#: The harder robot's sensor noise is drawn this many steps at a time, as the episode reaches
+#: them, from the reset's generator: the same numbers, in the same order, as drawing all 801
+#: steps' at reset, without the cost of drawing them for a robot that falls after 20.
+NOISE_CHUNK = 16
+
 
 @dataclass(frozen=True)
 class RobotParams:
@@ -120,7 +129,7 @@ class Robot:
         """
         p = self.params
         if tilt is None:
-            tilt = math.radians(rng.uniform(-p.initial_tilt_deg, p.initial_tilt_deg))
+            tilt = math.radians(uniform(rng, -p.initial_tilt_deg, p.initial_tilt_deg))
         elif not math.isfinite(tilt) or abs(tilt) > math.radians(p.max_tilt_deg):
             raise ValueError(f"tilt must be finite and within +-{p.max_tilt_deg} degrees (in "
                              f"radians), got {tilt!r}")
@@ -128,10 +137,9 @@ class Robot:
         mass = p.chassis_mass
         self._noise = None
         if self.harder:
-            mass *= rng.uniform(*p.mass_scale)
-            noise = rng.normal(0.0, p.sensor_noise_cm, size=(p.episode_steps + 1, 2))
-            # flat: the noise of step k's sensors is [2k], [2k + 1], read as Python floats
-            self._noise = memoryview(noise.reshape(-1))
+            mass *= uniform(rng, *p.mass_scale)
+            self._noise_rng = rng
+            self._noise, self._noise_ends = [], 0  # the first chunk is drawn by observation()
         if self._built_from is not p:
             self._build_space()
         self._start(tilt, mass)
@@ -157,15 +165,14 @@ class Robot:
             raise RuntimeError("call reset() before step()" if not self._episode_steps else
                                f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
-        command = motor_command(action, self._max_command)
-        self.last_action = command
-        lib.cpSimpleMotorSetRate(self._cp_motor, command * self._rad_per_s_per_unit)
+        self.last_action = command = motor_command(action, self._max_command)
+        _set_rate(self._cp_motor, command * self._rad_per_s_per_unit)
         # (what Space.step adds, deferred adds and removes and post-step callbacks, is unused here)
-        cp_step, cp_space, dt = lib.cpSpaceStep, self._cp_space, self._dt
+        space, dt = self._cp_space, self._dt
         for _ in self._substeps:
-            cp_step(cp_space, dt)
+            _space_step(space, dt)
         self.steps += 1
-        angle = lib.cpBodyGetAngle(self._cp_chassis)
+        angle = _get_angle(self._cp_chassis)
         self.fallen = fallen = abs(angle) > self._max_tilt
         return np.array(self._observe(angle)), fallen
 
@@ -182,7 +189,7 @@ class Robot:
     @property
     def truncated(self) -> bool:
         """True if the episode ended by the step limit, not by a fall."""
-        return not self.fallen and self.steps >= self.params.episode_steps
+        return not self.fallen and self.steps >= self._episode_steps > 0
 
     def _end_reason(self) -> str:
         return "the robot fell" if self.fallen else f"{self.params.episode_steps} steps are done"
@@ -196,14 +203,23 @@ class Robot:
         """The observation's three numbers, given the chassis angle (read once per step)."""
         left, right = self._true_readings(angle)
         if self._noise is not None:
-            k = 2 * self.steps
+            if self.steps >= self._noise_ends:
+                self._draw_noise()
+            k = 2 * (self.steps + NOISE_CHUNK - self._noise_ends)
             left += self._noise[k]
             right += self._noise[k + 1]
         top = self._sensor_range_cm
         # min(max(reading, 0.0), top) without the cost of two calls
         return (0.0 if left < 0.0 else top if left > top else left,
                 0.0 if right < 0.0 else top if right > top else right,
-                math.degrees(angle - lib.cpBodyGetAngle(self._cp_wheel)))
+                math.degrees(angle - _get_angle(self._cp_wheel)))
+
+    def _draw_noise(self) -> None:
+        """The sensor noise of the next :data:`NOISE_CHUNK` steps: [2k], [2k + 1] are the left
+        and right noise of the chunk's k-th step."""
+        noise = self._noise_rng.normal(0.0, self.params.sensor_noise_cm, size=2 * NOISE_CHUNK)
+        self._noise = noise.tolist()
+        self._noise_ends += NOISE_CHUNK
 
     def sensor_readings(self) -> tuple[float, float]:
         """The true (noise-free) distances in cm from the two sensors to the floor."""
@@ -212,7 +228,7 @@ class Robot:
     def _true_readings(self, angle: float) -> tuple[float, float]:
         """:meth:`sensor_readings`, given the chassis angle."""
         cos, sin = math.cos(angle), math.sin(angle)
-        centre_y = lib.cpBodyGetPosition(self._cp_chassis).y
+        centre_y = _get_position(self._cp_chassis).y
         # sensor at chassis-local (-+half_w, -half_h); its height over cos = range along "down"
         across, down = self._half_width * sin, self._half_height * cos
         left = (centre_y - across - down) / cos
@@ -318,6 +334,11 @@ class Robot:
             lib.cpPivotJointSetAnchorB(pivot, lib.cpBodyWorldToLocal(wheel, (0.0, r)))
         finally:  # pymunk never saw the tyre leave: it must be back whatever happens
             lib.cpSpaceAddShape(space, self._cp_tyre)
+
+
+def uniform(rng: np.random.Generator, low: float, high: float) -> float:
+    """``rng.uniform(low, high)``: the same draw and the same number, at a third of the cost."""
+    return low + (high - low) * rng.random()
 
 
 def reward(fallen: bool) -> float:

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from sbrlib.worlds.robot import PARAMS, Robot, motor_command, reward
+from sbrlib.worlds.robot import NOISE_CHUNK, PARAMS, Robot, motor_command, reward, uniform
 
 
 def fresh(tilt=None, harder=False, seed=0, params=PARAMS):
@@ -179,6 +179,30 @@ def test_harder_robot_has_noisy_sensors_and_varied_mass():
     low, high = PARAMS.mass_scale
     assert all(low * PARAMS.chassis_mass <= m <= high * PARAMS.chassis_mass for m in masses)
     assert fresh(seed=4)._chassis.mass == PARAMS.chassis_mass
+
+
+def test_the_sensor_noise_is_drawn_as_the_episode_reaches_it_and_read_once_a_step():
+    # the noise of 801 steps drawn at reset, as the robot's specification has it: the harder
+    # robot draws it NOISE_CHUNK steps at a time, the same numbers
+    rng = np.random.default_rng(9)
+    uniform(rng, *PARAMS.mass_scale)  # what a reset to a given tilt draws first
+    noise = rng.normal(0.0, PARAMS.sensor_noise_cm, size=(PARAMS.episode_steps + 1, 2))
+    robot = Robot(harder=True)
+    robot.reset(np.random.default_rng(9), tilt=0.0)  # upright: it stands while the motor rests
+    for step in range(3 * NOISE_CHUNK + 1):
+        observation = robot.observation()
+        np.testing.assert_array_equal(robot.observation(), observation)  # read again: the same
+        np.testing.assert_allclose(observation[:2] - robot.sensor_readings(), noise[step],
+                                   atol=1e-12)
+        robot.step(0.0)
+
+
+def test_uniform_is_numpys_uniform_draw():
+    ours, numpys = np.random.default_rng(3), np.random.default_rng(3)
+    for low, high in ((-5.0, 5.0), PARAMS.mass_scale, (0.0, 1e-3)):
+        assert [uniform(ours, low, high) for _ in range(100)] == \
+            [numpys.uniform(low, high) for _ in range(100)]
+    assert ours.random() == numpys.random()  # and leaves the generator where numpy does
 
 
 def test_start_tilt_is_small_and_seeded():
