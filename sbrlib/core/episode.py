@@ -17,9 +17,10 @@ The loops, for any gymnasium env:
 - :func:`run_env_episode`: one seeded episode of a policy ``policy(observation) -> action``,
   recorded (and rendered if asked); the policy's ``reset()``, if it has one, is called first;
 - :func:`run_episodes`: one episode per env and seed, side by side, the actions of all the
-  episodes still running chosen by one call ``act(observations)`` on their stacked observations
-  (how the learners play a batch of network episodes with one forward pass a step); ``act`` has
-  no memory of its own episodes, so nothing is reset;
+  episodes still running chosen by one call ``act(observations, episodes)`` on their stacked
+  observations (how the learners and :func:`evaluate` play a batch of network episodes with one
+  forward pass a step); ``episodes`` says which episodes the rows are, for an ``act`` that
+  remembers each episode (:meth:`sbrlib.policies.network_policies.NetworkPolicy.batch`);
 - :func:`evaluate`: a policy scored on seeded episodes of a registered env, the course's one way
   to score a policy (success count and mean total reward).
 """
@@ -136,14 +137,17 @@ def run_env_episode(policy, env, seed: int, render: bool = False) -> Episode:
                    success=success(terminated, truncated, info), frames=frames)
 
 
-def run_episodes(act: Callable[[np.ndarray], Sequence], envs: Sequence, seeds: Iterable[int]
-                 ) -> list[Episode]:
+def run_episodes(act: Callable[[np.ndarray, np.ndarray], Sequence], envs: Sequence,
+                 seeds: Iterable[int]) -> list[Episode]:
     """One episode on each env from ``env.reset(seed=seed)``, all played side by side.
 
-    At every step ``act(observations)`` gets the observations of the k episodes still running,
-    stacked into an array (k, ...) in the order of ``envs``, and returns their k actions; an
-    episode leaves the batch when it terminates or is truncated. An ``act`` that draws random
-    numbers draws them in that order, so a seeded run is reproducible.
+    At every step ``act(observations, episodes)`` gets the observations of the k episodes still
+    running, stacked into an array (k, ...) in the order of ``envs``, and their indices into
+    ``envs`` (an int array (k,), increasing), and returns their k actions; an episode leaves the
+    batch when it terminates or is truncated. The first call has all n episodes (0 .. n-1), so
+    an ``act`` with a memory of each episode starts them there; one without ignores
+    ``episodes``. An ``act`` that draws random numbers draws them in that order, so a seeded run
+    is reproducible.
 
     Returns one :class:`Episode` per env, in order: observations (T+1, ...) and actions (T, ...)
     as numpy arrays of what the envs and ``act`` gave, rewards float (T,).
@@ -156,12 +160,14 @@ def run_episodes(act: Callable[[np.ndarray], Sequence], envs: Sequence, seeds: I
         raise ValueError(f"run_episodes needs one seed per env, got {len(seeds)} seeds for "
                          f"{len(envs)} envs")
     seen = [[env.reset(seed=seed)[0]] for env, seed in zip(envs, seeds, strict=True)]
+    latest = [observations[0] for observations in seen]
     actions: list[list] = [[] for _ in envs]
     rewards: list[list[float]] = [[] for _ in envs]
     ended = [(False, False, {})] * len(envs)
     running = list(range(len(envs)))
+    indices = np.arange(len(envs))
     while running:
-        chosen = act(np.stack([seen[i][-1] for i in running]))
+        chosen = act(np.array([latest[i] for i in running]), indices)
         if len(chosen) != len(running):
             raise ValueError(f"act returned {len(chosen)} actions for {len(running)} "
                              "observations")
@@ -169,11 +175,15 @@ def run_episodes(act: Callable[[np.ndarray], Sequence], envs: Sequence, seeds: I
         for i, action in zip(running, chosen, strict=True):
             observation, reward, terminated, truncated, info = envs[i].step(action)
             seen[i].append(observation)
+            latest[i] = observation
             actions[i].append(action)
             rewards[i].append(float(reward))
-            ended[i] = (terminated, truncated, info)
-            if not (terminated or truncated):
+            if terminated or truncated:
+                ended[i] = (terminated, truncated, info)
+            else:
                 still.append(i)
+        if len(still) != len(running):
+            indices = np.array(still)
         running = still
     return [Episode(observations=np.array(obs), actions=np.array(acts), rewards=np.array(rews),
                     terminated=bool(end[0]), success=success(*end))
@@ -227,11 +237,16 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     ``gymnasium.make(env_id, **env_kwargs)``, from ``env.reset(seed=seed)``; success as the env
     defines it (:func:`success`).
 
-    A memoryless policy with a ``batch(observations) -> actions`` method that makes the choices of
-    as many calls (such as :class:`sbrlib.policies.network_policies.GreedyPolicy`) plays up to
-    :data:`SIDE_BY_SIDE` episodes side by side through :func:`run_episodes`, one call a step for
-    all of them; any other policy, and any with a ``reset()`` (a memory), plays them one after
-    another, its ``reset()`` called before each. Both give the same episodes.
+    A policy with a ``batch(observations, episodes) -> actions`` method that makes the choices of
+    as many calls (the course's network policies:
+    :class:`~sbrlib.policies.network_policies.GreedyPolicy`,
+    :class:`~sbrlib.policies.network_policies.NetworkPolicy`) plays up to :data:`SIDE_BY_SIDE`
+    episodes side by side through :func:`run_episodes`, one call a step for all of them, its
+    ``reset()``, if it has one, called before each group; any other policy (the PID expert, a
+    student's function) plays them one after another, its ``reset()`` called before each. Both
+    ways give a greedy policy the same episodes, except where a network scores two actions
+    equal to its last bit: torch rounds a batch's forward pass differently from a single
+    observation's (``tests/core/test_episode.py`` compares the two on held-out seeds).
 
     Raises:
         ValueError: no seeds, or a seed that is not an integer >= 0 (before any episode);
@@ -244,11 +259,12 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     if not seeds:
         raise ValueError("evaluate needs at least one seed")
     batch = getattr(policy, "batch", None)
-    if callable(batch) and not callable(getattr(policy, "reset", None)):
+    if callable(batch):
         envs = [gymnasium.make(env_id, **env_kwargs) for _ in seeds[:SIDE_BY_SIDE]]
         episodes = []
         for first in range(0, len(seeds), SIDE_BY_SIDE):
             chunk = seeds[first:first + SIDE_BY_SIDE]
+            reset_policy(policy)
             episodes += run_episodes(batch, envs[:len(chunk)], chunk)
     else:
         envs = [gymnasium.make(env_id, **env_kwargs)]

@@ -19,6 +19,7 @@ from sbrlib.worlds.robot import PARAMS
 #: a 5 degree start tilt; :class:`Features` divides by them so that the inputs stay within ~+-1.
 FEATURE_SCALES = np.array([3.0, 0.5, 30.0, 1000.0])
 FEATURE_NAMES = ("tilt error", "its integral", "its rate", "encoder")
+_SCALES = tuple(FEATURE_SCALES.tolist())
 
 
 def read_observation(observation) -> tuple[float, float, float]:
@@ -27,15 +28,22 @@ def read_observation(observation) -> tuple[float, float, float]:
     Raises:
         ValueError: not 3 finite numbers.
     """
-    try:
-        values = np.asarray(observation, dtype=float)
-        valid = values.shape == (3,) and bool(np.all(np.isfinite(values)))
-    except (TypeError, ValueError):
-        valid = False
-    if not valid:
+    if type(observation) is np.ndarray and observation.shape == (3,) and \
+            observation.dtype.kind == "f":  # what the envs give, read at a tenth of the cost
+        left, right, encoder = observation.tolist()
+    else:
+        try:
+            values = np.asarray(observation, dtype=float)
+        except (TypeError, ValueError):
+            values = None
+        if values is None or values.shape != (3,):
+            raise ValueError("the observation must be 3 finite numbers (left_sensor, "
+                             f"right_sensor, motor_encoder), got {observation!r}")
+        left, right, encoder = values.tolist()
+    if not (math.isfinite(left) and math.isfinite(right) and math.isfinite(encoder)):
         raise ValueError("the observation must be 3 finite numbers (left_sensor, right_sensor, "
                          f"motor_encoder), got {observation!r}")
-    return float(values[0]), float(values[1]), float(values[2])
+    return left, right, encoder
 
 
 class RateOfChange:
@@ -117,4 +125,44 @@ class Features:
         self.signals.reset()
 
     def __call__(self, observation) -> np.ndarray:
-        return (np.array(self.signals(observation)) / FEATURE_SCALES).astype(np.float32)
+        error, integral, rate, encoder = self.signals(observation)
+        # each a float64 division rounded to float32, as FEATURE_SCALES divides an array
+        return np.array((error / _SCALES[0], integral / _SCALES[1], rate / _SCALES[2],
+                         encoder / _SCALES[3]), dtype=np.float32)
+
+
+class BatchFeatures:
+    """:class:`Features` of ``n`` episodes played side by side: each call takes the observations
+    of some of them and returns, row for row, exactly what a :class:`Features` of that episode
+    alone would (the same float64 operations, elementwise, in the same order).
+
+    Args:
+        n: how many episodes; all start at once, with no memory.
+        dt: the control step in seconds.
+    """
+
+    def __init__(self, n: int, dt: float = PARAMS.control_dt):
+        self.dt = RateOfChange(dt).dt  # validated as the one-episode features validate it
+        self.integral = np.zeros(n)
+        self.previous = np.full(n, np.nan)  # no previous error yet
+
+    def __call__(self, observations, episodes) -> np.ndarray:
+        """Observations (k, 3) of the episodes ``episodes`` (k distinct indices in [0, n)) ->
+        features, float32 array (k, 4).
+
+        Raises:
+            ValueError: observations that are not (k, 3) finite numbers, or not one per index.
+        """
+        readings = np.asarray(observations, dtype=float)
+        if readings.ndim != 2 or readings.shape[1] != 3 or len(readings) != len(episodes) \
+                or not np.isfinite(readings).all():
+            raise ValueError("the observations must be k rows of 3 finite numbers (left_sensor, "
+                             "right_sensor, motor_encoder), one per episode index, got shape "
+                             f"{readings.shape} for {len(episodes)} indices")
+        error = readings[:, 0] - readings[:, 1]
+        integral = self.integral[episodes] + error * self.dt
+        previous = self.previous[episodes]
+        rate = np.where(np.isnan(previous), 0.0, (error - previous) / self.dt)
+        self.integral[episodes], self.previous[episodes] = integral, error
+        signals = np.stack([error, integral, rate, readings[:, 2]], axis=1)
+        return (signals / FEATURE_SCALES).astype(np.float32)

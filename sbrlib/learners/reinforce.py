@@ -194,14 +194,29 @@ class TrainingLog(BaseLog):
         return f"{super().summary()}; {reached} its streak of {self.success_streak} successes"
 
 
+def greedy_actions(net: Net):
+    """``act(observations (k, in_size), episodes) -> k action indices``, each the one ``net``
+    scores highest, one forward pass for all k (the homework's loop; no memory, so
+    ``episodes`` is not read)."""
+    def act(observations: np.ndarray, episodes=None) -> list[int]:
+        inputs = torch.from_numpy(observations.astype(np.float32, copy=False))
+        with torch.no_grad():
+            return net(inputs).argmax(dim=1).tolist()
+    return act
+
+
 def sampled_actions(net: Net, temperature: float, generator: torch.Generator):
-    """``act(observations (k, in_size)) -> k action indices`` drawn from the tempered policy,
-    one forward pass for all k (for :func:`sbrlib.core.episode.run_episodes`)."""
-    def act(observations: np.ndarray) -> list[int]:
-        inputs = torch.from_numpy(observations.astype(np.float32))
+    """``act(observations (k, in_size), episodes) -> k action indices`` drawn from the tempered
+    policy, one forward pass for all k (for :func:`sbrlib.core.episode.run_episodes`; the policy
+    has no memory, so ``episodes`` is not read)."""
+    def act(observations: np.ndarray, episodes=None) -> list[int]:
+        inputs = torch.from_numpy(observations.astype(np.float32, copy=False))
         with torch.no_grad():
             probabilities = net.log_probabilities(inputs, temperature).exp()
-        return torch.multinomial(probabilities, 1, generator=generator)[:, 0].tolist()
+            # argmax_a pi(a | s) / E_a with E_a ~ Exp(1) is a draw from pi (the Gumbel-max
+            # trick): torch.multinomial(probabilities, 1)'s own draw, without its checks
+            noise = torch.empty_like(probabilities).exponential_(generator=generator)
+            return (probabilities / noise).argmax(dim=1).tolist()
     return act
 
 
@@ -233,7 +248,8 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None,
                   config.hidden_size, config.hidden_layers, seed=config.init_seed)
     policy = GreedyPolicy(net)
     generator = torch.Generator().manual_seed(config.seed)
-    act = policy.batch if config.greedy else sampled_actions(net, config.temperature, generator)
+    act = greedy_actions(net) if config.greedy else sampled_actions(net, config.temperature,
+                                                                    generator)
     optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
     target = math.inf if config.success_streak is None else config.success_streak
     log = TrainingLog(success_streak=config.success_streak)

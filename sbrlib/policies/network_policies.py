@@ -6,16 +6,36 @@ probable one (greedy) or samples one. On a gymnasium env whose observation (or a
 the network reads (Chapter 6's ball chase, CartPole-v1, the discrete robot env's features),
 :class:`GreedyPolicy` takes the index of the action the network scores highest. The shipped networks
 are loaded by :func:`sbrlib.course.shipped.load_policy`.
+
+A policy chooses alike alone and side by side: torch's CPU matrix kernels round a batch of a few
+rows differently from a larger one (on the course's machines, below 16 rows; a batch of one
+differs most often), which can turn a near tie between two actions, so every forward pass a
+policy acts on is computed on at least :data:`BLOCK_ROWS` rows (:func:`scores`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 import torch
+from torch.nn import functional
 
 from sbrlib.core.validation import require_flag
 from sbrlib.envs.actions import MOTOR_COMMANDS
-from sbrlib.envs.sensing import Features
+from sbrlib.envs.sensing import BatchFeatures, Features
+
+#: The fewest rows a policy's forward pass is computed on (:func:`scores`).
+BLOCK_ROWS = 16
+
+
+def scores(net: torch.nn.Module, inputs: torch.Tensor) -> torch.Tensor:
+    """``net(inputs)`` for inputs (k, in_size), computed on at least :data:`BLOCK_ROWS` rows
+    (padded with zeros), so that each row's outputs are the same numbers whatever k is; no
+    gradient."""
+    with torch.no_grad():
+        k = len(inputs)
+        if k >= BLOCK_ROWS:
+            return net(inputs)
+        return net(functional.pad(inputs, (0, 0, 0, BLOCK_ROWS - k)))[:k]
 
 
 class NetworkPolicy:
@@ -26,7 +46,7 @@ class NetworkPolicy:
     (the student's own network of Chapter 4 qualifies). ``policy(observation) -> motor command``;
     ``reset()`` before each episode. With ``greedy`` the most probable command is taken, otherwise
     one is sampled from the network's probabilities with ``generator``. ``policy.last_index`` holds
-    the index it chose last.
+    the index it chose last. :meth:`batch` plays many episodes side by side.
 
     Raises:
         ValueError: the network does not take the 4 features or does not score one output per
@@ -43,37 +63,55 @@ class NetworkPolicy:
                              f"it the {Features.size} features")
         with torch.no_grad():
             try:
-                scores = net(torch.zeros(1, Features.size))
+                outputs = net(torch.zeros(1, Features.size))
             except RuntimeError as error:
                 raise ValueError(f"the network cannot take the {Features.size} features: "
                                  f"{error}") from None
-        if tuple(scores.shape) != (1, len(self.actions)):
-            raise ValueError(f"the network scores {scores.shape[-1]} actions but "
+        if tuple(outputs.shape) != (1, len(self.actions)):
+            raise ValueError(f"the network scores {outputs.shape[-1]} actions but "
                              f"{len(self.actions)} were given")
         self.greedy = require_flag("greedy", greedy)
         self.generator = generator
         self.features = Features()
+        self.side_by_side: BatchFeatures | None = None  # the memory of batch()'s episodes
         self.last_index: int | None = None
 
     def reset(self) -> None:
-        """Forget the episode so far (the features' memory)."""
+        """Forget the episode so far (the features' memory), or, for :meth:`batch`, the
+        episodes played side by side so far."""
         self.features.reset()
+        self.side_by_side = None
 
     def save(self, path) -> None:
         """Write the network's checkpoint to ``path`` (``net.save``)."""
         self.net.save(path)
 
     def __call__(self, observation) -> float:
-        inputs = torch.from_numpy(self.features(observation))
-        with torch.no_grad():
-            log_probabilities = self.net(inputs)
-            if self.greedy:
-                index = int(torch.argmax(log_probabilities))
-            else:
-                index = int(torch.multinomial(log_probabilities.exp(), 1,
-                                              generator=self.generator))
-        self.last_index = index
+        log_probabilities = scores(self.net, torch.from_numpy(self.features(observation)[None]))
+        self.last_index = index = self._choose(log_probabilities)[0]
         return float(self.actions[index])
+
+    def batch(self, observations, episodes=None) -> list[float]:
+        """The motor commands for episodes played side by side, one forward pass for all: the
+        observations (k, 3) of the episodes still running and their indices ``episodes`` (k
+        distinct ints; default 0 .. k-1), as :func:`sbrlib.core.episode.run_episodes` gives
+        them. The first call after :meth:`reset` starts its ``k`` episodes, each with its own
+        features' memory (:class:`~sbrlib.envs.sensing.BatchFeatures`, row for row what the
+        one-episode features compute). A sampling policy draws for the rows in order.
+        """
+        if episodes is None:
+            episodes = np.arange(len(observations))
+        if self.side_by_side is None:
+            self.side_by_side = BatchFeatures(len(observations))
+        inputs = torch.from_numpy(self.side_by_side(observations, episodes))
+        return self.actions[self._choose(scores(self.net, inputs))].tolist()
+
+    def _choose(self, log_probabilities: torch.Tensor) -> list[int]:
+        """The index of each row's command: the most probable, or one drawn."""
+        if self.greedy:
+            return log_probabilities.argmax(dim=1).tolist()
+        return torch.multinomial(log_probabilities.exp(), 1,
+                                 generator=self.generator)[:, 0].tolist()
 
 
 def chosen_probabilities(net: torch.nn.Module, episodes, last: int | None = None) -> np.ndarray:
@@ -120,19 +158,18 @@ class GreedyPolicy:
         if inputs.shape != (self.in_size,):
             raise ValueError(f"this policy reads observations of {self.in_size} numbers, got "
                              f"shape {tuple(inputs.shape)}")
-        with torch.no_grad():  # as a batch of one, like the batched episodes
-            return int(torch.argmax(self.net(inputs[None])[0]))
+        return int(scores(self.net, inputs[None]).argmax())
 
-    def batch(self, observations) -> list[int]:
+    def batch(self, observations, episodes=None) -> list[int]:
         """The action indices for observations stacked into an array (k, ...), one forward pass
-        for all k; the same choices as k calls."""
+        for all k; the same choices as k calls. ``episodes`` (which episodes they come from, as
+        :func:`sbrlib.core.episode.run_episodes` passes them) is not needed: no memory."""
         seen = observations if self.view is None else [self.view(o) for o in observations]
         inputs = torch.as_tensor(np.asarray(seen, dtype=np.float32))
         if inputs.ndim != 2 or inputs.shape[1] != self.in_size:
             raise ValueError(f"this policy reads observations of {self.in_size} numbers, got a "
                              f"batch of shape {tuple(inputs.shape)}")
-        with torch.no_grad():
-            return self.net(inputs).argmax(dim=1).tolist()
+        return scores(self.net, inputs).argmax(dim=1).tolist()
 
     def save(self, path) -> None:
         """Write the network's checkpoint to ``path`` (``net.save``)."""

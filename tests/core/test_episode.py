@@ -151,20 +151,22 @@ def test_episodes_side_by_side_are_the_episodes_played_one_by_one():
     envs = [gymnasium.make("CartPole-v1") for _ in seeds]
     calls = []
 
-    def act(observations):
-        calls.append(len(observations))
+    def act(observations, episodes):
+        assert len(episodes) == len(observations)
+        calls.append(episodes.tolist())
         return [policy(o) for o in observations]
 
     together = run_episodes(act, envs, seeds)
     alone = [run_env_episode(policy, envs[0], seed) for seed in seeds]
     assert together == alone  # every observation, action, reward and ending
     longest = max(e.steps for e in alone)
-    assert len(calls) == longest and calls[0] == 4  # one call a step, for those still running
-    assert calls == [sum(e.steps > t for e in alone) for t in range(longest)]
+    # one call a step, for those still running, which it is told
+    assert len(calls) == longest and calls[0] == [0, 1, 2, 3]
+    assert calls == [[i for i, e in enumerate(alone) if e.steps > t] for t in range(longest)]
     with pytest.raises(ValueError, match="one seed per env"):
         run_episodes(act, envs, seeds[:2])
     with pytest.raises(ValueError, match="returned 1 actions for 4"):
-        run_episodes(lambda observations: [0], envs, seeds)
+        run_episodes(lambda observations, episodes: [0], envs, seeds)
 
 
 def test_a_batch_policy_is_scored_side_by_side_with_the_same_episodes(monkeypatch):
@@ -176,10 +178,34 @@ def test_a_batch_policy_is_scored_side_by_side_with_the_same_episodes(monkeypatc
     greedy = GreedyPolicy(QNet(4, 2, hidden_size=8, hidden_layers=1, seed=5))
     calls = []
     batch = greedy.batch
-    greedy.batch = lambda observations: calls.append(len(observations)) or batch(observations)
+    greedy.batch = lambda observations, episodes: (calls.append(len(observations))
+                                                   or batch(observations, episodes))
     together = evaluate(greedy, "CartPole-v1", range(40, 50))
     one_by_one = evaluate(lambda observation: greedy(observation), "CartPole-v1",
                           range(40, 50))
     assert calls and max(calls) == 4  # it did play side by side, four at a time
     for field_ in ("seeds", "total_rewards", "lengths", "successes"):
         np.testing.assert_array_equal(getattr(together, field_), getattr(one_by_one, field_))
+
+
+@pytest.mark.parametrize("name, harder", [("imitation", False), ("imitation", True),
+                                          ("improved", True)])
+def test_a_network_policy_with_memory_scores_the_same_side_by_side(name, harder):
+    """The shipped networks read features with a memory of each episode; played side by side
+    (one forward pass a step for 50 episodes) they play the episodes they play one by one, on
+    held-out seeds."""
+    from sbrlib.course.registry import ROBOT, ROBOT_HELD_OUT
+    from sbrlib.course.shipped import load_policy
+
+    class OneByOne:  # the policy without its batch method
+        def __init__(self, policy):
+            self.policy, self.reset = policy, policy.reset
+
+        def __call__(self, observation):
+            return self.policy(observation)
+
+    policy, seeds = load_policy(name), ROBOT_HELD_OUT[3][:30]
+    together = evaluate(policy, ROBOT, seeds, harder=harder)
+    one_by_one = evaluate(OneByOne(policy), ROBOT, seeds, harder=harder)
+    np.testing.assert_array_equal(together.lengths, one_by_one.lengths)
+    np.testing.assert_array_equal(together.successes, one_by_one.successes)

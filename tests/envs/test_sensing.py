@@ -5,6 +5,7 @@ import pytest
 
 from sbrlib.envs.sensing import (
     FEATURE_SCALES,
+    BatchFeatures,
     Features,
     RateOfChange,
     SpeedMemory,
@@ -46,9 +47,51 @@ def test_features_by_hand():
                                atol=1e-6)
 
 
-@pytest.mark.parametrize("bad", [[1.0, float("nan"), 0.0], [1.0, 2.0], "abc"])
+@pytest.mark.parametrize("bad", [[1.0, float("nan"), 0.0], [1.0, 2.0], "abc",
+                                 np.array([1.0, np.inf, 0.0]), np.zeros(4, np.float32)])
 def test_bad_observations_are_refused(bad):
     with pytest.raises(ValueError, match="3 finite numbers"):
         read_observation(bad)
     with pytest.raises(ValueError, match="3 finite numbers"):
         Features()(bad)
+
+
+def test_an_observation_array_reads_as_its_list_of_numbers():
+    for observation in ([11.0, 12.5, -3.0], np.array([11.0, 12.5, -3.0]),
+                        np.array([11.0, 12.5, -3.0], np.float32), (11, 12.5, -3)):
+        assert read_observation(observation) == (11.0, 12.5, -3.0)
+        assert all(type(value) is float for value in read_observation(observation))
+
+
+def test_batch_features_are_each_episodes_features_bit_for_bit():
+    """Five recorded harder episodes of different lengths, played side by side: each row is what
+    a Features of its episode alone computes, as the shorter episodes leave the batch."""
+    from sbrlib.envs.robot_episode import run_episode
+    from sbrlib.policies.pid import Pid
+
+    # one balanced episode; four with the motor off, which fall at steps set by the start tilt
+    episodes = [run_episode(Pid(), harder=True, seed=0)]
+    episodes += [run_episode(lambda observation: 0.0, harder=True, seed=seed)
+                 for seed in range(1, 5)]
+    assert len({e.steps for e in episodes}) > 1  # they leave at different steps
+    alone = []
+    for episode in episodes:
+        features = Features()
+        alone.append(np.array([features(o) for o in episode.observations]))
+    together = [[] for _ in episodes]
+    side_by_side = BatchFeatures(len(episodes))
+    for t in range(max(e.steps for e in episodes) + 1):
+        running = np.array([i for i, e in enumerate(episodes) if t <= e.steps])
+        rows = side_by_side(np.array([episodes[i].observations[t] for i in running]), running)
+        assert rows.dtype == np.float32 and rows.shape == (len(running), Features.size)
+        for i, row in zip(running, rows, strict=True):
+            together[i].append(row)
+    for mine, theirs in zip(alone, together, strict=True):
+        np.testing.assert_array_equal(mine, np.array(theirs))
+
+
+@pytest.mark.parametrize("bad", [np.zeros((2, 2)), np.array([[1.0, np.nan, 0.0]] * 2),
+                                 np.zeros((3, 3))])
+def test_batch_features_refuse_what_is_not_one_observation_per_episode(bad):
+    with pytest.raises(ValueError, match="k rows of 3 finite numbers"):
+        BatchFeatures(2)(bad, np.array([0, 1]))

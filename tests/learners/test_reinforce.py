@@ -14,6 +14,7 @@ from sbrlib.course.shipped import MODELS
 from sbrlib.learners.reinforce import (
     Config,
     batch_mean_returns,
+    greedy_actions,
     improve_policy,
     reinforce_step,
     sampled_actions,
@@ -215,6 +216,29 @@ def test_sampled_actions_follow_the_tempered_probabilities():
     for temperature, p_one in ((1.0, 0.75), (0.5, 0.9)):
         act = sampled_actions(net, temperature, torch.Generator().manual_seed(1))
         assert np.mean(act(observations)) == pytest.approx(p_one, abs=0.01)
+
+
+def test_sampled_actions_are_torch_multinomials_draws():
+    # the Gumbel-max draw takes from the generator what torch.multinomial(p, 1) takes, and
+    # chooses what it chooses: the shipped recipes' training runs are those multinomial made
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    observations = np.random.default_rng(0).normal(0.0, 0.3, size=(500, 4)).astype(np.float32)
+    for rows in (1, 7, 16):
+        ours, theirs = torch.Generator().manual_seed(5), torch.Generator().manual_seed(5)
+        act = sampled_actions(net, 1.0, ours)
+        for first in range(0, 60, rows):
+            batch = observations[first:first + rows]
+            with torch.no_grad():
+                p = net.log_probabilities(torch.from_numpy(batch)).exp()
+            assert act(batch) == torch.multinomial(p, 1, generator=theirs)[:, 0].tolist()
+
+
+def test_greedy_actions_take_each_rows_most_probable_action():
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    observations = np.random.default_rng(1).normal(0.0, 0.3, size=(40, 4)).astype(np.float32)
+    with torch.no_grad():
+        best = net.layers(torch.from_numpy(observations)).argmax(dim=1).tolist()
+    assert greedy_actions(net)(observations) == best and len(set(best)) > 1
 
 
 def test_training_is_reproducible_in_one_process():

@@ -4,10 +4,17 @@ import numpy as np
 import pytest
 import torch
 
+from sbrlib.course.shipped import MODELS
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.robot_episode import run_episode
 from sbrlib.envs.sensing import Features
-from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy, chosen_probabilities
+from sbrlib.policies.network_policies import (
+    BLOCK_ROWS,
+    GreedyPolicy,
+    NetworkPolicy,
+    chosen_probabilities,
+    scores,
+)
 from sbrlib.policies.networks import Net, QNet
 from sbrlib.policies.pid import Pid
 
@@ -95,3 +102,26 @@ def test_a_greedy_batch_chooses_what_one_call_at_a_time_chooses(tmp_path):
         policy.batch(observations[:, :3])
     policy.save(tmp_path / "q.pt")
     assert QNet.from_checkpoint(tmp_path / "q.pt").same_weights(net)
+
+
+def test_a_rows_scores_do_not_depend_on_the_batch_it_is_in():
+    """torch rounds small batches differently; scores() computes every batch of up to
+    BLOCK_ROWS rows as one block, so a row scores the same alone, in any batch, at any place."""
+    for net in (Net.from_checkpoint(MODELS / "imitation.pt"),
+                QNet.from_checkpoint(MODELS / "cartpole-dqn.pt")):
+        generator = torch.Generator().manual_seed(0)
+        inputs = torch.randn(2 * BLOCK_ROWS, net.in_size, generator=generator)
+        every = scores(net, inputs)
+        for rows in range(1, 2 * BLOCK_ROWS + 1):
+            assert torch.equal(scores(net, inputs[:rows]), every[:rows])
+        assert torch.equal(scores(net, inputs[5:6]), every[5:6])
+
+
+def test_a_network_policy_plays_episodes_side_by_side_as_it_plays_them_alone():
+    policy = NetworkPolicy(Net.from_checkpoint(MODELS / "imitation.pt"))
+    episodes = [run_episode(policy, harder=True, seed=seed) for seed in range(3)]
+    policy.reset()  # the batch's episodes start here, each with its own memory
+    for t in range(max(e.steps for e in episodes)):
+        running = np.array([i for i, e in enumerate(episodes) if t < e.steps])
+        chosen = policy.batch(np.array([episodes[i].observations[t] for i in running]), running)
+        assert chosen == [episodes[i].actions[t] for i in running]

@@ -5,7 +5,7 @@ import math
 import pytest
 import torch
 
-from sbrlib.policies.networks import Net, read_checkpoint
+from sbrlib.policies.networks import Net, QNet, read_checkpoint
 
 
 def test_outputs_are_log_probabilities():
@@ -179,3 +179,21 @@ def test_seeded_weights_are_the_seeds_and_leave_the_global_generator_alone():
     assert not Net(4, 3, 8, 1, seed=5).same_weights(by_hand)
     with pytest.raises(ValueError, match="seed must be an integer >= 0"):
         Net(4, 3, seed=-1)
+
+
+@pytest.mark.parametrize("net", [Net(4, 23, 32, 2, seed=0), Net(4, 2, 4, 1, seed=1),
+                                 QNet(4, 2, 64, 2, seed=2)], ids=["net", "small net", "qnet"])
+def test_the_written_out_forward_is_the_layers_bit_for_bit(net):
+    generator = torch.Generator().manual_seed(0)
+    with torch.no_grad():
+        for rows in (1, 3, 16, 100):
+            inputs = torch.randn(rows, 4, generator=generator)
+            assert torch.equal(net(inputs), net.layers(inputs))
+            assert torch.equal(net(inputs[0]), net.layers(inputs[0]))  # one input, (4,)
+    # and gradients flow through it as through the layers
+    inputs = torch.randn(5, 4, generator=generator)
+    net(inputs).sum().backward()
+    mine = [p.grad.clone() for p in net.parameters()]
+    net.zero_grad()
+    net.layers(inputs).sum().backward()
+    assert all(torch.equal(a, p.grad) for a, p in zip(mine, net.parameters(), strict=True))
