@@ -102,6 +102,12 @@ RECIPES = {recipe.name: recipe for recipe in (
     Recipe("imitation", "imitation.pt", "imitation", Env(ROBOT), imitation.Config(),
            Env(ROBOT), _seeds(ROBOT_HELD_OUT), "success_count", 245,
            "held-out normal episodes balanced"),
+    # Chapter 4's behaviour cloning (DAgger without its rounds), for Chapter 5's comparison of
+    # every policy of the course. A clone drifts, and how far depends on the training seeds by
+    # tens of episodes, so it promises less than it scores.
+    Recipe("cloning", "cloning.pt", "imitation", Env(ROBOT),
+           imitation.Config(dagger_iterations=0), Env(ROBOT), _seeds(ROBOT_HELD_OUT),
+           "success_count", 150, "held-out normal episodes balanced"),
     # Chapter 5's REINFORCE run for a fixed budget instead of to the homework's streak: ten
     # successes in a row end a run at a lucky batch as often as at a good policy, while by this
     # budget the training length has levelled off (benchmarks/reinforce_training.py scores both).

@@ -4,6 +4,8 @@
 
 - ``"imitation"``: Chapter 4's DAgger network, a
   :class:`~sbrlib.policies.network_policies.NetworkPolicy` on the robot's sensor readings;
+- ``"cloning"``: Chapter 4's behaviour-cloning network (Chapter 5 compares it), a
+  ``NetworkPolicy`` too;
 - ``"improved"``: Chapter 5's network, the imitation network improved by REINFORCE on the harder
   robot, a ``NetworkPolicy`` too;
 - ``"ballchase-fixed"``, ``"ballchase-moving"``: Chapter 6's Q tables for ``sbrlib/BallChase-v0``
@@ -59,6 +61,7 @@ def _greedy_q_network(path: Path) -> GreedyPolicy:
 #: How each shipped file becomes a policy on the env it is scored on.
 LOADERS = {
     "imitation": _robot_network,
+    "cloning": _robot_network,
     "improved": _robot_network,
     "ballchase-fixed": TablePolicy.load,
     "ballchase-moving": TablePolicy.load,
