@@ -2,7 +2,9 @@
 all made with gymnasium.make (same wrappers) and driven by pre-sampled random actions in the same
 run. Each is measured in turn, ROUNDS times, and the best round of each is kept, since this shared
 machine's speed drifts by tens of percent within a minute. Prints the rates and their ratios to
-CartPole-v1 (aims: at least 0.8x for both robots, 0.5x for the ball chase).
+CartPole-v1 (aims: at least 1.0x for both robots, 0.5x for the ball chase), then the cost of one
+reset of each robot, unseeded (as above, after a fall) and seeded (as an evaluation's episodes
+start), harder next to normal (aim: the harder robot's no slower).
 """
 
 import time
@@ -13,6 +15,7 @@ import sbrlib  # noqa: F401  (registers the envs)
 
 STEPS = 20_000
 ROUNDS = 5
+RESETS = 5_000
 RUNS = {"CartPole-v1": ("CartPole-v1", {}),
         "SelfBalancingRobot-v0": ("sbrlib/SelfBalancingRobot-v0", {}),
         "SelfBalancingRobot-v0 harder": ("sbrlib/SelfBalancingRobot-v0", {"harder": True}),
@@ -35,6 +38,15 @@ def steps_per_second(env_id: str, **kwargs) -> float:
     return STEPS / (time.perf_counter() - start)
 
 
+def microseconds_per_reset(seeded: bool, **kwargs) -> float:
+    env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", **kwargs)
+    env.reset(seed=0)
+    start = time.perf_counter()
+    for seed in range(RESETS):
+        env.reset(seed=seed) if seeded else env.reset()
+    return (time.perf_counter() - start) / RESETS * 1e6
+
+
 def main() -> None:
     best = dict.fromkeys(RUNS, 0.0)
     for _ in range(ROUNDS):
@@ -44,6 +56,11 @@ def main() -> None:
     for name, rate in best.items():
         ratio = "" if name == "CartPole-v1" else f"  ratio {rate / cartpole:.2f}x"
         print(f"{name:<31} {rate:10,.0f} steps/s{ratio}")
+    for seeded in (False, True):
+        normal, harder = (min(microseconds_per_reset(seeded, harder=harder) for _ in range(ROUNDS))
+                          for harder in (False, True))
+        print(f"reset, {'seeded' if seeded else 'unseeded':<8}: normal {normal:5.1f} us, harder "
+              f"{harder:5.1f} us  ratio {harder / normal:.2f}x")
 
 
 if __name__ == "__main__":
