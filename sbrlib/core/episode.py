@@ -20,7 +20,12 @@ The loops, for any gymnasium env:
   episodes still running chosen by one call ``act(observations, episodes)`` on their stacked
   observations (how the learners and :func:`evaluate` play a batch of network episodes with one
   forward pass a step); ``episodes`` says which episodes the rows are, for an ``act`` that
-  remembers each episode (:meth:`sbrlib.policies.network_policies.NetworkPolicy.batch`);
+  remembers each episode (:meth:`sbrlib.policies.network_policies.NetworkPolicy.batch`). The
+  batch is a list of ordinary envs rather than a gymnasium ``VectorEnv``: a vector env resets a
+  finished episode's row itself, while here each seed plays exactly its own episode, as it would
+  alone, and the finished ones leave the batch. What a step costs is the policy's forward pass,
+  shared by the batch, and each env's own step (the envs' Python, vectorised across a batch of
+  the robot in numpy, measured slower than this for the 1 to 16 rows a training batch runs);
 - :func:`evaluate`: a policy scored on seeded episodes of a registered env, the course's one way
   to score a policy (success count and mean total reward).
 """

@@ -104,9 +104,10 @@ class SelfBalancingRobotEnv(gymnasium.Env):
     def step(self, action):
         """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
         robot = self.robot
-        observation, fallen = robot.step(self._command(action))
-        if self.features is not None:  # exactly as a NetworkPolicy computes them
-            observation = self.features(observation)
+        readings, fallen = robot.step_readings(self._command(action))
+        # the features exactly as a NetworkPolicy computes them
+        observation = (np.array(readings) if self.features is None
+                       else self.features.of_readings(*readings))
         truncated = robot.truncated
         return observation, reward(fallen), fallen, truncated, {"is_success": truncated}
 

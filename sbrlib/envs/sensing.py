@@ -102,7 +102,11 @@ class TiltSignals:
 
     def __call__(self, observation) -> tuple[float, float, float, float]:
         """The four signals after this observation (validated by :func:`read_observation`)."""
-        left, right, encoder = read_observation(observation)
+        return self.of_readings(*read_observation(observation))
+
+    def of_readings(self, left: float, right: float, encoder: float
+                    ) -> tuple[float, float, float, float]:
+        """The four signals after an observation given as its three finite floats."""
         error = left - right
         self.integral += error * self.rate.dt
         return error, self.integral, self.rate(error), encoder
@@ -125,7 +129,12 @@ class Features:
         self.signals.reset()
 
     def __call__(self, observation) -> np.ndarray:
-        error, integral, rate, encoder = self.signals(observation)
+        return self.of_readings(*read_observation(observation))
+
+    def of_readings(self, left: float, right: float, encoder: float) -> np.ndarray:
+        """The features after an observation given as its three finite floats (what a robot's
+        :meth:`~sbrlib.worlds.robot.Robot.step_readings` gives)."""
+        error, integral, rate, encoder = self.signals.of_readings(left, right, encoder)
         # each a float64 division rounded to float32, as FEATURE_SCALES divides an array
         return np.array((error / _SCALES[0], integral / _SCALES[1], rate / _SCALES[2],
                          encoder / _SCALES[3]), dtype=np.float32)

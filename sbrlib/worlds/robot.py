@@ -161,6 +161,12 @@ class Robot:
             ValueError: the action is not a finite number (nothing changes).
             RuntimeError: no reset yet, or the episode is over (fallen or 800 steps).
         """
+        readings, fallen = self.step_readings(action)
+        return np.array(readings), fallen
+
+    def step_readings(self, action) -> tuple[tuple[float, float, float], bool]:
+        """:meth:`step`, the observation as its three floats (for code that reads them
+        one by one, such as the features)."""
         if self.fallen or self.steps >= self._episode_steps:
             raise RuntimeError("call reset() before step()" if not self._episode_steps else
                                f"the episode is over ({self._end_reason()}); call reset() to "
@@ -174,7 +180,7 @@ class Robot:
         self.steps += 1
         angle = _get_angle(self._cp_chassis)
         self.fallen = fallen = abs(angle) > self._max_tilt
-        return np.array(self._observe(angle)), fallen
+        return self._observe(angle), fallen
 
     @property
     def reward(self) -> float:

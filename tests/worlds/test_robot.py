@@ -217,3 +217,12 @@ def test_start_tilt_is_small_and_seeded():
 def test_harder_must_be_a_real_flag(bad):
     with pytest.raises(ValueError, match="harder must be True or False"):
         Robot(harder=bad)
+
+
+def test_step_readings_are_the_observation_as_floats():
+    arrays, floats = fresh(harder=True, seed=6), fresh(harder=True, seed=6)
+    for command in (10.0, -30.0, 0.0, 70.0):
+        observation, fallen = arrays.step(command)
+        readings, fell = floats.step_readings(command)
+        assert all(type(value) is float for value in readings) and fell == fallen
+        np.testing.assert_array_equal(observation, readings)
