@@ -104,7 +104,7 @@ class SelfBalancingRobotEnv(gymnasium.Env):
     def step(self, action):
         """One 20 ms control step: (observation, reward, terminated, truncated, info)."""
         robot = self.robot
-        readings, fallen = robot.step_readings(self._command(action))
+        readings, fallen = robot.step_readings(action)  # (a motor command, checked there)
         # the features exactly as a NetworkPolicy computes them
         observation = (np.array(readings) if self.features is None
                        else self.features.of_readings(*readings))
@@ -116,10 +116,6 @@ class SelfBalancingRobotEnv(gymnasium.Env):
         if self.render_mode != "rgb_array":
             return None
         return draw_frame(self.robot)
-
-    def _command(self, action):
-        """The motor command for an action of this env's action space."""
-        return action
 
 
 class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
@@ -137,8 +133,10 @@ class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
         super().__init__(harder, render_mode, observation)
         self.action_space = spaces.Discrete(len(MOTOR_COMMANDS))
 
-    def _command(self, action) -> float:
-        return _COMMANDS[require_index("the action", action, len(_COMMANDS), "MOTOR_COMMANDS")]
+    def step(self, action):
+        """One 20 ms control step with the command of index ``action``."""
+        return super().step(
+            _COMMANDS[require_index("the action", action, len(_COMMANDS), "MOTOR_COMMANDS")])
 
 
 def register() -> None:

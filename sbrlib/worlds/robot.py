@@ -115,6 +115,7 @@ class Robot:
         self.params = params
         self.steps = 0
         self.fallen = False
+        self.truncated = False  # the episode ended by the step limit, not by a fall
         self._space = None
         self._built_from = None  # the params the space was built from
         self._episode_steps = 0  # step() refuses until a reset is done
@@ -147,7 +148,7 @@ class Robot:
             p.harder_motor_unit_deg_per_s if self.harder else p.motor_unit_deg_per_s)
         self._episode_steps = p.episode_steps
         self.steps = 0
-        self.fallen = False
+        self.fallen = self.truncated = False
         self.last_action = 0.0
         return self.observation()
 
@@ -180,6 +181,7 @@ class Robot:
         self.steps += 1
         angle = _get_angle(self._cp_chassis)
         self.fallen = fallen = abs(angle) > self._max_tilt
+        self.truncated = not fallen and self.steps >= self._episode_steps
         return self._observe(angle), fallen
 
     @property
@@ -191,11 +193,6 @@ class Robot:
     def done(self) -> bool:
         """True once the robot has fallen or the episode has run its 800 steps."""
         return self.fallen or self.steps >= self.params.episode_steps
-
-    @property
-    def truncated(self) -> bool:
-        """True if the episode ended by the step limit, not by a fall."""
-        return not self.fallen and self.steps >= self._episode_steps > 0
 
     def _end_reason(self) -> str:
         return "the robot fell" if self.fallen else f"{self.params.episode_steps} steps are done"
