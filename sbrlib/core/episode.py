@@ -144,51 +144,64 @@ def run_env_episode(policy, env, seed: int, render: bool = False) -> Episode:
 
 def run_episodes(act: Callable[[np.ndarray, np.ndarray], Sequence], envs: Sequence,
                  seeds: Iterable[int]) -> list[Episode]:
-    """One episode on each env from ``env.reset(seed=seed)``, all played side by side.
+    """One episode per seed, from ``env.reset(seed=seed)``, played side by side on ``envs``: the
+    first ``len(envs)`` seeds start at once, and whenever an episode ends its env starts the
+    next seed's, until every seed has been played (one seed per env: one batch of episodes).
 
-    At every step ``act(observations, episodes)`` gets the observations of the k episodes still
-    running, stacked into an array (k, ...) in the order of ``envs``, and their indices into
-    ``envs`` (an int array (k,), increasing), and returns their k actions; an episode leaves the
-    batch when it terminates or is truncated. The first call has all n episodes (0 .. n-1), so
-    an ``act`` with a memory of each episode starts them there; one without ignores
-    ``episodes``. An ``act`` that draws random numbers draws them in that order, so a seeded run
-    is reproducible.
+    At every step ``act(observations, episodes)`` gets the observations of the k episodes
+    running, stacked into an array (k, ...), and their indices into ``seeds`` (an int array
+    (k,), increasing), and returns their k actions; an episode leaves the batch when it
+    terminates or is truncated. An index appears first at its episode's first step, so an
+    ``act`` with a memory of each episode starts one there; one without ignores ``episodes``.
+    An ``act`` that draws random numbers draws them in row order, so a seeded run is
+    reproducible.
 
-    Returns one :class:`Episode` per env, in order: observations (T+1, ...) and actions (T, ...)
+    Returns one :class:`Episode` per seed, in order: observations (T+1, ...) and actions (T, ...)
     as numpy arrays of what the envs and ``act`` gave, rewards float (T,).
 
     Raises:
-        ValueError: not one seed per env, or ``act`` returned the wrong number of actions.
+        ValueError: no env or no seed, or ``act`` returned the wrong number of actions.
     """
     seeds = [int(seed) for seed in seeds]
-    if len(seeds) != len(envs):
-        raise ValueError(f"run_episodes needs one seed per env, got {len(seeds)} seeds for "
-                         f"{len(envs)} envs")
-    seen = [[env.reset(seed=seed)[0]] for env, seed in zip(envs, seeds, strict=True)]
-    latest = [observations[0] for observations in seen]
-    actions: list[list] = [[] for _ in envs]
-    rewards: list[list[float]] = [[] for _ in envs]
-    ended = [(False, False, {})] * len(envs)
-    running = list(range(len(envs)))
-    indices = np.arange(len(envs))
+    if not envs or not seeds:
+        raise ValueError(f"run_episodes needs at least one env and one seed, got {len(envs)} "
+                         f"envs and {len(seeds)} seeds")
+    seen: list[list] = [[] for _ in seeds]  # each episode's observations
+    actions: list[list] = [[] for _ in seeds]
+    rewards: list[list[float]] = [[] for _ in seeds]
+    ended = [(False, False, {})] * len(seeds)
+    env_of = [0] * len(seeds)  # the env that plays each episode
+
+    def start(episode: int, env: int) -> int:
+        env_of[episode] = env
+        seen[episode].append(envs[env].reset(seed=seeds[episode])[0])
+        return episode
+
+    running = [start(episode, episode) for episode in range(min(len(envs), len(seeds)))]
+    waiting = len(running)  # the next seed to start
+    indices = np.array(running)
     while running:
-        chosen = act(np.array([latest[i] for i in running]), indices)
+        chosen = act(np.array([seen[i][-1] for i in running]), indices)
         if len(chosen) != len(running):
             raise ValueError(f"act returned {len(chosen)} actions for {len(running)} "
                              "observations")
-        still = []
+        still, freed = [], []
         for i, action in zip(running, chosen, strict=True):
-            observation, reward, terminated, truncated, info = envs[i].step(action)
+            observation, reward, terminated, truncated, info = envs[env_of[i]].step(action)
             seen[i].append(observation)
-            latest[i] = observation
             actions[i].append(action)
             rewards[i].append(float(reward))
             if terminated or truncated:
                 ended[i] = (terminated, truncated, info)
+                freed.append(env_of[i])
             else:
                 still.append(i)
-        if len(still) != len(running):
-            indices = np.array(still)
+        for env in freed:
+            if waiting < len(seeds):
+                still.append(start(waiting, env))
+                waiting += 1
+        if still != running:
+            indices = np.array(still, dtype=int)
         running = still
     return [Episode(observations=np.array(obs), actions=np.array(acts), rewards=np.array(rews),
                     terminated=bool(end[0]), success=success(*end))
@@ -245,13 +258,14 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     A policy with a ``batch(observations, episodes) -> actions`` method that makes the choices of
     as many calls (the course's network policies:
     :class:`~sbrlib.policies.network_policies.GreedyPolicy`,
-    :class:`~sbrlib.policies.network_policies.NetworkPolicy`) plays up to :data:`SIDE_BY_SIDE`
-    episodes side by side through :func:`run_episodes`, one call a step for all of them, its
-    ``reset()``, if it has one, called before each group; any other policy (the PID expert, a
-    student's function) plays them one after another, its ``reset()`` called before each. Both
-    ways give a greedy policy the same episodes, except where a network scores two actions
-    equal to its last bit: torch rounds a batch's forward pass differently from a single
-    observation's (``tests/core/test_episode.py`` compares the two on held-out seeds).
+    :class:`~sbrlib.policies.network_policies.NetworkPolicy`) plays :data:`SIDE_BY_SIDE`
+    episodes at a time side by side through :func:`run_episodes` (the next seed's starting as
+    each ends), one call a step for all of them, its ``reset()``, if it has one, called first;
+    any other policy (the PID expert, a student's function) plays them one after another, its
+    ``reset()`` called before each. Both ways give a greedy network policy the same episodes: it
+    computes its forward passes alike for one observation and for many
+    (:func:`sbrlib.policies.network_policies.scores`; ``tests/core/test_episode.py`` compares the
+    two ways on held-out seeds).
 
     Raises:
         ValueError: no seeds, or a seed that is not an integer >= 0 (before any episode);
@@ -266,11 +280,8 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     batch = getattr(policy, "batch", None)
     if callable(batch):
         envs = [gymnasium.make(env_id, **env_kwargs) for _ in seeds[:SIDE_BY_SIDE]]
-        episodes = []
-        for first in range(0, len(seeds), SIDE_BY_SIDE):
-            chunk = seeds[first:first + SIDE_BY_SIDE]
-            reset_policy(policy)
-            episodes += run_episodes(batch, envs[:len(chunk)], chunk)
+        reset_policy(policy)
+        episodes = run_episodes(batch, envs, seeds)
     else:
         envs = [gymnasium.make(env_id, **env_kwargs)]
         episodes = [run_env_episode(policy, envs[0], seed) for seed in seeds]

@@ -141,33 +141,39 @@ class Features:
 
 
 class BatchFeatures:
-    """:class:`Features` of ``n`` episodes played side by side: each call takes the observations
-    of some of them and returns, row for row, exactly what a :class:`Features` of that episode
-    alone would (the same float64 operations, elementwise, in the same order).
+    """:class:`Features` of many episodes played side by side, each known by an index (an int
+    >= 0): each call takes the observations of some of them and returns, row for row, exactly
+    what a :class:`Features` of that episode alone would (the same float64 operations,
+    elementwise, in the same order). An index not seen before is a new episode, with no memory.
 
     Args:
-        n: how many episodes; all start at once, with no memory.
         dt: the control step in seconds.
     """
 
-    def __init__(self, n: int, dt: float = PARAMS.control_dt):
+    def __init__(self, dt: float = PARAMS.control_dt):
         self.dt = RateOfChange(dt).dt  # validated as the one-episode features validate it
-        self.integral = np.zeros(n)
-        self.previous = np.full(n, np.nan)  # no previous error yet
+        self.integral = np.zeros(0)  # by episode index
+        self.previous = np.zeros(0)  # NaN: no previous error yet
 
     def __call__(self, observations, episodes) -> np.ndarray:
-        """Observations (k, 3) of the episodes ``episodes`` (k distinct indices in [0, n)) ->
-        features, float32 array (k, 4).
+        """Observations (k, 3) of the episodes ``episodes`` (k distinct indices) -> features,
+        float32 array (k, 4).
 
         Raises:
             ValueError: observations that are not (k, 3) finite numbers, or not one per index.
         """
         readings = np.asarray(observations, dtype=float)
+        episodes = np.asarray(episodes)
         if readings.ndim != 2 or readings.shape[1] != 3 or len(readings) != len(episodes) \
                 or not np.isfinite(readings).all():
             raise ValueError("the observations must be k rows of 3 finite numbers (left_sensor, "
                              "right_sensor, motor_encoder), one per episode index, got shape "
                              f"{readings.shape} for {len(episodes)} indices")
+        known = len(self.integral)
+        if episodes.max() >= known:  # new episodes: room for them, with no memory
+            more = max(episodes.max() + 1, 2 * known) - known
+            self.integral = np.concatenate([self.integral, np.zeros(more)])
+            self.previous = np.concatenate([self.previous, np.full(more, np.nan)])
         error = readings[:, 0] - readings[:, 1]
         integral = self.integral[episodes] + error * self.dt
         previous = self.previous[episodes]

@@ -93,16 +93,16 @@ class NetworkPolicy:
 
     def batch(self, observations, episodes=None) -> list[float]:
         """The motor commands for episodes played side by side, one forward pass for all: the
-        observations (k, 3) of the episodes still running and their indices ``episodes`` (k
-        distinct ints; default 0 .. k-1), as :func:`sbrlib.core.episode.run_episodes` gives
-        them. The first call after :meth:`reset` starts its ``k`` episodes, each with its own
-        features' memory (:class:`~sbrlib.envs.sensing.BatchFeatures`, row for row what the
-        one-episode features compute). A sampling policy draws for the rows in order.
+        observations (k, 3) of the episodes running and their indices ``episodes`` (k distinct
+        ints; default 0 .. k-1), as :func:`sbrlib.core.episode.run_episodes` gives them. Each
+        episode has its own features' memory (:class:`~sbrlib.envs.sensing.BatchFeatures`, row
+        for row what the one-episode features compute), from the first call with its index
+        after :meth:`reset`. A sampling policy draws for the rows in order.
         """
         if episodes is None:
             episodes = np.arange(len(observations))
         if self.side_by_side is None:
-            self.side_by_side = BatchFeatures(len(observations))
+            self.side_by_side = BatchFeatures()
         inputs = torch.from_numpy(self.side_by_side(observations, episodes))
         return self.actions[self._choose(scores(self.net, inputs))].tolist()
 

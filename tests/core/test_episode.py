@@ -163,8 +163,8 @@ def test_episodes_side_by_side_are_the_episodes_played_one_by_one():
     # one call a step, for those still running, which it is told
     assert len(calls) == longest and calls[0] == [0, 1, 2, 3]
     assert calls == [[i for i, e in enumerate(alone) if e.steps > t] for t in range(longest)]
-    with pytest.raises(ValueError, match="one seed per env"):
-        run_episodes(act, envs, seeds[:2])
+    with pytest.raises(ValueError, match="at least one env and one seed"):
+        run_episodes(act, envs, [])
     with pytest.raises(ValueError, match="returned 1 actions for 4"):
         run_episodes(lambda observations, episodes: [0], envs, seeds)
 
@@ -174,7 +174,7 @@ def test_a_batch_policy_is_scored_side_by_side_with_the_same_episodes(monkeypatc
     from sbrlib.policies.network_policies import GreedyPolicy
     from sbrlib.policies.networks import QNet
 
-    monkeypatch.setattr(episode, "SIDE_BY_SIDE", 4)  # 10 seeds: chunks of 4, 4 and 2
+    monkeypatch.setattr(episode, "SIDE_BY_SIDE", 4)  # 10 seeds on 4 envs, taking turns
     greedy = GreedyPolicy(QNet(4, 2, hidden_size=8, hidden_layers=1, seed=5))
     calls = []
     batch = greedy.batch
@@ -209,3 +209,22 @@ def test_a_network_policy_with_memory_scores_the_same_side_by_side(name, harder)
     one_by_one = evaluate(OneByOne(policy), ROBOT, seeds, harder=harder)
     np.testing.assert_array_equal(together.lengths, one_by_one.lengths)
     np.testing.assert_array_equal(together.successes, one_by_one.successes)
+
+
+def test_more_seeds_than_envs_play_each_seed_as_alone_in_seed_order():
+    policy, seeds = Pushes(), [7, 8, 9, 10, 11]
+    envs = [gymnasium.make("CartPole-v1") for _ in range(2)]
+    calls = []
+
+    def act(observations, episodes):
+        calls.append(episodes.tolist())
+        return [policy(o) for o in observations]
+
+    together = run_episodes(act, envs, seeds)
+    alone = [run_env_episode(policy, envs[0], seed) for seed in seeds]
+    assert together == alone
+    assert calls[0] == [0, 1] and max(len(c) for c in calls) == 2  # two envs, taking turns
+    assert all(c == sorted(c) for c in calls)  # rows in episode order
+    assert sorted({i for c in calls for i in c}) == [0, 1, 2, 3, 4]
+    # each episode is in the calls for exactly its steps
+    assert [sum(i in c for c in calls) for i in range(5)] == [e.steps for e in alone]

@@ -79,7 +79,7 @@ def test_batch_features_are_each_episodes_features_bit_for_bit():
         features = Features()
         alone.append(np.array([features(o) for o in episode.observations]))
     together = [[] for _ in episodes]
-    side_by_side = BatchFeatures(len(episodes))
+    side_by_side = BatchFeatures()
     for t in range(max(e.steps for e in episodes) + 1):
         running = np.array([i for i, e in enumerate(episodes) if t <= e.steps])
         rows = side_by_side(np.array([episodes[i].observations[t] for i in running]), running)
@@ -94,4 +94,15 @@ def test_batch_features_are_each_episodes_features_bit_for_bit():
                                  np.zeros((3, 3))])
 def test_batch_features_refuse_what_is_not_one_observation_per_episode(bad):
     with pytest.raises(ValueError, match="k rows of 3 finite numbers"):
-        BatchFeatures(2)(bad, np.array([0, 1]))
+        BatchFeatures()(bad, np.array([0, 1]))
+
+
+def test_a_new_episode_index_starts_with_no_memory():
+    first, second = [11.0, 12.0, 5.0], [12.5, 11.0, 7.0]
+    side_by_side = BatchFeatures()
+    side_by_side(np.array([first]), np.array([0]))
+    rows = side_by_side(np.array([second, first]), np.array([0, 7]))  # 7 starts here
+    alone = Features()
+    alone(first)
+    np.testing.assert_array_equal(rows[0], alone(second))  # episode 0 goes on
+    np.testing.assert_array_equal(rows[1], Features()(first))  # episode 7 is new
