@@ -1,10 +1,10 @@
 """REINFORCE on the harder robot to the shipped figure, now and before the episodes were played in
-lockstep with vectorised features: the shipped recipe (sbrlib.course.registry.RECIPES["improved"],
+lockstep with a batched policy: the shipped recipe (sbrlib.course.registry.RECIPES["improved"],
 6000 episodes from the shipped imitation network) retrained by ``python -m sbrlib.course.shipped
 improved`` on this checkout and on an earlier commit (default BEFORE, checked out into a temporary
-git worktree), one after the other in the same run. Prints each one's training seconds and the
-figure it reached on the 250 held-out harder episodes, whether the two trained networks are the
-same bit for bit, and the ratio of the times (aim: at most 0.5).
+git worktree, which it removes at the end), one after the other in the same run. Prints each
+one's training seconds and the figure it reached on the 250 held-out harder episodes, whether the
+two trained networks are the same bit for bit, and the ratio of the times (aim: at most 0.5).
 
     .venv/bin/python benchmarks/reinforce_speed.py [COMMIT]
 """

@@ -152,7 +152,8 @@ def run_episodes(act: Callable[[np.ndarray, np.ndarray], Sequence], envs: Sequen
     running, stacked into an array (k, ...), and their indices into ``seeds`` (an int array
     (k,), increasing), and returns their k actions; an episode leaves the batch when it
     terminates or is truncated. An index appears first at its episode's first step, so an
-    ``act`` with a memory of each episode starts one there; one without ignores ``episodes``.
+    ``act`` with a memory of each episode starts one there, from a memory emptied before the run
+    (a policy's ``reset()``, as :func:`evaluate` calls it); one without ignores ``episodes``.
     An ``act`` that draws random numbers draws them in row order, so a seeded run is
     reproducible.
 
@@ -261,7 +262,8 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     :class:`~sbrlib.policies.network_policies.NetworkPolicy`) plays :data:`SIDE_BY_SIDE`
     episodes at a time side by side through :func:`run_episodes` (the next seed's starting as
     each ends), one call a step for all of them, its ``reset()``, if it has one, called first;
-    any other policy (the PID expert, a student's function) plays them one after another, its
+    any other policy (the PID expert, a student's function, a network policy that samples,
+    whose draws would come in another order side by side) plays them one after another, its
     ``reset()`` called before each. Both ways give a greedy network policy the same episodes: it
     computes its forward passes alike for one observation and for many
     (:func:`sbrlib.policies.network_policies.scores`; ``tests/core/test_episode.py`` compares the
@@ -278,7 +280,7 @@ def evaluate(policy, env_id: str, seeds: Iterable[int], **env_kwargs) -> Evaluat
     if not seeds:
         raise ValueError("evaluate needs at least one seed")
     batch = getattr(policy, "batch", None)
-    if callable(batch):
+    if callable(batch) and getattr(policy, "greedy", True):
         envs = [gymnasium.make(env_id, **env_kwargs) for _ in seeds[:SIDE_BY_SIDE]]
         reset_policy(policy)
         episodes = run_episodes(batch, envs, seeds)

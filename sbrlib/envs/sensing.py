@@ -169,6 +169,10 @@ class BatchFeatures:
             raise ValueError("the observations must be k rows of 3 finite numbers (left_sensor, "
                              "right_sensor, motor_encoder), one per episode index, got shape "
                              f"{readings.shape} for {len(episodes)} indices")
+        if episodes.ndim != 1 or episodes.dtype.kind not in "iu" or not len(episodes) \
+                or episodes.min() < 0 or len(np.unique(episodes)) != len(episodes):
+            raise ValueError("the episodes must be one or more distinct integer indices >= 0, "
+                             f"got {episodes!r}")
         known = len(self.integral)
         if episodes.max() >= known:  # new episodes: room for them, with no memory
             more = max(episodes.max() + 1, 2 * known) - known

@@ -200,6 +200,8 @@ def greedy_actions(net: Net):
     ``episodes`` is not read)."""
     def act(observations: np.ndarray, episodes=None) -> list[int]:
         inputs = torch.from_numpy(observations.astype(np.float32, copy=False))
+        # (not padded to a block, as GreedyPolicy is: a training run stays the one it was, and
+        # where two actions tie to the last bit, the returned policy may choose the other)
         with torch.no_grad():
             return net(inputs).argmax(dim=1).tolist()
     return act

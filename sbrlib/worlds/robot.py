@@ -39,7 +39,9 @@ else as above):
 
 - slower gearbox: one motor unit turns the wheel at 5 degrees per second instead of 10, so the
   same command moves the robot half as fast (70 units = 350 deg/s, 0.24 m/s on the floor);
-- sensor noise: Gaussian, standard deviation 0.15 cm, independent for each sensor and step;
+- sensor noise: Gaussian, standard deviation 0.15 cm, independent for each sensor and step,
+  drawn from the reset's generator as the episode reaches it (:data:`NOISE_CHUNK` steps at a
+  time, left then right), after the start tilt and the payload;
 - payload: the chassis mass is scaled by a factor drawn from [0.7, 1.6].
 """
 
@@ -62,8 +64,10 @@ _space_step, _get_angle, _get_position, _set_rate = (
     lib.cpSpaceStep, lib.cpBodyGetAngle, lib.cpBodyGetPosition, lib.cpSimpleMotorSetRate)
 
 #: The harder robot's sensor noise is drawn this many steps at a time, as the episode reaches
-#: them, from the reset's generator: the same numbers, in the same order, as drawing all 801
-#: steps' at reset, without the cost of drawing them for a robot that falls after 20.
+#: them, from the reset's generator: a seeded episode sees the numbers that drawing all 801
+#: steps' at reset gives, without the cost of drawing them for a robot that falls after 20.
+#: (A reset that is not seeded goes on from what the generator has drawn so far, so the
+#: episodes after it are not those that drawing all 801 steps gave: they are re-promised.)
 NOISE_CHUNK = 16
 
 
@@ -125,7 +129,8 @@ class Robot:
         """Start an episode at rest; returns the observation, float array (3,).
 
         Args:
-            rng: draws the start tilt (and, if harder, the payload and the sensor noise).
+            rng: draws the start tilt (and, if harder, the payload, and then, as the episode
+                reaches it, the sensor noise).
             tilt: start tilt in radians instead of a random one (for tests and pictures).
         """
         p = self.params
@@ -135,6 +140,7 @@ class Robot:
             raise ValueError(f"tilt must be finite and within +-{p.max_tilt_deg} degrees (in "
                              f"radians), got {tilt!r}")
         self._episode_steps = 0  # step() refuses until this reset is done (even if interrupted)
+        self.steps = 0
         mass = p.chassis_mass
         self._noise = None
         if self.harder:
@@ -147,7 +153,6 @@ class Robot:
         self._rad_per_s_per_unit = math.radians(
             p.harder_motor_unit_deg_per_s if self.harder else p.motor_unit_deg_per_s)
         self._episode_steps = p.episode_steps
-        self.steps = 0
         self.fallen = self.truncated = False
         self.last_action = 0.0
         return self.observation()

@@ -228,3 +228,22 @@ def test_more_seeds_than_envs_play_each_seed_as_alone_in_seed_order():
     assert sorted({i for c in calls for i in c}) == [0, 1, 2, 3, 4]
     # each episode is in the calls for exactly its steps
     assert [sum(i in c for c in calls) for i in range(5)] == [e.steps for e in alone]
+
+
+def test_a_sampling_network_policy_is_scored_one_episode_after_another():
+    """Side by side its draws would come in another order: it plays the episodes alone."""
+    import torch
+
+    from sbrlib.course.registry import ROBOT
+    from sbrlib.course.shipped import MODELS
+    from sbrlib.policies.network_policies import NetworkPolicy
+    from sbrlib.policies.networks import Net
+
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    seeds = range(3)
+    scored = evaluate(NetworkPolicy(net, greedy=False, generator=torch.Generator().manual_seed(4)),
+                      ROBOT, seeds)
+    alone = NetworkPolicy(net, greedy=False, generator=torch.Generator().manual_seed(4))
+    env = gymnasium.make(ROBOT)
+    lengths = [run_env_episode(alone, env, seed).steps for seed in seeds]
+    np.testing.assert_array_equal(scored.lengths, lengths)

@@ -106,3 +106,9 @@ def test_a_new_episode_index_starts_with_no_memory():
     alone(first)
     np.testing.assert_array_equal(rows[0], alone(second))  # episode 0 goes on
     np.testing.assert_array_equal(rows[1], Features()(first))  # episode 7 is new
+
+
+@pytest.mark.parametrize("episodes", [[0, 0], [-1, 1], [0.0, 1.0]])
+def test_batch_features_refuse_indices_that_are_not_distinct_episodes(episodes):
+    with pytest.raises(ValueError, match="distinct integer indices"):
+        BatchFeatures()(np.full((2, 3), 11.0), np.array(episodes))

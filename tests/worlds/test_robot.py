@@ -226,3 +226,23 @@ def test_step_readings_are_the_observation_as_floats():
         readings, fell = floats.step_readings(command)
         assert all(type(value) is float for value in readings) and fell == fallen
         np.testing.assert_array_equal(observation, readings)
+
+
+def test_a_harder_reset_interrupted_after_its_draws_leaves_a_robot_that_can_be_read():
+    robot = fresh(harder=True, seed=1)
+    for _ in range(300):
+        robot.step(0.0) if not robot.done else None
+    rng = np.random.default_rng(2)
+
+    def interrupted(*args):
+        raise KeyboardInterrupt
+
+    robot._start, start = interrupted, robot._start
+    with pytest.raises(KeyboardInterrupt):
+        robot.reset(rng)
+    robot.observation()  # readable, though no episode can be stepped
+    with pytest.raises(RuntimeError, match="reset"):
+        robot.step(0.0)
+    robot._start = start
+    robot.reset(np.random.default_rng(2))
+    assert robot.step(0.0)[0].shape == (3,)
