@@ -30,20 +30,18 @@ def read_observation(observation) -> tuple[float, float, float]:
     """
     if type(observation) is np.ndarray and observation.shape == (3,) and \
             observation.dtype.kind == "f":  # what the envs give, read at a tenth of the cost
-        left, right, encoder = observation.tolist()
+        values = observation.tolist()
     else:
         try:
             values = np.asarray(observation, dtype=float)
         except (TypeError, ValueError):
             values = None
-        if values is None or values.shape != (3,):
-            raise ValueError("the observation must be 3 finite numbers (left_sensor, "
-                             f"right_sensor, motor_encoder), got {observation!r}")
-        left, right, encoder = values.tolist()
-    if not (math.isfinite(left) and math.isfinite(right) and math.isfinite(encoder)):
+        values = values.tolist() if values is not None and values.shape == (3,) else None
+    if values is None or not (math.isfinite(values[0]) and math.isfinite(values[1])
+                              and math.isfinite(values[2])):
         raise ValueError("the observation must be 3 finite numbers (left_sensor, right_sensor, "
                          f"motor_encoder), got {observation!r}")
-    return left, right, encoder
+    return tuple(values)
 
 
 class RateOfChange:

@@ -70,6 +70,7 @@ class MLP(nn.Module):
             with seeded_weights(seed):
                 self.layers = self._new_layers()
         self._linears = tuple(layer for layer in self.layers if isinstance(layer, nn.Linear))
+        self._outputs = tuple(self.layers)[2 * self.hidden_layers + 1:]  # after the last Linear
 
     def _new_layers(self) -> nn.Sequential:
         """The layers, their first weights drawn from torch's global generator."""
@@ -93,12 +94,9 @@ class MLP(nn.Module):
             inputs = torch.relu(functional.linear(inputs, weights["weight"], weights["bias"]))
         weights = last._parameters
         outputs = functional.linear(inputs, weights["weight"], weights["bias"])
-        return outputs if self.output is None else self.finish(outputs)
-
-    def finish(self, outputs: torch.Tensor) -> torch.Tensor:
-        """What the output module (``output``) does to the last layer's outputs."""
-        raise NotImplementedError(f"{type(self).__name__} has an output module: it says what it "
-                                  "does in finish()")
+        for module in self._outputs:  # the output module, if any (weightless)
+            outputs = module.forward(outputs)
+        return outputs
 
     def same_weights(self, other: MLP) -> bool:
         """True if ``other`` has exactly this network's layers and weights (bit for bit)."""
@@ -182,9 +180,6 @@ class Net(MLP):
     """
 
     output = nn.LogSoftmax
-
-    def finish(self, outputs: torch.Tensor) -> torch.Tensor:
-        return torch.log_softmax(outputs, dim=-1)
 
     def log_probabilities(self, inputs: torch.Tensor, temperature: float = 1.0) -> torch.Tensor:
         """log pi(. | s) at a sampling temperature: log_softmax(log p_net / temperature), shape
