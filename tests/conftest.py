@@ -4,6 +4,9 @@ The course's networks are tiny, so torch runs them on one thread (faster than se
 unaffected by other work on the machine). The browser tests share one headless Chromium: Debian's
 ``/usr/bin/chromium`` (``SBR_CHROMIUM`` to point elsewhere), driven by playwright, which downloads
 no browser of its own.
+
+Checks run as in the book build, ``SBRLIB_CHECKS=strict``: one that does not pass raises. The
+tests of what a student sees lift it.
 """
 
 import os
@@ -12,12 +15,19 @@ from pathlib import Path
 import pytest
 import torch
 
+from sbrlib.course.checks import STRICT, STRICT_VARIABLE
+
 torch.set_num_threads(1)
 
 CHROMIUM = os.environ.get("SBR_CHROMIUM", "/usr/bin/chromium")
 CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update",
                  "--disable-sync"]
+
+
+@pytest.fixture(autouse=True)
+def strict_checks(monkeypatch):
+    monkeypatch.setenv(STRICT_VARIABLE, STRICT)
 
 
 @pytest.fixture(scope="session")

@@ -1,12 +1,59 @@
-"""Exercise checkers: each prints a short success line or raises AssertionError with a hint."""
+"""Exercise checkers: each says whether an exercise is right, and never stops the chapter.
+
+A checker, ``check_run_rewards(run_rewards)`` say, runs the student's function on cases it keeps
+to itself and compares the answers with sbrlib's reference. It shows one line as the cell's
+output and returns None:
+
+- ``✓ ...`` when every case agrees;
+- ``✗ ...`` and a hint naming the first case that differs (or, when the student's code raised,
+  the error and the student's own lines of its traceback, none of sbrlib's);
+- ``○ NAME is not written yet ...`` when the function still raises ``NotImplementedError``, the
+  student edition's stub; the cells after it then use sbrlib's reference (see :func:`is_written`).
+
+So a chapter runs top to bottom under JupyterLab's Run All whatever state its exercises are in.
+The book build and nbval run the solution edition with the environment variable ``SBRLIB_CHECKS``
+set to ``strict``: there a check that does not pass raises :class:`CheckFailed` instead, and the
+build fails, so the reference solutions stay checked.
+
+The shown line carries its result as output metadata, ``{"sbrlib": {"exercise": NAME, "result":
+RESULT}}`` with RESULT one of :data:`RESULTS`, which grading (:mod:`sbrlib.course.grading`) reads.
+"""
 
 from __future__ import annotations
+
+import functools
+import os
+import sys
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
 from sbrlib.core.returns import discounted_returns
 from sbrlib.worlds.gridworld import GridWorld
 from sbrlib.worlds.reward_design import fire_map, preferred_path
+
+PASSED, WRONG, NOT_WRITTEN = "passed", "wrong", "not written"
+#: every result a check can have
+RESULTS = (PASSED, WRONG, NOT_WRITTEN)
+#: the environment variable, and its value, under which a check that does not pass raises
+STRICT_VARIABLE, STRICT = "SBRLIB_CHECKS", "strict"
+_SYMBOLS = {PASSED: "✓", WRONG: "✗", NOT_WRITTEN: "○"}
+_SBRLIB = str(Path(__file__).resolve().parents[1])
+
+
+class CheckFailed(AssertionError):
+    """A check did not pass while ``SBRLIB_CHECKS=strict``; the message is the line it shows."""
+
+
+@dataclass(frozen=True)
+class CheckResult:
+    """What one check found: the exercise's name, one of :data:`RESULTS`, the line shown."""
+
+    exercise: str
+    result: str
+    message: str
 
 
 def is_written(function, *example_args) -> bool:
@@ -19,13 +66,90 @@ def is_written(function, *example_args) -> bool:
     return True
 
 
+def _checker(exercise: str):
+    """Make a check of ``exercise`` from a function that returns what a pass says and raises
+    AssertionError with a hint for a wrong answer (see the module's docstring)."""
+
+    def decorate(body):
+        @functools.wraps(body)
+        def check(answer) -> None:
+            found = _outcome(body, exercise, answer)
+            if found.result != PASSED and os.environ.get(STRICT_VARIABLE) == STRICT:
+                if found.result == NOT_WRITTEN:
+                    raise CheckFailed(f"{exercise} raises NotImplementedError: under "
+                                      f"{STRICT_VARIABLE}={STRICT} every exercise is written")
+                raise CheckFailed(found.message)
+            _show(found)
+
+        check.exercise = exercise
+        return check
+
+    return decorate
+
+
+def _outcome(body, exercise: str, answer) -> CheckResult:
+    """Run ``body(answer)`` and say what it found, whatever the student's code does."""
+    try:
+        passed = body(answer)
+    except NotImplementedError:
+        return CheckResult(exercise, NOT_WRITTEN, (
+            f"{_SYMBOLS[NOT_WRITTEN]} {exercise} is not written yet; the chapter goes on with "
+            "sbrlib's reference. Write it in the cell above, run that cell, then this check."))
+    except AssertionError as error:
+        if _raised_in_sbrlib(error):
+            return CheckResult(exercise, WRONG, f"{_SYMBOLS[WRONG]} {exercise}: {error}")
+        return CheckResult(exercise, WRONG, _raised_by_student(exercise, error))
+    except Exception as error:  # noqa: BLE001 - whatever the student's code raises is reported
+        return CheckResult(exercise, WRONG, _raised_by_student(exercise, error))
+    return CheckResult(exercise, PASSED, f"{_SYMBOLS[PASSED]} {passed}")
+
+
+def _in_sbrlib_or_libraries(filename: str) -> bool:
+    prefixes = {_SBRLIB, sys.prefix, sys.base_prefix, sys.exec_prefix}
+    return filename.startswith(tuple(prefixes)) or filename.startswith("<frozen")
+
+
+def _raised_in_sbrlib(error: BaseException) -> bool:
+    """True when the innermost frame of the error's traceback is this module's own."""
+    frames = traceback.extract_tb(error.__traceback__)
+    return bool(frames) and frames[-1].filename == __file__
+
+
+def _raised_by_student(exercise: str, error: BaseException) -> str:
+    """The ✗ line for an error the student's code raised: its type and message, then where in
+    the student's code it happened (the frames outside sbrlib and the installed libraries)."""
+    frames = [frame for frame in traceback.extract_tb(error.__traceback__)
+              if not _in_sbrlib_or_libraries(frame.filename)]
+    where = "".join(f"\n    in {frame.name}, line {frame.lineno}"
+                    + (f": {frame.line}" if frame.line else "") for frame in frames[-3:])
+    return (f"{_SYMBOLS[WRONG]} {exercise} raised {type(error).__name__}: {error}{where}\n"
+            "Hint: run your function on a small example of your own to see where it fails.")
+
+
+def _show(found: CheckResult) -> None:
+    """Show the line as the cell's output, its result in the output's metadata (plain print
+    outside IPython)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        get_ipython = None
+    if get_ipython is None or get_ipython() is None:
+        print(found.message)
+        return
+    from IPython.display import display
+
+    display({"text/plain": found.message}, raw=True,
+            metadata={"sbrlib": {"exercise": found.exercise, "result": found.result}})
+
+
 def _close(actual, expected, tol: float = 1e-6) -> bool:
     actual = np.asarray(actual, dtype=float)
     return actual.shape == np.shape(expected) and np.allclose(actual, expected, atol=tol)
 
 
 # --- Chapter 1: discounted rewards -----------------------------------------------------------
-def check_run_rewards(run_rewards) -> None:
+@_checker("run_rewards")
+def check_run_rewards(run_rewards):
     """Check ``run_rewards(states, maze)`` on the homework run and on a second, unseen run."""
     maze = GridWorld.homework_maze()
     for actions in ([1, 1, 2, 3, 3, 2, 3, 2, 2, 1], [2, 1, 2, 2, 3, 4, 1, 2, 1, 2]):
@@ -39,15 +163,16 @@ def check_run_rewards(run_rewards) -> None:
             f"for states {run.states} expected rewards {run.rewards}, got {list(got)}. "
             "Hint: r_t is paid for the step from s_t to s_(t+1): -1, or 0 when s_(t+1) "
             "is the goal.")
-    print("✓ run_rewards: one reward per step, 0 only for the step that reaches the goal.")
+    return "run_rewards: one reward per step, 0 only for the step that reaches the goal."
 
 
-def check_run_returns(run_returns) -> None:
+@_checker("run_returns")
+def check_run_returns(run_returns):
     """Check ``run_returns(rewards, gamma)`` against sbrlib.discounted_returns."""
     cases = [([-1.0] * 9 + [0.0], 0.9), ([1.0, 2.0, 3.0], 0.5), ([-1.0, 0.0, 5.0, -2.0], 1.0),
              ([4.0, -1.0], 0.0)]
     _check_returns_function(run_returns, "run_returns", cases, symbol="g")
-    print("✓ run_returns agrees with sbrlib.discounted_returns on 4 episodes.")
+    return "run_returns agrees with sbrlib.discounted_returns on 4 episodes."
 
 
 def _check_returns_function(function, name: str, cases, symbol: str) -> None:
@@ -78,7 +203,8 @@ REWARD_KEYS = ("step_reward", "fire_reward", "goal_reward")
 _DESIGN_GAMMAS, _DESIGN_SLIPS = (0.9, 0.95, 0.99), (0.0, 0.2)
 
 
-def check_fire_free_rewards(my_rewards) -> None:
+@_checker("my_rewards")
+def check_fire_free_rewards(my_rewards):
     """Check ``my_rewards()``, a dict of step/fire/goal rewards for the fire map.
 
     For every gamma in 0.9, 0.95, 0.99 and slip 0 or 0.2 the greedy robot must reach the goal
@@ -117,11 +243,12 @@ def check_fire_free_rewards(my_rewards) -> None:
                 "steps longer, so its three fire cells must cost path A more than two extra steps.")
             paths[slip].add(path)
     found = "; ".join(f"slip {slip}: path {' or '.join(sorted(p))}" for slip, p in paths.items())
-    print(f"✓ my_rewards: the robot reaches the goal and never plans through fire ({found}).")
+    return (f"my_rewards: the robot reaches the goal and never plans through fire ({found}).")
 
 
 # --- Chapter 3: the PID expert ----------------------------------------------------------------
-def check_pd_law(pd_law) -> None:
+@_checker("pd_law")
+def check_pd_law(pd_law):
     """Check ``pd_law(observation, speed, kp, kd)`` against ``sbrlib.Pid(kp, 0, kd, 0)``."""
     from sbrlib.envs.sensing import SpeedMemory
     from sbrlib.policies.pid import Pid
@@ -150,7 +277,7 @@ def check_pd_law(pd_law) -> None:
                 f"with kp = {kp}, kd = {kd}, at step {step} (observation {observation.tolist()}) "
                 f"expected command {want:.4g}, got {got}. {hint} Call speed(error) exactly "
                 "once per step.")
-    print("✓ pd_law: P and D terms match sbrlib's Pid(kp, 0, kd, 0) step by step.")
+    return "pd_law: P and D terms match sbrlib's Pid(kp, 0, kd, 0) step by step."
 
 
 # --- Chapter 4: imitation learning ------------------------------------------------------------
@@ -174,7 +301,8 @@ def _student_net_hint_for_outputs(out, batch: int, out_size: int) -> str | None:
             "the last Linear layer")
 
 
-def check_student_net(net_class) -> None:
+@_checker("StudentNet")
+def check_student_net(net_class):
     """Check a network class ``net_class(in_size, out_size, hidden_size)`` for Chapter 4.
 
     Tests: it is an ``nn.Module``; inputs (batch, in_size) give outputs (batch, out_size), also for
@@ -249,11 +377,12 @@ def check_student_net(net_class) -> None:
         if any(isinstance(m, nn.Tanh | nn.Sigmoid) for m in net.modules()):
             raise AssertionError("use ReLU for the hidden layers, as the homework does (found "
                                  "Tanh or Sigmoid)")
-    print(f"✓ {net_class.__name__}: shapes right, exp(output) sums to 1 over the actions, "
+    return (f"{net_class.__name__}: shapes right, exp(output) sums to 1 over the actions, "
           f"{len(linears)} Linear layers with ReLU in between.")
 
 
-def check_nearest_action(nearest_action) -> None:
+@_checker("nearest_action")
+def check_nearest_action(nearest_action):
     """Check ``nearest_action(actions, desired_action) -> index`` against sbrlib's.
 
     On the course's MOTOR_COMMANDS (every command, 2000 spread values, far outside the range),
@@ -306,23 +435,25 @@ def check_nearest_action(nearest_action) -> None:
                 "check len(actions) == 0 first")
         raise AssertionError(f"{what} should raise ValueError, but nearest_action returned "
                              f"{got!r}. Hint: {hint}.")
-    print(f"✓ nearest_action agrees with sbrlib.nearest_action on {len(cases)} cases, ties and "
+    return (f"nearest_action agrees with sbrlib.nearest_action on {len(cases)} cases, ties and "
           "bad input included.")
 
 
 # --- Chapter 5: policy improvement ------------------------------------------------------------
-def check_episode_returns(episode_returns) -> None:
+@_checker("episode_returns")
+def check_episode_returns(episode_returns):
     """Check ``episode_returns(rewards, gamma)`` on robot episodes against
     sbrlib.discounted_returns: a fall after 5 steps, a short fall, a balanced 800-step episode."""
     cases = [([1.0, 1.0, 1.0, 1.0, 0.0], 0.9), ([1.0, 0.0], 0.5), ([0.0], 0.99),
              ([1.0] * 800, 0.99), ([1.0] * 57 + [0.0], 1.0)]
     _check_returns_function(episode_returns, "episode_returns", cases, symbol="G")
-    print(f"✓ episode_returns agrees with sbrlib.discounted_returns on {len(cases)} robot "
+    return (f"episode_returns agrees with sbrlib.discounted_returns on {len(cases)} robot "
           "episodes, a balanced 800-step one included.")
 
 
 # --- Chapter 6: Q-learning, the omni robot chases a ball ---------------------------------------
-def check_body_velocity(body_velocity) -> None:
+@_checker("body_velocity")
+def check_body_velocity(body_velocity):
     """Check ``body_velocity(wheel_speeds) -> (vx, vy, omega)`` against
     sbrlib.worlds.omni.body_velocity on all 27 actions and 200 random wheel speeds in [-1, 1]."""
     from sbrlib.worlds.omni import ACTIONS, PARAMS
@@ -358,11 +489,12 @@ def check_body_velocity(body_velocity) -> None:
         raise AssertionError(f"wheel speeds {shown}: expected (vx, vy, omega) = "
                              f"{np.round(want, 4).tolist()}, got {np.round(got, 4).tolist()}. "
                              f"{hint}")
-    print(f"✓ body_velocity agrees with sbrlib.worlds.omni.body_velocity on {len(cases)} wheel "
+    return (f"body_velocity agrees with sbrlib.worlds.omni.body_velocity on {len(cases)} wheel "
           "speeds, all 27 actions included.")
 
 
-def check_q_update(q_update) -> None:
+@_checker("q_update")
+def check_q_update(q_update):
     """Check ``q_update(q, state, action, reward, next_state, terminated, alpha, gamma)``, which
     changes the table ``q`` in place, against sbrlib.learners.qlearning.q_update."""
     from sbrlib.learners.qlearning import q_update as reference
@@ -406,23 +538,25 @@ def check_q_update(q_update) -> None:
                         "max(Q[s']) (just r if terminated)")
         raise AssertionError(f"with {where}: expected Q[{s}, {a}] = {want[s, a]:.6g}, got "
                              f"{got[s, a]:.6g}. Hint: {hint}.")
-    print(f"✓ q_update agrees with sbrlib.learners.qlearning.q_update on {len(cases)} updates, "
+    return (f"q_update agrees with sbrlib.learners.qlearning.q_update on {len(cases)} updates, "
           "terminal steps included.")
 
 
 # --- Chapter 7: deep RL on CartPole -----------------------------------------------------------
-def check_action_values(action_values) -> None:
+@_checker("action_values")
+def check_action_values(action_values):
     """Check ``action_values(rewards, gamma)``, the lecture's V(A_i) = r_i + gamma V(A_(i+1)), on
     CartPole-v1 episodes (every step pays 1) and on other rewards, against
     sbrlib.discounted_returns (Chapter 1's returns)."""
     cases = [([1.0] * 12, 0.9), ([1.0] * 500, 0.99), ([1.0, 0.0, 2.0], 0.5), ([1.0], 0.9),
              ([3.0, -1.0, 1.0], 1.0), ([1.0, 1.0], 0.0)]
     _check_returns_function(action_values, "action_values", cases, symbol="V")
-    print(f"✓ action_values agrees with sbrlib.discounted_returns on {len(cases)} episodes: the "
+    return (f"action_values agrees with sbrlib.discounted_returns on {len(cases)} episodes: the "
           "lecture's action values are Chapter 1's discounted returns.")
 
 
-def check_td_target(td_target) -> None:
+@_checker("td_target")
+def check_td_target(td_target):
     """Check ``td_target(rewards, next_q_values, terminated, gamma)`` (torch tensors of shapes
     (B,), (B, actions), (B,)) against sbrlib.learners.dqn.td_target on hand-made and random
     batches."""
@@ -461,5 +595,5 @@ def check_td_target(td_target) -> None:
         raise AssertionError(f"on a batch of {len(rewards)} with gamma = {gamma}: expected "
                              f"{_preview(np.round(want.numpy(), 4))}, got "
                              f"{_preview(np.round(got.detach().numpy(), 4))}. {hint}")
-    print(f"✓ td_target agrees with sbrlib.learners.dqn.td_target on {len(cases)} batches, "
+    return (f"td_target agrees with sbrlib.learners.dqn.td_target on {len(cases)} batches, "
           "terminal transitions included.")

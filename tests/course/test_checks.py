@@ -8,6 +8,67 @@ import torch
 from torch import nn
 
 from sbrlib import Net, checks, nearest_action
+from sbrlib.course.checks import STRICT_VARIABLE, CheckFailed
+
+
+@pytest.fixture
+def as_a_student(monkeypatch):
+    monkeypatch.delenv(STRICT_VARIABLE)
+
+
+def _stub(states, maze):
+    raise NotImplementedError("Exercise: write this part, then run the check below.")
+
+
+def _all_zero(states, maze):
+    return [0.0] * (len(states) - 1)
+
+
+def _indexes_too_far(states, maze):
+    rewards = []
+    for step in range(len(states)):
+        rewards.append(-1.0 if states[step + 1] != maze.goal else 0.0)
+    return rewards
+
+
+def test_a_student_sees_one_line_for_an_exercise_not_written(as_a_student, capsys):
+    checks.check_run_rewards(_stub)  # returns, raising nothing
+    shown = capsys.readouterr().out.splitlines()
+    assert shown == ["○ run_rewards is not written yet; the chapter goes on with sbrlib's "
+                     "reference. Write it in the cell above, run that cell, then this check."]
+
+
+def test_a_student_sees_a_wrong_answer_and_its_hint(as_a_student, capsys):
+    checks.check_run_rewards(_all_zero)
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards: for states [4, 0, 0, 1")
+    assert "Hint: r_t is paid for the step from s_t to s_(t+1)" in shown
+
+
+def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a_student,
+                                                                            capsys):
+    checks.check_run_rewards(_indexes_too_far)
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards raised IndexError: list index out of range")
+    assert "in _indexes_too_far, line" in shown
+    assert "states[step + 1]" in shown  # the failing line of the student's function
+    assert "sbrlib" not in shown and "Traceback" not in shown
+
+
+def test_a_right_answer_passes_for_a_student_too(as_a_student, capsys):
+    checks.check_run_rewards(lambda states, maze: [0.0 if s == maze.goal else -1.0
+                                                   for s in states[1:]])
+    assert capsys.readouterr().out.startswith("✓ run_rewards")
+
+
+def test_under_strict_an_unwritten_exercise_fails():
+    with pytest.raises(CheckFailed, match="run_rewards raises NotImplementedError"):
+        checks.check_run_rewards(_stub)
+
+
+def test_under_strict_a_wrong_answer_fails_with_its_hint():
+    with pytest.raises(CheckFailed, match="Hint: r_t is paid"):
+        checks.check_run_rewards(_all_zero)
 
 
 # --- Chapter 4: the network ------------------------------------------------------------------
