@@ -1,4 +1,5 @@
-"""The student edition: the notebooks with solutions stubbed and model answers removed.
+"""The student edition: the notebooks with solutions stubbed, model answers removed, and a cell
+for the student's answer under every question.
 
 Authoring conventions this relies on (see the README):
 
@@ -8,6 +9,15 @@ Authoring conventions this relies on (see the README):
   methods are stubbed the same way.
 - A markdown cell tagged ``answer`` holds a model answer (a ``{dropdown} Model answer`` block). The
   student edition drops it.
+- A markdown cell holding a ``{admonition} Question`` block asks a question. In the student edition
+  the cell after it is an answer cell: markdown, tagged ``your-answer``, with the question's number
+  in the chapter (from 1) as ``metadata["sbrlib"]["question"]`` and :data:`ANSWER_PROMPT` as its
+  text, under which the student writes (:func:`answer_written` tells whether they did).
+- Nothing outside the removed cells refers to them: :func:`problems` refuses an edition whose text
+  names a removed block by its title ("model answer") or a name only a removed solution defines.
+
+Every notebook of the edition records its chapter, the notebook's file stem, as
+``metadata["sbrlib"]["chapter"]``, by which grading recognises a renamed file.
 
 Usage: ``python -m sbrlib.course.student_edition notebooks _build/student``
 """
@@ -20,11 +30,17 @@ import re
 from pathlib import Path
 
 import nbformat
+from nbformat.v4 import new_markdown_cell
 
 SOLUTION_TAG = "solution"
 ANSWER_TAG = "answer"
+YOUR_ANSWER_TAG = "your-answer"
+ANSWER_PROMPT = ("**Your answer.** *Double-click this cell, write your answer below this line, "
+                 "then press Shift+Enter.*")
 STUB_LINE = 'raise NotImplementedError("Exercise: write this part, then run the check below.")'
 _CHECKER_CALL = re.compile(r"checks\.(check_\w+)\(")
+_QUESTION = re.compile(r"\{admonition\}\s*Question")
+_BLOCK_TITLE = re.compile(r"\{(?:dropdown|admonition)\}[ \t]*(\S[^\n]*)")
 
 
 def _tags(cell) -> list[str]:
@@ -81,8 +97,26 @@ def stub_source(source: str) -> str:
     return "\n".join(out)
 
 
-def make_student_notebook(notebook: nbformat.NotebookNode) -> nbformat.NotebookNode:
-    """A copy of ``notebook`` with solution cells stubbed, answer cells dropped, outputs cleared."""
+def is_question(cell) -> bool:
+    """True for a markdown cell that asks one of the chapter's questions."""
+    return cell.cell_type == "markdown" and bool(_QUESTION.search(cell.source))
+
+
+def answer_cell(question: int) -> nbformat.NotebookNode:
+    """The student's answer cell for the chapter's question number ``question`` (from 1)."""
+    return new_markdown_cell(ANSWER_PROMPT, metadata={"tags": [YOUR_ANSWER_TAG],
+                                                      "sbrlib": {"question": question}})
+
+
+def answer_written(cell) -> bool:
+    """True when an answer cell holds text of the student's own beside the prompt."""
+    return bool(cell.source.replace(ANSWER_PROMPT, "").strip())
+
+
+def make_student_notebook(notebook: nbformat.NotebookNode,
+                          chapter: str = "") -> nbformat.NotebookNode:
+    """A copy of ``notebook`` with solution cells stubbed, answer cells dropped, an answer cell
+    under every question, outputs cleared, and ``chapter`` recorded in its metadata."""
     student = nbformat.from_dict(notebook)
     cells = []
     for cell in student.cells:
@@ -95,9 +129,19 @@ def make_student_notebook(notebook: nbformat.NotebookNode) -> nbformat.NotebookN
             cell.outputs = []
             cell.execution_count = None
         cells.append(cell)
+        if is_question(cell):
+            cells.append(answer_cell(sum(map(is_question, cells))))
     student.cells = cells
+    student.metadata["sbrlib"] = {"chapter": chapter}
     nbformat.validate(student)
     return student
+
+
+def checker_calls(notebook: nbformat.NotebookNode) -> list[str]:
+    """The names of the checkers (``check_run_rewards``, ...) the notebook's code cells call, in
+    order."""
+    return [name for cell in notebook.cells if cell.cell_type == "code"
+            for name in _CHECKER_CALL.findall(cell.source)]
 
 
 def _defined_names(source: str) -> set[str]:
@@ -132,15 +176,48 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) ->
     expected = set().union(*(_defined_names(s) for s in solutions)) if solutions else set()
     if expected - defined:
         found.append(f"no stub left for {sorted(expected - defined)}")
-    checker_calls = [m for c in original.cells if c.cell_type == "code"
-                     for m in _CHECKER_CALL.findall(c.source)]
-    if len(checker_calls) < len(solutions):
-        found.append(f"{len(solutions)} solution cells but only {len(checker_calls)} checker calls")
-    student_calls = [m for c in student.cells if c.cell_type == "code"
-                     for m in _CHECKER_CALL.findall(c.source)]
-    if student_calls != checker_calls:
+    calls = checker_calls(original)
+    if len(calls) < len(solutions):
+        found.append(f"{len(solutions)} solution cells but only {len(calls)} checker calls")
+    if checker_calls(student) != calls:
         found.append("the checker calls differ from the original notebook's")
+    for index, cell in enumerate(student.cells):
+        if is_question(cell):
+            following = student.cells[index + 1] if index + 1 < len(student.cells) else None
+            if following is None or YOUR_ANSWER_TAG not in _tags(following):
+                found.append(f"no answer cell under the question in cell {index}")
+    found += _references_to_removed(original, student)
     return found
+
+
+def _references_to_removed(original, student) -> list[str]:
+    """Where the edition's text (prose, code and comments) refers to what it removed: the title
+    of a removed block ("Model answer", in any case), or, in a markdown cell, a name in backticks
+    that only a removed solution's body defines."""
+    removed = [c for c in original.cells if ANSWER_TAG in _tags(c)]
+    titles = {title.strip().lower() for c in removed for title in _BLOCK_TITLE.findall(c.source)}
+    kept_words = set(re.findall(r"\w+", "\n".join(c.source for c in student.cells
+                                                  if c.cell_type == "code")))
+    solution_only = set().union(set(), *(_names(c.source) for c in original.cells
+                                         if SOLUTION_TAG in _tags(c))) - kept_words
+    found = []
+    for index, cell in enumerate(student.cells):
+        if YOUR_ANSWER_TAG in _tags(cell):
+            continue
+        text = cell.source.lower()
+        found += [f"cell {index} refers to a removed {title!r}" for title in sorted(titles)
+                  if title in text]
+        if cell.cell_type == "markdown":
+            quoted = set(re.findall(r"`([A-Za-z_]\w*)`", cell.source))
+            found += [f"cell {index} names `{name}`, which only a removed solution defines"
+                      for name in sorted(quoted & solution_only)]
+    return found
+
+
+def _names(source: str) -> set[str]:
+    """Every name a solution's source binds or uses, its arguments included."""
+    return {node.id if isinstance(node, ast.Name) else node.arg
+            for node in ast.walk(ast.parse(source)) if isinstance(node, ast.Name | ast.arg)}
 
 
 def write_student_edition(source_dir: Path, target_dir: Path) -> list[Path]:
@@ -149,7 +226,7 @@ def write_student_edition(source_dir: Path, target_dir: Path) -> list[Path]:
     written = []
     for path in sorted(source_dir.glob("*.ipynb")):
         original = nbformat.read(path, as_version=4)
-        student = make_student_notebook(original)
+        student = make_student_notebook(original, chapter=path.stem)
         issues = problems(original, student)
         if issues:
             raise ValueError(f"{path.name}: " + "; ".join(issues))

@@ -8,7 +8,11 @@ import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from sbrlib.course.student_edition import (
+    ANSWER_PROMPT,
     STUB_LINE,
+    YOUR_ANSWER_TAG,
+    answer_written,
+    is_question,
     make_student_notebook,
     problems,
     stub_source,
@@ -66,20 +70,58 @@ def test_a_solution_cell_with_other_statements_is_refused():
         stub_source("x = 42\n")
 
 
-def _tiny_notebook():
+QUESTION = "```{admonition} Question\nWhy square the radius?\n```"
+
+
+def _tiny_notebook(after_the_answer: str = "Next, the volume."):
     solution = new_code_cell(SOLUTION, metadata={"tags": ["solution"]})
-    answer = new_markdown_cell("````{dropdown} Model answer\nBecause.\n````",
+    answer = new_markdown_cell("````{dropdown} Model answer\nBecause `squared` is r^2.\n````",
                                metadata={"tags": ["answer"]})
     return new_notebook(cells=[new_markdown_cell("# Tiny"), solution,
-                               new_code_cell("checks.check_area(area)"), answer])
+                               new_code_cell("checks.check_area(area)"),
+                               new_markdown_cell(QUESTION), answer,
+                               new_markdown_cell(after_the_answer)])
 
 
 def test_tiny_notebook_edition():
     original = _tiny_notebook()
-    student = make_student_notebook(original)
-    assert [c.cell_type for c in student.cells] == ["markdown", "code", "code"]
+    student = make_student_notebook(original, chapter="00_tiny")
+    assert [c.cell_type for c in student.cells] == ["markdown", "code", "code", "markdown",
+                                                    "markdown", "markdown"]
     assert "squared" not in student.cells[1].source
+    answer = student.cells[4]  # where the model answer was, under its question
+    assert answer.source == ANSWER_PROMPT and answer.metadata.tags == [YOUR_ANSWER_TAG]
+    assert answer.metadata.sbrlib == {"question": 1}
+    assert student.metadata.sbrlib == {"chapter": "00_tiny"}
     assert problems(original, student) == []
+
+
+def test_an_answer_is_written_when_the_cell_holds_more_than_the_prompt():
+    cell = make_student_notebook(_tiny_notebook()).cells[4]
+    assert not answer_written(cell)
+    cell.source = ANSWER_PROMPT + "\n\n  \n"
+    assert not answer_written(cell)
+    cell.source = ANSWER_PROMPT + "\n\nSo that area grows with r^2."
+    assert answer_written(cell)
+    cell.source = "I deleted the prompt and wrote this."
+    assert answer_written(cell)
+
+
+@pytest.mark.parametrize("sentence", [
+    "As the MODEL ANSWER above says, area grows fast.",  # the removed block's title, any case
+    "The variable `squared` holds r^2.",  # a name only the removed solution's body defines
+])
+def test_a_sentence_that_refers_to_removed_content_is_refused(sentence):
+    original = _tiny_notebook(after_the_answer=sentence)
+    found = problems(original, make_student_notebook(original))
+    assert len(found) == 1 and "cell 5" in found[0], found
+
+
+def test_a_question_without_its_answer_cell_is_refused():
+    original = _tiny_notebook()
+    student = make_student_notebook(original)
+    del student.cells[4]
+    assert "no answer cell under the question in cell 3" in problems(original, student)
 
 
 def test_problems_finds_a_leak_and_a_missing_stub():
@@ -112,5 +154,9 @@ def test_course_notebooks(path, tmp_path):
     for cell in student.cells:
         if cell.cell_type == "code":
             ast.parse(cell.source.replace("%", "#"))  # every cell is still valid Python
-    assert len(student.cells) == len(original.cells) - sum(
+    questions = [i for i, c in enumerate(student.cells) if is_question(c)]
+    assert questions, f"{path.name} asks no question"
+    assert all(YOUR_ANSWER_TAG in student.cells[i + 1].metadata.tags for i in questions)
+    assert len(student.cells) == len(original.cells) + len(questions) - sum(
         "answer" in c.metadata.get("tags", []) for c in original.cells)
+    assert student.metadata.sbrlib == {"chapter": path.stem}
