@@ -11,6 +11,8 @@ exclude_patterns:
   - .venv/**
   - _build
   - _build/**
+  - workspace
+  - workspace/**
   - "**.ipynb_checkpoints"
   - tests
   - benchmarks

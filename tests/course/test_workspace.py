@@ -1,0 +1,56 @@
+"""A student's workspace: copied once, never overwritten, updates delivered beside the work."""
+
+import json
+
+import nbformat
+from nbformat.v4 import new_markdown_cell, new_notebook
+
+from sbrlib.course.student_edition import ANSWER_PROMPT, answer_cell
+from sbrlib.course.workspace import RECORD, SETTINGS, SETTINGS_DIR, update_workspace
+
+
+def _chapter(folder, text):
+    notebook = new_notebook(cells=[new_markdown_cell(f"# Chapter\n\n{text}"), answer_cell(1)])
+    folder.mkdir(exist_ok=True)
+    nbformat.write(notebook, folder / "03_pid_expert.ipynb")
+
+
+def test_a_written_answer_survives_an_update_of_its_chapter(tmp_path):
+    edition, workspace = tmp_path / "edition", tmp_path / "workspace"
+    _chapter(edition, "first version")
+    assert update_workspace(edition, workspace)[0] == f"added {workspace / '03_pid_expert.ipynb'}"
+    mine = workspace / "03_pid_expert.ipynb"
+    notebook = nbformat.read(mine, as_version=4)
+    notebook.cells[1].source = ANSWER_PROMPT + "\n\nThe I term supplies the acceleration."
+    nbformat.write(notebook, mine)
+    written = mine.read_bytes()
+
+    assert update_workspace(edition, workspace) == []  # nothing changed: nothing written
+    _chapter(edition, "second version")  # the course updates the chapter
+    said = update_workspace(edition, workspace)
+    update = workspace / "03_pid_expert (updated).ipynb"
+    assert said == [f"03_pid_expert has changed: its new version is {update}; your "
+                    "03_pid_expert.ipynb is as you left it"]
+    assert mine.read_bytes() == written
+    assert "second version" in update.read_text()
+    assert update_workspace(edition, workspace) == []  # delivered once
+
+    _chapter(edition, "third version")
+    update_workspace(edition, workspace)
+    assert "second version" in update.read_text()  # an earlier update is not replaced either
+    assert "third version" in (workspace / "03_pid_expert (updated 2).ipynb").read_text()
+    assert mine.read_bytes() == written
+
+
+def test_a_deleted_chapter_comes_back_and_settings_are_written_once(tmp_path):
+    edition, workspace = tmp_path / "edition", tmp_path / "workspace"
+    _chapter(edition, "first version")
+    update_workspace(edition, workspace)
+    [name] = SETTINGS
+    settings = workspace / SETTINGS_DIR / name
+    assert json.loads(settings.read_text()) == {"saveState": True}
+    settings.write_text('{"saveState": true, "mine": 1}')  # a student's own setting stays
+    (workspace / "03_pid_expert.ipynb").unlink()
+    assert update_workspace(edition, workspace) == [f"added {workspace / '03_pid_expert.ipynb'}"]
+    assert settings.read_text() == '{"saveState": true, "mine": 1}'
+    assert list(json.loads((workspace / RECORD).read_text())) == ["03_pid_expert.ipynb"]
