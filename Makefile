@@ -11,9 +11,14 @@ BOOK   := $(PY) book/build.py . --toc book/_toc.yml --config book/_config.yml
 # BROWSER=required, so that a missing browser fails instead of skipping).
 CHROMIUM ?= /usr/bin/chromium
 BROWSER  ?= if-installed
+# The grading tests run each notebook in Debian's bubblewrap; without it they skip, unless
+# SANDBOX=required (.ci/run installs it and sets that).
+SANDBOX  ?= if-installed
+# A student's own folder: the student edition, copied once and never overwritten (make workspace).
+WORKSPACE ?= workspace
 
-.PHONY: setup book test unit site-check browser nbval student lab lab-solutions models \
-	benchmarks clean
+.PHONY: setup book test unit site-check browser nbval student workspace lab lab-solutions \
+	models grade benchmarks clean
 
 $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -44,7 +49,7 @@ unit: setup
 	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext book/build.py
 	$(VENV)/bin/ruff check --line-length 88 notebooks
 	$(VENV)/bin/ruff format --check --line-length 88 notebooks
-	$(PY) -m pytest tests --ignore=tests/test_built_book.py \
+	SBRLIB_SANDBOX=$(SANDBOX) $(PY) -m pytest tests --ignore=tests/test_built_book.py \
 		--ignore=tests/course/test_student_edition.py --ignore=tests/test_browser.py \
 		--ignore=tests/test_lab.py
 
@@ -59,9 +64,10 @@ site-check: student
 browser: setup
 	$(PY) -m pytest tests/test_browser.py tests/test_lab.py
 
-## Each notebook under nbval, on its own (the book build is the test run's execution).
+## Each notebook under nbval, on its own (the book build is the test run's execution); as in the
+## book, a check that does not pass fails its cell.
 nbval: setup
-	$(PY) -m pytest --nbval-lax notebooks
+	SBRLIB_CHECKS=strict $(PY) -m pytest --nbval-lax notebooks
 
 ## The student edition: solution cells become stubs, model answers are removed.
 student: _build/student/.made
@@ -70,9 +76,15 @@ _build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/course/stude
 	$(PY) -m sbrlib.course.student_edition notebooks _build/student
 	touch $@
 
-## JupyterLab on the student edition (rebuilt when a notebook changed), for students.
-lab: student
-	$(VENV)/bin/jupyter lab _build/student
+## The student's workspace: the student edition copied into $(WORKSPACE) the first time; a file
+## there is never replaced, and a chapter that changed arrives beside it as "NAME (updated).ipynb".
+workspace: student
+	$(PY) -m sbrlib.course.workspace _build/student $(WORKSPACE)
+
+## JupyterLab on the workspace, for students (with its settings: widget state saved in notebooks).
+lab: workspace
+	JUPYTERLAB_SETTINGS_DIR=$(abspath $(WORKSPACE))/.jupyter/lab/user-settings \
+		$(VENV)/bin/jupyter lab --notebook-dir=$(WORKSPACE)
 
 ## JupyterLab on the solution edition, notebooks/, for instructors and authors.
 lab-solutions: setup
@@ -86,5 +98,12 @@ models: setup
 benchmarks: setup
 	for script in benchmarks/*.py; do echo "== $$script"; $(PY) $$script || exit 1; done
 
+## Grade a class: every notebook in SUBMISSIONS (a folder per student, or files named by student)
+## executed in a sandbox, results in grades.csv and grades_summary.csv.
+grade: setup
+	@test -n "$(SUBMISSIONS)" || { echo "usage: make grade SUBMISSIONS=DIR"; exit 2; }
+	$(PY) -m sbrlib.grade $(SUBMISSIONS) --out grades.csv
+
+## Deletes what the build made; never the workspace.
 clean:
 	rm -rf _build

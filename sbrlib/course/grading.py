@@ -1,0 +1,389 @@
+"""Grading a class: every submitted notebook executed in a sandbox, one CSV row per student and
+chapter.
+
+``python -m sbrlib.grade SUBMISSIONS --out grades.csv`` (``make grade SUBMISSIONS=DIR``) finds the
+submissions in SUBMISSIONS, one folder per student (``alice/03_pid_expert.ipynb``) or files named
+by student (``alice_03_pid_expert.ipynb``, ``alice-03_pid_expert.ipynb``); a chapter is known by
+its file stem in the name (``03_pid_expert``, ``03_pid_expert (updated)`` included). Each
+notebook is executed by nbclient from top to bottom, with checks reporting as they do for a
+student (no ``SBRLIB_CHECKS``) and a failing cell not stopping the rest:
+
+- in a process of its own, inside Debian's bubblewrap (``bwrap``): the whole file system
+  read-only, a fresh ``/tmp``, the submissions folder hidden, no network, and one writable
+  temporary working folder, which is deleted afterwards. What the notebook writes or deletes
+  anywhere else fails, and it cannot see the other submissions;
+- within a time limit (``--time-limit`` seconds, the whole notebook): a cell still running then
+  is stopped and the notebook is marked as timed out, with what ran before kept.
+
+A file that is no notebook (empty, broken JSON, not nbformat 4) or that holds another chapter
+than its name says (by the chapter the student edition records, or the chapter's title) is not
+executed and is marked as such. A notebook that loops, calls ``sys.exit``, kills its kernel or
+raises at import is marked and stops nothing else.
+
+The CSV (``--out``) has one row per student and handed-in chapter, in these columns: student,
+chapter, outcome (``ran``, ``timed out after N s``, ``kernel died ...``, ``not a notebook: ...``,
+``holds chapter ...``, ``not handed in``), seconds, exercises passed ("k of n"); for each exercise
+its name, result (``passed``, ``wrong``, ``not written``, ``not run``, or ``error`` when its check
+cell raised) and hint (the line the check showed, unless it passed); the answers written ("k of
+n") and for each question whether its answer cell holds text (``yes``, ``no``, ``no cell``); and
+the first error a cell showed. Beside it, ``NAME_summary.csv`` counts, per chapter and exercise,
+how many submissions had each result; it is also printed. A chapter nobody handed in gets no
+rows.
+
+What the executed notebook shows is taken as it is: the sandbox protects the machine and the
+other submissions, not a check's verdict from a student's code that rewrites the checks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import nbformat
+from nbclient.exceptions import CellTimeoutError
+
+from sbrlib.course import checks
+from sbrlib.course.checks import NOT_WRITTEN, PASSED, RESULTS, STRICT_VARIABLE
+from sbrlib.course.execution import KernelDied, execute
+from sbrlib.course.student_edition import (
+    YOUR_ANSWER_TAG,
+    answer_written,
+    checker_calls,
+    is_question,
+)
+
+#: the course's chapters, in the repository (the solution edition)
+COURSE = Path(__file__).resolve().parents[2] / "notebooks"
+TIME_LIMIT = 600.0  # seconds a notebook, by default
+NOT_RUN, ERROR = "not run", "error"
+_CHAPTER_IN_NAME = re.compile(r"(\d\d_[a-z0-9_]+?)(?: \(updated(?: \d+)?\))?$")
+
+
+@dataclass(frozen=True)
+class Chapter:
+    """What grading expects of a chapter: its file stem, title, exercises and questions."""
+
+    stem: str
+    title: str
+    exercises: tuple[str, ...]
+    questions: int
+
+    @classmethod
+    def of(cls, path: Path) -> Chapter:
+        nb = nbformat.read(path, as_version=4)
+        exercises = tuple(getattr(checks, name).exercise for name in checker_calls(nb))
+        return cls(path.stem, _title(nb), exercises, sum(map(is_question, nb.cells)))
+
+
+@dataclass
+class Grade:
+    """One student's result in one chapter (a row of the CSV)."""
+
+    student: str
+    chapter: Chapter
+    outcome: str = "not handed in"
+    seconds: float | None = None
+    results: dict[str, tuple[str, str]] = field(default_factory=dict)  # exercise -> result, hint
+    answers: dict[int, str] = field(default_factory=dict)  # question number -> yes/no/no cell
+    error: str = ""
+
+    def result(self, exercise: str) -> tuple[str, str]:
+        return self.results.get(exercise, (NOT_RUN, ""))
+
+
+def _title(nb) -> str:
+    """The notebook's first level-1 heading, or ""."""
+    for cell in nb.cells:
+        if cell.cell_type == "markdown":
+            found = re.search(r"^# (.+)$", cell.source, re.MULTILINE)
+            if found:
+                return found.group(1).strip()
+    return ""
+
+
+# --- finding the submissions ------------------------------------------------------------------
+def find_submissions(folder: Path, chapters: dict[str, Chapter]) -> dict[tuple[str, str], Path]:
+    """(student, chapter stem) -> notebook file, for every ``*.ipynb`` under ``folder`` whose
+    name holds a chapter's stem. A later "(updated)" copy does not replace the student's own
+    file of the same chapter."""
+    found: dict[tuple[str, str], Path] = {}
+    for path in sorted(folder.rglob("*.ipynb"), key=lambda p: ("(updated" in p.name, p)):
+        if ".ipynb_checkpoints" in path.parts or not path.is_file():
+            continue
+        relative = path.relative_to(folder)
+        name = path.stem
+        if len(relative.parts) > 1:
+            student = relative.parts[0]
+        else:
+            stems = [stem for stem in chapters if stem in name]
+            if not stems:
+                continue
+            student = name[:name.index(stems[0])].rstrip(" _-") or "(unnamed)"
+            name = name[name.index(stems[0]):]
+        match = _CHAPTER_IN_NAME.search(name)
+        if match and match.group(1) in chapters:
+            found.setdefault((student, match.group(1)), path)
+    return found
+
+
+# --- running one notebook in the sandbox ------------------------------------------------------
+def sandbox_command(work: Path, hidden: list[Path]) -> list[str]:
+    """bubblewrap's command line for a process that may write only into ``work``, with each of
+    ``hidden`` replaced by an empty folder, and no network."""
+    command = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
+               "--tmpfs", "/tmp"]
+    for folder in hidden:
+        command += ["--tmpfs", str(folder.resolve())]
+    return command + ["--bind", str(work), str(work), "--chdir", str(work), "--unshare-net",
+                      "--unshare-pid", "--die-with-parent", "--new-session", "--"]
+
+
+def require_sandbox() -> None:
+    """Raise SystemExit with what to install when bubblewrap cannot run here."""
+    if shutil.which("bwrap") is None:
+        raise SystemExit("grading runs every notebook in bubblewrap, which is not installed: "
+                         "sudo apt-get install bubblewrap")
+    with tempfile.TemporaryDirectory() as work:
+        tried = subprocess.run([*sandbox_command(Path(work), []), "true"], capture_output=True,
+                               text=True)
+    if tried.returncode != 0:
+        raise SystemExit(f"bubblewrap cannot make a sandbox here: {tried.stderr.strip()}")
+
+
+def run_sandboxed(path: Path, time_limit: float, hidden: list[Path]) -> tuple[dict, float]:
+    """Execute the notebook at ``path`` in the sandbox; returns what :func:`_execute_here`
+    reports (``{"notebook": ..., "outcome": ...}``, or ``{"outcome": ...}`` alone if it left
+    nothing) and the seconds it took."""
+    with tempfile.TemporaryDirectory(prefix="sbrlib-grade-") as work:
+        work = Path(work).resolve()
+        shutil.copyfile(path, work / "submission.ipynb")
+        environment = {key: value for key, value in os.environ.items()
+                       if key != STRICT_VARIABLE and not key.startswith("JUPYTER")}
+        environment |= {"HOME": str(work), "MPLCONFIGDIR": str(work / ".matplotlib"),
+                        "IPYTHONDIR": str(work / ".ipython"), "TMPDIR": "/tmp",
+                        "JUPYTER_RUNTIME_DIR": str(work / ".jupyter-runtime")}
+        command = [*sandbox_command(work, hidden), sys.executable, "-m", __name__,
+                   "--execute", str(work / "submission.ipynb"), "--time-limit", str(time_limit)]
+        started = time.perf_counter()
+        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+                                   env=environment, cwd=work, start_new_session=True)
+        try:
+            # the notebook's own limit is enforced inside; this one catches a runner that hangs
+            output, _ = process.communicate(timeout=time_limit + 60)
+        except subprocess.TimeoutExpired:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.communicate()
+            return {"outcome": f"timed out after {time_limit:.0f} s"}, time_limit
+        seconds = time.perf_counter() - started
+    try:
+        return json.loads(output), seconds
+    except json.JSONDecodeError:
+        return {"outcome": f"the grading process ended ({process.returncode}) with no result"}, \
+            seconds
+
+
+def _execute_here(path: Path, time_limit: float) -> dict:
+    """Execute the notebook at ``path`` (in the sandbox): every cell, errors allowed, the whole
+    notebook within ``time_limit`` seconds; returns the executed notebook and its outcome."""
+    nb = nbformat.read(path, as_version=4)
+    deadline = time.monotonic() + time_limit
+    outcome = "ran"
+    try:
+        execute(nb, cwd=str(path.parent), name=path.name, kernel_name="python3",
+                allow_errors=True, timeout_func=lambda cell: max(1, int(deadline -
+                                                                      time.monotonic())))
+    except CellTimeoutError:
+        outcome = f"timed out after {time_limit:.0f} s"
+    except KernelDied as died:
+        outcome = f"kernel died ({died.ended}) in code cell {died.cell}"
+    return {"notebook": nb, "outcome": outcome}
+
+
+# --- reading an executed notebook -------------------------------------------------------------
+def read_notebook(path: Path) -> tuple[nbformat.NotebookNode | None, str]:
+    """The notebook at ``path``, or None and why it is no notebook."""
+    data = path.read_bytes()
+    if not data.strip():
+        return None, "not a notebook: empty file"
+    try:
+        content = json.loads(data)
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        where = f", line {error.lineno}" if isinstance(error, json.JSONDecodeError) else ""
+        return None, f"not a notebook: broken JSON ({getattr(error, 'msg', error)}{where})"
+    try:
+        nb = nbformat.reads(json.dumps(content), as_version=4)
+        nbformat.validate(nb)
+    except Exception as error:  # noqa: BLE001 - nbformat raises several kinds for a bad file
+        return None, f"not a notebook: {type(error).__name__}: {str(error).splitlines()[0]}"
+    return nb, ""
+
+
+def chapter_of(nb, chapters: dict[str, Chapter]) -> str | None:
+    """The chapter a notebook holds: the stem the student edition recorded, else the chapter
+    whose title it has; None for neither."""
+    recorded = nb.metadata.get("sbrlib", {}).get("chapter")
+    if recorded in chapters:
+        return recorded
+    title = _title(nb)
+    return next((stem for stem, chapter in chapters.items() if chapter.title == title), None)
+
+
+def read_results(nb, grade: Grade) -> None:
+    """Fill ``grade`` from an executed notebook: each check's result and line, each answer
+    cell, the first error a cell showed."""
+    for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
+        calls = checker_calls(nbformat.v4.new_notebook(cells=[cell]))
+        for output in cell.get("outputs", []):
+            if output.output_type == "error":
+                grade.error = grade.error or f"{output.ename}: {output.evalue}"[:300]
+                for name in calls:
+                    exercise = getattr(checks, name).exercise
+                    grade.results.setdefault(exercise, (ERROR, f"{output.ename}: "
+                                                               f"{output.evalue}"[:300]))
+            shown = output.get("metadata", {}).get("sbrlib", {})
+            if shown.get("result") in RESULTS and shown.get("exercise") in grade.chapter.exercises:
+                line = output.get("data", {}).get("text/plain", "")
+                grade.results[shown["exercise"]] = (shown["result"],
+                                                    "" if shown["result"] == PASSED else line)
+    for cell in nb.cells:
+        if YOUR_ANSWER_TAG in cell.get("metadata", {}).get("tags", []):
+            number = cell.metadata.get("sbrlib", {}).get("question")
+            if isinstance(number, int):
+                grade.answers[number] = "yes" if answer_written(cell) else "no"
+
+
+def grade_one(student: str, chapter: Chapter, path: Path, chapters: dict[str, Chapter],
+              time_limit: float, hidden: list[Path]) -> Grade:
+    """Grade one submitted notebook (executing it only if it is the chapter its name says)."""
+    grade = Grade(student, chapter)
+    nb, why = read_notebook(path)
+    if nb is None:
+        grade.outcome = why
+        return grade
+    holds = chapter_of(nb, chapters)
+    if holds != chapter.stem:
+        grade.outcome = (f"holds chapter {holds}, not {chapter.stem}" if holds else
+                         f"not a chapter of the course (named as {chapter.stem})")
+        return grade
+    report, grade.seconds = run_sandboxed(path, time_limit, hidden)
+    grade.outcome = report["outcome"]
+    if "notebook" in report:
+        read_results(nbformat.from_dict(report["notebook"]), grade)
+    return grade
+
+
+# --- the class's tables -----------------------------------------------------------------------
+def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
+    """The CSV's header and rows."""
+    exercises = max((len(g.chapter.exercises) for g in grades), default=0)
+    questions = max((g.chapter.questions for g in grades), default=0)
+    header = ["student", "chapter", "outcome", "seconds", "exercises passed"]
+    for number in range(1, exercises + 1):
+        header += [f"exercise {number}", f"result {number}", f"hint {number}"]
+    header += ["answers written"] + [f"question {n}" for n in range(1, questions + 1)]
+    header += ["first error"]
+    table = []
+    for grade in grades:
+        chapter = grade.chapter
+        results = [grade.result(exercise) for exercise in chapter.exercises]
+        passed = sum(result == PASSED for result, _ in results)
+        row = [grade.student, chapter.stem, grade.outcome,
+               "" if grade.seconds is None else f"{grade.seconds:.1f}",
+               f"{passed} of {len(results)}"]
+        for number in range(exercises):
+            if number < len(results):
+                row += [chapter.exercises[number], *results[number]]
+            else:
+                row += ["", "", ""]
+        answers = [grade.answers.get(n, "no cell") for n in range(1, chapter.questions + 1)]
+        row += [f"{answers.count('yes')} of {len(answers)}"]
+        row += answers + [""] * (questions - len(answers)) + [grade.error]
+        table.append(row)
+    return header, table
+
+
+def summary(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
+    """Per chapter and exercise, how many submissions had each result."""
+    kinds = [PASSED, "wrong", NOT_WRITTEN, ERROR, NOT_RUN]
+    header = ["chapter", "exercise", "submissions", *kinds]
+    table = []
+    chapters = {g.chapter.stem: g.chapter for g in grades}
+    for stem, chapter in chapters.items():
+        graded = [g for g in grades if g.chapter.stem == stem]
+        for exercise in chapter.exercises:
+            counts = Counter(g.result(exercise)[0] for g in graded)
+            table.append([stem, exercise, str(len(graded)), *(str(counts[k]) for k in kinds)])
+    return header, table
+
+
+def grade_class(submissions: Path, out: Path, time_limit: float = TIME_LIMIT, jobs: int = 1,
+                course: Path = COURSE) -> list[Grade]:
+    """Grade every submission in ``submissions``; write ``out`` and its summary beside it."""
+    require_sandbox()
+    chapters = {path.stem: Chapter.of(path) for path in sorted(course.glob("*.ipynb"))}
+    found = find_submissions(submissions, chapters)
+    students = sorted({student for student, _ in found})
+    handed_in = sorted({stem for _, stem in found})
+    hidden = [submissions]
+    work = [(s, chapters[c], found.get((s, c))) for s in students for c in handed_in]
+
+    def one(item) -> Grade:
+        student, chapter, path = item
+        if path is None:
+            return Grade(student, chapter)
+        return grade_one(student, chapter, path, chapters, time_limit, hidden)
+
+    with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        grades = list(pool.map(one, work))
+    out.parent.mkdir(parents=True, exist_ok=True)
+    for path, (header, table) in ((out, rows(grades)),
+                                  (out.with_name(f"{out.stem}_summary{out.suffix}"),
+                                   summary(grades))):
+        with path.open("w", newline="", encoding="utf-8") as file:
+            csv.writer(file).writerows([header, *table])
+    return grades
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m sbrlib.grade",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("submissions", type=Path, nargs="?",
+                        help="a folder per student, or notebooks named by student")
+    parser.add_argument("--out", type=Path, default=Path("grades.csv"), help="the CSV to write")
+    parser.add_argument("--time-limit", type=float, default=TIME_LIMIT,
+                        help=f"seconds a notebook may run (default {TIME_LIMIT:.0f})")
+    parser.add_argument("--jobs", type=int, default=1, help="notebooks run side by side")
+    parser.add_argument("--execute", type=Path, help=argparse.SUPPRESS)  # inside the sandbox
+    args = parser.parse_args(argv)
+    if args.execute:
+        report = _execute_here(args.execute, args.time_limit)
+        sys.stdout.write(json.dumps(report))
+        return
+    if args.submissions is None or not args.submissions.is_dir():
+        raise SystemExit(f"{args.submissions} is not a folder of submissions")
+    grades = grade_class(args.submissions, args.out, args.time_limit, args.jobs)
+    header, table = summary(grades)
+    print(f"graded {len(grades)} notebooks of {len({g.student for g in grades})} students: "
+          f"{args.out}, {args.out.with_name(f'{args.out.stem}_summary{args.out.suffix}')}")
+    widths = [max(len(row[i]) for row in [header, *table]) for i in range(len(header))]
+    for row in [header, *table]:
+        print("  ".join(cell.ljust(width) for cell, width in zip(row, widths, strict=True)))
+
+
+if __name__ == "__main__":
+    main()

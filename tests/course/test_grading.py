@@ -1,0 +1,181 @@
+"""Grading a class in one command: submissions of every kind, made from the two editions of
+Chapter 1, each graded in the sandbox without spoiling the others.
+
+Needs Debian's bubblewrap (``bwrap``): without it the tests skip, unless ``SBRLIB_SANDBOX`` is
+``required`` (as in CI), where they fail.
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import shutil
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbformat.v4 import new_code_cell, new_notebook
+
+from sbrlib.course.grading import COURSE, Chapter, find_submissions, grade_class
+from sbrlib.course.student_edition import ANSWER_PROMPT, YOUR_ANSWER_TAG, make_student_notebook
+
+ROOT = Path(__file__).resolve().parents[2]
+CHAPTER = "01_discounted_rewards"
+TIME_LIMIT = 25  # seconds: Chapter 1 runs in well under this, the endless loop reaches it
+
+if shutil.which("bwrap") is None:
+    if os.environ.get("SBRLIB_SANDBOX") == "required":
+        pytest.fail("no bubblewrap: apt-get install bubblewrap", pytrace=False)
+    pytest.skip("no bubblewrap (apt-get install bubblewrap)", allow_module_level=True)
+
+
+def _solution():
+    return nbformat.read(COURSE / f"{CHAPTER}.ipynb", as_version=4)
+
+
+def _student():
+    return make_student_notebook(_solution(), chapter=CHAPTER)
+
+
+def _write(nb, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, path)
+
+
+def _small(*sources: str):
+    """A notebook that is Chapter 1 by its recorded chapter, holding only these code cells."""
+    nb = new_notebook(cells=[new_code_cell("from sbrlib.course import checks")]
+                      + [new_code_cell(source) for source in sources])
+    nb.metadata["sbrlib"] = {"chapter": CHAPTER}
+    return nb
+
+
+def _half_done():
+    """The student edition with run_rewards written, run_returns wrong, the question answered."""
+    nb = _student()
+    for cell in nb.cells:
+        if cell.source.startswith("def run_rewards"):
+            cell.source = ("def run_rewards(states, maze):\n"
+                           "    return [0.0 if s == maze.goal else -1.0 for s in states[1:]]")
+        elif cell.source.startswith("def run_returns"):
+            cell.source = "def run_returns(rewards, gamma):\n    return list(rewards)"
+        elif YOUR_ANSWER_TAG in cell.metadata.get("tags", []):
+            cell.source = ANSWER_PROMPT + "\n\nIt keeps every return finite."
+    return nb
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """Grade a class of every kind of submission once; the CSV rows by student, the summary,
+    and the paths the misbehaving notebooks aimed at."""
+    base = tmp_path_factory.mktemp("grading")
+    # outside /tmp, which the sandbox replaces by an empty one of its own
+    submissions, canary = base / "submissions", ROOT / "_build" / "grading-canary" / "keep.txt"
+    canary.parent.mkdir(parents=True, exist_ok=True)
+    canary.write_text("still here")
+    outside = ROOT / "written-by-a-submission.txt"
+    _write(_student(), submissions / "untouched" / f"{CHAPTER}.ipynb")
+    _write(_solution(), submissions / "solutions" / f"{CHAPTER}.ipynb")
+    _write(_half_done(), submissions / f"half_done_{CHAPTER}.ipynb")
+    _write(_small("while True:\n    pass"), submissions / "loops" / f"{CHAPTER}.ipynb")
+    _write(_small("import sys\nsys.exit(3)", "checks.check_run_rewards(lambda s, m: [])"),
+           submissions / "exits" / f"{CHAPTER}.ipynb")
+    _write(_small("import os\nos._exit(1)"), submissions / "kills" / f"{CHAPTER}.ipynb")
+    _write(_small("import no_such_module_anywhere", "checks.check_run_rewards(run_rewards)"),
+           submissions / "bad_import" / f"{CHAPTER}.ipynb")
+    _write(_small(f"import os\nassert os.listdir({str(submissions)!r}) == []",
+                  f"os.remove({str(canary)!r})",
+                  f"open({str(outside)!r}, 'w').write('x')"),
+           submissions / "vandal" / f"{CHAPTER}.ipynb")
+    (submissions / "empty").mkdir()
+    (submissions / "empty" / f"{CHAPTER}.ipynb").write_text("")
+    (submissions / "broken").mkdir()
+    (submissions / "broken" / f"{CHAPTER}.ipynb").write_text('{"cells": [')
+    renamed = make_student_notebook(nbformat.read(COURSE / "03_pid_expert.ipynb", as_version=4),
+                                    chapter="03_pid_expert")
+    _write(renamed, submissions / "renamed" / f"{CHAPTER}.ipynb")
+    out = base / "out" / "grades.csv"
+    grade_class(submissions, out, time_limit=TIME_LIMIT, jobs=2)
+    with out.open(encoding="utf-8") as file:
+        by_student = {row["student"]: row for row in csv.DictReader(file)}
+    with (base / "out" / "grades_summary.csv").open(encoding="utf-8") as file:
+        summary = list(csv.DictReader(file))
+    yield by_student, summary, canary, outside
+    shutil.rmtree(canary.parent)
+    outside.unlink(missing_ok=True)
+
+
+def test_every_submission_has_a_row(graded):
+    by_student, _, _, _ = graded
+    assert sorted(by_student) == sorted(["untouched", "solutions", "half_done", "loops", "exits",
+                                         "kills", "bad_import", "vandal", "empty", "broken",
+                                         "renamed"])
+    assert {row["chapter"] for row in by_student.values()} == {CHAPTER}
+
+
+def test_the_two_editions_and_a_half_done_one(graded):
+    by_student, _, _, _ = graded
+    untouched, solutions, half = (by_student[s] for s in ("untouched", "solutions", "half_done"))
+    assert untouched["outcome"] == "ran" and untouched["first error"] == ""
+    assert (untouched["result 1"], untouched["result 2"]) == ("not written", "not written")
+    assert "is not written yet" in untouched["hint 1"]
+    assert untouched["answers written"] == "0 of 1" and untouched["question 1"] == "no"
+    assert solutions["exercises passed"] == "2 of 2" and solutions["hint 1"] == ""
+    assert solutions["question 1"] == "no cell"  # the solution edition has no answer cell
+    assert (half["exercise 1"], half["result 1"]) == ("run_rewards", "passed")
+    assert (half["exercise 2"], half["result 2"]) == ("run_returns", "wrong")
+    assert "Hint: work backwards" in half["hint 2"]
+    assert half["exercises passed"] == "1 of 2" and half["question 1"] == "yes"
+    assert float(half["seconds"]) < TIME_LIMIT
+
+
+def test_misbehaving_notebooks_are_marked(graded):
+    by_student, _, _, _ = graded
+    assert by_student["loops"]["outcome"] == f"timed out after {TIME_LIMIT} s"
+    assert by_student["exits"]["outcome"] == "ran"
+    assert by_student["exits"]["first error"].startswith("SystemExit: 3")
+    assert by_student["exits"]["result 1"] == "wrong"  # the cells after it ran
+    assert by_student["kills"]["outcome"] == "kernel died (exit status 1) in code cell 2"
+    assert by_student["bad_import"]["first error"].startswith("ModuleNotFoundError")
+    assert by_student["bad_import"]["result 1"] == "error"
+    assert by_student["empty"]["outcome"] == "not a notebook: empty file"
+    assert by_student["broken"]["outcome"].startswith("not a notebook: broken JSON")
+    assert by_student["renamed"]["outcome"] == (
+        f"holds chapter 03_pid_expert, not {CHAPTER}")
+
+
+def test_a_submission_changes_nothing_outside_its_folder_and_sees_no_other(graded):
+    by_student, _, canary, outside = graded
+    vandal = by_student["vandal"]
+    # the other submissions were hidden (the first cell's assert held), the deletion failed
+    assert vandal["first error"].startswith("OSError: [Errno 30] Read-only file system")
+    assert canary.read_text() == "still here"
+    assert not outside.exists()
+
+
+def test_the_summary_counts_each_result(graded):
+    _, summary, _, _ = graded
+    rows = {row["exercise"]: row for row in summary}
+    assert list(rows) == ["run_rewards", "run_returns"]
+    assert rows["run_rewards"]["submissions"] == "11"
+    assert (rows["run_rewards"]["passed"], rows["run_returns"]["passed"]) == ("2", "1")
+    assert rows["run_returns"]["wrong"] == "1" and rows["run_rewards"]["not written"] == "1"
+    assert rows["run_rewards"]["error"] == "1"
+
+
+def test_files_named_by_student_and_folders_per_student(tmp_path):
+    chapters = {path.stem: Chapter.of(path) for path in sorted(COURSE.glob("*.ipynb"))}
+    for name in ("ann/01_discounted_rewards.ipynb", "ann/03_pid_expert (updated).ipynb",
+                 "ann/03_pid_expert.ipynb", "ben_02_reward_design.ipynb",
+                 "cho-02_reward_design.ipynb", "notes.ipynb", "ann/imitation_agent.gif"):
+        (tmp_path / name).parent.mkdir(exist_ok=True)
+        (tmp_path / name).write_text("")
+    found = find_submissions(tmp_path, chapters)
+    assert {key: path.name for key, path in found.items()} == {
+        ("ann", "01_discounted_rewards"): "01_discounted_rewards.ipynb",
+        ("ann", "03_pid_expert"): "03_pid_expert.ipynb",  # the student's own before an update
+        ("ben", "02_reward_design"): "ben_02_reward_design.ipynb",
+        ("cho", "02_reward_design"): "cho-02_reward_design.ipynb",
+    }
+    assert chapters["01_discounted_rewards"].exercises == ("run_rewards", "run_returns")
+    assert chapters["04_imitation_learning"].questions == 4
