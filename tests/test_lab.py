@@ -1,11 +1,13 @@
-"""The notebooks as students meet them in JupyterLab: MyST rendered by jupyterlab-myst.
+"""The notebooks as students meet them in JupyterLab (headless Chromium, other hosts aborted).
 
-Starts JupyterLab on 127.0.0.1 over the repository, opens a chapter of the student edition
-(``_build/student``, made by ``make student``) and of the solution edition (``notebooks/``) in
-headless Chromium with every request to another host aborted, and checks that a Question renders
-as an admonition, that the student edition holds no model answer, and that the solution
-edition's model answers are collapsed dropdowns. Needs Debian's ``/usr/bin/chromium`` and the
-``playwright`` package (which downloads no browser).
+Two JupyterLabs on 127.0.0.1. One over the repository: a Question renders as an admonition (MyST,
+by jupyterlab-myst), the student edition (``_build/student``, made by ``make student``) holds no
+model answer, and the solution edition's model answers are collapsed dropdowns. One over a fresh
+workspace, as ``make lab`` starts it (``sbrlib.course.workspace``, its settings): Run All on the
+untouched Chapter 1 and on a robot chapter gives every code cell an execution count and no error
+output, and shows the "not written yet" lines; a model answer typed into an exercise turns its
+check to ✓; a saved chapter, opened again with no kernel, shows its slider. Needs Debian's
+``/usr/bin/chromium`` and the ``playwright`` package (which downloads no browser).
 """
 
 from __future__ import annotations
@@ -20,6 +22,9 @@ import urllib.request
 from pathlib import Path
 
 import pytest
+
+from sbrlib.course.student_edition import STUB_LINE
+from sbrlib.course.workspace import SETTINGS_DIR, update_workspace
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = "05_policy_improvement.ipynb"
@@ -45,12 +50,9 @@ def _free_port() -> int:
         return s.getsockname()[1]
 
 
-@pytest.fixture(scope="module")
-def lab(tmp_path_factory):
-    student = ROOT / "_build" / "student" / CHAPTER
-    if not student.exists():
-        pytest.fail("no student edition: run `make student` first")
-    settings = tmp_path_factory.mktemp("lab-settings")
+def _start_lab(root: Path, settings: Path, scratch) -> tuple[str, subprocess.Popen]:
+    """JupyterLab over ``root`` with user settings from ``settings`` (plus the tests' own), its
+    app reachable from the page (``window.jupyterapp``); returns its URL and process."""
     for name, value in SETTINGS.items():
         (settings / name).parent.mkdir(parents=True, exist_ok=True)
         (settings / name).write_text(json.dumps(value))
@@ -58,24 +60,47 @@ def lab(tmp_path_factory):
     # a workspace of its own, so that no notebook opened before (by a user or the other test)
     # is restored into the page beside the one under test
     env = os.environ | {"JUPYTERLAB_SETTINGS_DIR": str(settings),
-                        "JUPYTERLAB_WORKSPACES_DIR": str(tmp_path_factory.mktemp("workspaces")),
-                        "JUPYTER_RUNTIME_DIR": str(tmp_path_factory.mktemp("runtime"))}
+                        "JUPYTERLAB_WORKSPACES_DIR": str(scratch.mktemp("workspaces")),
+                        "JUPYTER_RUNTIME_DIR": str(scratch.mktemp("runtime"))}
+    env.pop("SBRLIB_CHECKS", None)
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
          f"--port={port}", "--IdentityProvider.token=", "--ServerApp.password=",
-         f"--ServerApp.root_dir={ROOT}", "--LabApp.news_url=", "--ServerApp.open_browser=False"],
+         f"--ServerApp.root_dir={root}", "--LabApp.news_url=", "--ServerApp.open_browser=False",
+         "--LabApp.expose_app_in_browser=True"],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     base = f"http://127.0.0.1:{port}/"
     for _ in range(120):
         try:
             urllib.request.urlopen(base + "api", timeout=1)
-            break
+            return base, server
         except OSError:
             time.sleep(0.5)
-    else:
-        server.kill()
-        pytest.fail("JupyterLab did not start")
+    server.kill()
+    pytest.fail("JupyterLab did not start")
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    student = ROOT / "_build" / "student" / CHAPTER
+    if not student.exists():
+        pytest.fail("no student edition: run `make student` first")
+    base, server = _start_lab(ROOT, tmp_path_factory.mktemp("lab-settings"), tmp_path_factory)
     yield base
+    server.terminate()
+    server.wait(timeout=30)
+
+
+@pytest.fixture(scope="module")
+def workspace_lab(tmp_path_factory):
+    """JupyterLab as ``make lab`` starts it, on a new workspace; its URL and folder."""
+    edition = ROOT / "_build" / "student"
+    if not (edition / CHAPTER).exists():
+        pytest.fail("no student edition: run `make student` first")
+    workspace = tmp_path_factory.mktemp("workspace")
+    update_workspace(edition, workspace)
+    base, server = _start_lab(workspace, workspace / SETTINGS_DIR, tmp_path_factory)
+    yield base, workspace
     server.terminate()
     server.wait(timeout=30)
 
@@ -116,3 +141,114 @@ def test_solution_edition_keeps_model_answers_collapsed(browser, lab):
     answers = [is_open for summary, is_open in rendered["dropdowns"] if summary == "Model answer"]
     assert answers and not any(answers), rendered["dropdowns"]
     assert "Question" in rendered["admonitions"] and rendered["raw"] == 0
+
+
+# --- the student's loop in the workspace ------------------------------------------------------
+NOTEBOOK_STATE = """() => {
+    const panel = window.jupyterapp.shell.currentWidget;
+    const cells = [...panel.content.model.cells];
+    return {busy: panel.sessionContext.session?.kernel?.status !== 'idle',
+            cells: cells.map(c => ({type: c.type, source: c.sharedModel.getSource(),
+                count: c.type === 'code' ? c.executionCount : null,
+                outputs: c.type === 'code' ? c.outputs.toJSON() : []}))};
+}"""
+RUN_ALL = "() => window.jupyterapp.commands.execute('notebook:run-all-cells')"
+
+
+def _workspace_page(browser, base: str, notebook: str):
+    """A page with ``notebook`` of the workspace open, its kernel started and idle."""
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
+        (base, "data:", "blob:", "ws://127.0.0.1")) else r.abort())
+    page.goto(base + "lab/tree/" + notebook + "?reset", wait_until="load")
+    page.wait_for_selector(".jp-Notebook .jp-Cell", timeout=90_000)
+    page.wait_for_function("() => window.jupyterapp.shell.currentWidget?.sessionContext"
+                           "?.session?.kernel?.status === 'idle'", timeout=90_000)
+    return page
+
+
+def _run_all(page, seconds: float) -> list[dict]:
+    """Run All and wait until every code cell has run; the cells as the notebook model holds
+    them."""
+    page.evaluate(RUN_ALL)
+    page.wait_for_function(
+        "() => { const cells = [...window.jupyterapp.shell.currentWidget.content.model.cells];"
+        " return cells.every(c => c.type !== 'code' || c.executionCount) && "
+        "window.jupyterapp.shell.currentWidget.sessionContext.session.kernel.status === 'idle'"
+        "; }", timeout=seconds * 1000, polling=500)
+    return page.evaluate(NOTEBOOK_STATE)["cells"]
+
+
+def _errors(cells: list[dict]) -> list[str]:
+    return [f"{o['ename']}: {o['evalue']}" for c in cells for o in c["outputs"]
+            if o["output_type"] == "error"]
+
+
+def _shown_text(cells: list[dict]) -> str:
+    return "\n".join("".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+                     for c in cells for o in c["outputs"])
+
+
+def _check_untouched_run(cells: list[dict], unwritten: int) -> None:
+    """Every code cell ran, none shows an error, ``unwritten`` checks said "not written yet",
+    and a plot or GIF is shown."""
+    code = [c for c in cells if c["type"] == "code"]
+    assert code and all(c["count"] for c in code)
+    assert _errors(cells) == []
+    assert _shown_text(cells).count("is not written yet; the chapter goes on") == unwritten
+    assert any("image/png" in o.get("data", {}) or "image/gif" in json.dumps(o.get("data", {}))
+               for c in cells for o in c["outputs"]), "no plot or GIF shown"
+
+
+def test_run_all_reaches_the_end_of_an_untouched_robot_chapter(browser, workspace_lab):
+    base, _ = workspace_lab
+    page = _workspace_page(browser, base, "03_pid_expert.ipynb")
+    try:
+        _check_untouched_run(_run_all(page, 240), unwritten=1)
+    finally:
+        page.close()
+
+
+def test_chapter_1_runs_through_takes_a_typed_answer_and_reopens_with_its_slider(
+        browser, workspace_lab):
+    base, workspace = workspace_lab
+    notebook = "01_discounted_rewards.ipynb"
+    page = _workspace_page(browser, base, notebook)
+    try:
+        cells = _run_all(page, 120)
+        _check_untouched_run(cells, unwritten=2)
+        stub = next(i for i, c in enumerate(cells) if c["source"].startswith("def run_rewards"))
+        assert STUB_LINE in cells[stub]["source"]
+        editor = page.locator(".jp-Notebook .jp-Cell").nth(stub).locator(".cm-content")
+        editor.click()
+        page.keyboard.press("Control+a")
+        page.keyboard.insert_text(
+            "def run_rewards(states, maze):\n"
+            "    return [0.0 if s == maze.goal else -1.0 for s in states[1:]]\n")
+        page.keyboard.press("Shift+Enter")  # runs the exercise, moves to its check
+        page.keyboard.press("Shift+Enter")  # runs the check
+        page.wait_for_function(
+            f"() => {{ const c = window.jupyterapp.shell.currentWidget.content.model.cells"
+            f".get({stub + 1}); return JSON.stringify(c.outputs.toJSON()).includes('✓'); }}",
+            timeout=30_000)
+        check = page.evaluate(NOTEBOOK_STATE)["cells"][stub + 1]
+        assert _shown_text([check]).startswith("✓ run_rewards"), check
+        page.evaluate("() => window.jupyterapp.commands.execute('docmanager:save')")
+        page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model"
+                               ".dirty", timeout=30_000)
+        page.evaluate("() => window.jupyterapp.serviceManager.sessions.shutdownAll()")
+    finally:
+        page.close()
+    saved = json.loads((workspace / notebook).read_text())
+    assert "application/vnd.jupyter.widget-state+json" in saved["metadata"]["widgets"]
+    assert json.load(urllib.request.urlopen(base + "api/kernels")) == []  # reopened cold
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    try:
+        page.goto(base + "lab/tree/" + notebook + "?reset", wait_until="load")
+        page.wait_for_selector(".jp-Notebook .widget-slider", timeout=90_000)
+        page.wait_for_timeout(1000)
+        shown = page.locator(".jp-Notebook .jp-OutputArea").all_inner_texts()
+        assert not any("Error displaying widget" in text for text in shown)
+        assert page.locator(".jp-Notebook .widget-slider").first.is_visible()
+    finally:
+        page.close()
