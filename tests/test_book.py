@@ -22,8 +22,10 @@ def _build(tmp_path, chapter: str) -> subprocess.CompletedProcess:
     shutil.copytree(ROOT / "book", tmp_path / "book")
     (tmp_path / "book" / "_toc.yml").write_text(
         f"format: jb-book\nroot: book/intro\nchapters:\n  - file: {chapter}\n")
-    # without pytest's PYTEST_CURRENT_TEST, whose presence changes how ipykernel treats output
-    environment = {k: v for k, v in os.environ.items() if k != "PYTEST_CURRENT_TEST"}
+    # without pytest's PYTEST_CURRENT_TEST, whose presence changes how ipykernel treats output,
+    # and without the tests' SBRLIB_CHECKS: the build sets that itself
+    environment = {k: v for k, v in os.environ.items()
+                   if k not in ("PYTEST_CURRENT_TEST", "SBRLIB_CHECKS")}
     result = subprocess.run(
         [str(JUPYTER_BOOK), "build", ".", "--toc", "book/_toc.yml", "--config",
          "book/_config.yml", "--all", "-W", "--keep-going"],
@@ -49,6 +51,15 @@ def test_a_failing_cell_fails_the_strict_build(tmp_path):
     output = result.output
     assert "Executing notebook failed" in output
     assert "RuntimeError: boom" in output  # the traceback, shown in full
+
+
+def test_a_check_that_does_not_pass_fails_the_strict_build(tmp_path):
+    # where a student's Run All would show the ✗ and go on
+    wrong = "def run_returns(rewards, gamma):\n    return list(rewards)"
+    result = _build(tmp_path, _notebook(tmp_path, "wrong", "from sbrlib.course import checks",
+                                        wrong, "checks.check_run_returns(run_returns)"))
+    assert result.returncode != 0
+    assert "CheckFailed" in result.output and "Hint: work backwards" in result.output
 
 
 def test_a_kernel_that_dies_fails_the_strict_build_with_a_report(tmp_path):
