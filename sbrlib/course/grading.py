@@ -335,6 +335,11 @@ def grade_class(submissions: Path, out: Path, time_limit: float = TIME_LIMIT, jo
                 course: Path = COURSE) -> list[Grade]:
     """Grade every submission in ``submissions``; write ``out`` and its summary beside it."""
     require_sandbox()
+    needed = [Path(sys.prefix).resolve(), Path(__file__).resolve()]
+    if any(path.is_relative_to(submissions.resolve()) for path in needed):
+        raise SystemExit(f"{submissions} holds the course's Python or sbrlib, which the sandbox "
+                         "would hide with the submissions: put the submissions in a folder of "
+                         "their own")
     chapters = {path.stem: Chapter.of(path) for path in sorted(course.glob("*.ipynb"))}
     found = find_submissions(submissions, chapters)
     students = sorted({student for student, _ in found})

@@ -179,3 +179,8 @@ def test_files_named_by_student_and_folders_per_student(tmp_path):
     }
     assert chapters["01_discounted_rewards"].exercises == ("run_rewards", "run_returns")
     assert chapters["04_imitation_learning"].questions == 4
+
+
+def test_a_folder_that_holds_the_course_itself_is_refused(tmp_path):
+    with pytest.raises(SystemExit, match="a folder of their own"):
+        grade_class(ROOT, tmp_path / "grades.csv")
