@@ -141,10 +141,15 @@ def find_submissions(folder: Path, chapters: dict[str, Chapter]) -> dict[tuple[s
 
 # --- running one notebook in the sandbox ------------------------------------------------------
 def sandbox_command(work: Path, hidden: list[Path]) -> list[str]:
-    """bubblewrap's command line for a process that may write only into ``work``, with each of
-    ``hidden`` replaced by an empty folder, and no network."""
+    """bubblewrap's command line for a process that may write only into ``work``, with a fresh
+    ``/tmp`` (where the course's Python and sbrlib stay visible, read-only, if they live there),
+    each of ``hidden`` replaced by an empty folder, and no network."""
     command = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
                "--tmpfs", "/tmp"]
+    course = {Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve(), COURSE.parent}
+    for folder in sorted(course):
+        if folder.is_relative_to("/tmp"):
+            command += ["--ro-bind", str(folder), str(folder)]
     for folder in hidden:
         command += ["--tmpfs", str(folder.resolve())]
     return command + ["--bind", str(work), str(work), "--chdir", str(work), "--unshare-net",
@@ -178,11 +183,11 @@ def run_sandboxed(path: Path, time_limit: float, hidden: list[Path]) -> tuple[di
         command = [*sandbox_command(work, hidden), sys.executable, "-m", __name__,
                    "--execute", str(work / "submission.ipynb"), "--time-limit", str(time_limit)]
         started = time.perf_counter()
-        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL,
+        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                    env=environment, cwd=work, start_new_session=True)
         try:
             # the notebook's own limit is enforced inside; this one catches a runner that hangs
-            output, _ = process.communicate(timeout=time_limit + 60)
+            output, errors = process.communicate(timeout=time_limit + 60)
         except subprocess.TimeoutExpired:
             os.killpg(process.pid, signal.SIGKILL)
             process.communicate()
@@ -191,8 +196,9 @@ def run_sandboxed(path: Path, time_limit: float, hidden: list[Path]) -> tuple[di
     try:
         return json.loads(output), seconds
     except json.JSONDecodeError:
-        return {"outcome": f"the grading process ended ({process.returncode}) with no result"}, \
-            seconds
+        last = (errors.decode(errors="replace").strip().splitlines() or [""])[-1][:300]
+        return {"outcome": f"the grading process ended ({process.returncode}) with no result: "
+                           f"{last}"}, seconds
 
 
 def _execute_here(path: Path, time_limit: float) -> dict:
