@@ -26,7 +26,9 @@ from __future__ import annotations
 
 import argparse
 import ast
+import io
 import re
+import tokenize
 from pathlib import Path
 
 import nbformat
@@ -104,13 +106,17 @@ def is_question(cell) -> bool:
 
 def answer_cell(question: int) -> nbformat.NotebookNode:
     """The student's answer cell for the chapter's question number ``question`` (from 1)."""
-    return new_markdown_cell(ANSWER_PROMPT, metadata={"tags": [YOUR_ANSWER_TAG],
-                                                      "sbrlib": {"question": question}})
+    # a fixed id, so that the same chapter makes the same edition, byte for byte
+    return new_markdown_cell(ANSWER_PROMPT, id=f"your-answer-{question}",
+                             metadata={"tags": [YOUR_ANSWER_TAG],
+                                       "sbrlib": {"question": question}})
 
 
 def answer_written(cell) -> bool:
-    """True when an answer cell holds text of the student's own beside the prompt."""
-    return bool(cell.source.replace(ANSWER_PROMPT, "").strip())
+    """True when an answer cell holds text of the student's own beside the prompt (a line that
+    begins as the prompt does, however its end was edited, is the prompt)."""
+    opening = ANSWER_PROMPT.split("*", 3)[2]  # "Your answer."
+    return any(line.strip() and opening not in line for line in cell.source.splitlines())
 
 
 def make_student_notebook(notebook: nbformat.NotebookNode,
@@ -144,7 +150,9 @@ def checker_calls(notebook: nbformat.NotebookNode) -> list[str]:
             for name in _CHECKER_CALL.findall(cell.source)]
 
 
-def _defined_names(source: str) -> set[str]:
+def defined_names(source: str) -> set[str]:
+    """The functions and classes a cell's source defines at its top level (a solution cell's
+    are the exercise's names)."""
     return {node.name for node in ast.parse(source).body
             if isinstance(node, ast.FunctionDef | ast.ClassDef)}
 
@@ -172,8 +180,8 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) ->
     defined = set()
     for cell in student.cells:
         if cell.cell_type == "code":
-            defined |= _defined_names(cell.source)
-    expected = set().union(*(_defined_names(s) for s in solutions)) if solutions else set()
+            defined |= defined_names(cell.source)
+    expected = set().union(*(defined_names(s) for s in solutions)) if solutions else set()
     if expected - defined:
         found.append(f"no stub left for {sorted(expected - defined)}")
     calls = checker_calls(original)
@@ -191,33 +199,59 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) ->
 
 
 def _references_to_removed(original, student) -> list[str]:
-    """Where the edition's text (prose, code and comments) refers to what it removed: the title
-    of a removed block ("Model answer", in any case), or, in a markdown cell, a name in backticks
-    that only a removed solution's body defines."""
+    """Where the edition's text refers to what it removed: the title of a removed block ("Model
+    answer", in any case) anywhere; or a name that only a removed solution's body defines, in
+    backticks in a markdown cell or as a name-like word (with an underscore) in a comment."""
     removed = [c for c in original.cells if ANSWER_TAG in _tags(c)]
     titles = {title.strip().lower() for c in removed for title in _BLOCK_TITLE.findall(c.source)}
-    kept_words = set(re.findall(r"\w+", "\n".join(c.source for c in student.cells
-                                                  if c.cell_type == "code")))
-    solution_only = set().union(set(), *(_names(c.source) for c in original.cells
-                                         if SOLUTION_TAG in _tags(c))) - kept_words
+    code = [c.source for c in student.cells if c.cell_type == "code"]
+    kept = set().union(set(), *map(_kept_names, code))
+    solution_only = set().union(set(), *(_kept_names(c.source) for c in original.cells
+                                         if SOLUTION_TAG in _tags(c))) - kept
     found = []
     for index, cell in enumerate(student.cells):
         if YOUR_ANSWER_TAG in _tags(cell):
             continue
-        text = cell.source.lower()
         found += [f"cell {index} refers to a removed {title!r}" for title in sorted(titles)
-                  if title in text]
+                  if title in cell.source.lower()]
         if cell.cell_type == "markdown":
-            quoted = set(re.findall(r"`([A-Za-z_]\w*)`", cell.source))
-            found += [f"cell {index} names `{name}`, which only a removed solution defines"
-                      for name in sorted(quoted & solution_only)]
+            named = set(re.findall(r"`([A-Za-z_]\w*)`", cell.source))
+        else:
+            named = {word for word in re.findall(r"\w+", _comments(cell.source))
+                     if "_" in word.strip("_")}
+        found += [f"cell {index} names `{name}`, which only a removed solution defines"
+                  for name in sorted(named & solution_only)]
     return found
 
 
-def _names(source: str) -> set[str]:
-    """Every name a solution's source binds or uses, its arguments included."""
-    return {node.id if isinstance(node, ast.Name) else node.arg
-            for node in ast.walk(ast.parse(source)) if isinstance(node, ast.Name | ast.arg)}
+def _python(source: str) -> str:
+    """A code cell's source with its IPython magics and shell lines blanked."""
+    return "\n".join("" if line.lstrip().startswith(("%", "!")) else line
+                     for line in source.splitlines())
+
+
+def _kept_names(source: str) -> set[str]:
+    """The names a code cell's Python binds, uses or defines (its arguments, attributes,
+    functions and classes included), and the words of its strings (docstrings)."""
+    names: set[str] = set()
+    for node in ast.walk(ast.parse(_python(source))):
+        if isinstance(node, ast.Name):
+            names.add(node.id)
+        elif isinstance(node, ast.arg):
+            names.add(node.arg)
+        elif isinstance(node, ast.Attribute):
+            names.add(node.attr)
+        elif isinstance(node, ast.FunctionDef | ast.ClassDef):
+            names.add(node.name)
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str):
+            names |= set(re.findall(r"\w+", node.value))
+    return names
+
+
+def _comments(source: str) -> str:
+    """The text of a code cell's comments."""
+    tokens = tokenize.generate_tokens(io.StringIO(_python(source)).readline)
+    return "\n".join(token.string for token in tokens if token.type == tokenize.COMMENT)
 
 
 def write_student_edition(source_dir: Path, target_dir: Path) -> list[Path]:

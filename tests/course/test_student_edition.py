@@ -1,6 +1,7 @@
 """The student edition: solutions stubbed, model answers gone, every checker left a stub to call."""
 
 import ast
+import re
 from pathlib import Path
 
 import nbformat
@@ -12,6 +13,7 @@ from sbrlib.course.student_edition import (
     STUB_LINE,
     YOUR_ANSWER_TAG,
     answer_written,
+    defined_names,
     is_question,
     make_student_notebook,
     problems,
@@ -105,6 +107,25 @@ def test_an_answer_is_written_when_the_cell_holds_more_than_the_prompt():
     assert answer_written(cell)
     cell.source = "I deleted the prompt and wrote this."
     assert answer_written(cell)
+    cell.source = ANSWER_PROMPT.replace("then press", "press")  # a prompt edited, nothing more
+    assert not answer_written(cell)
+
+
+def test_a_comment_that_names_what_only_a_removed_solution_defines_is_refused():
+    solution = new_code_cell("def f(x):\n    best_next = x + 1\n    return best_next",
+                             metadata={"tags": ["solution"]})
+    original = new_notebook(cells=[solution, new_code_cell("checks.check_f(f)"),
+                                   new_code_cell("y = 2  # as best_next did above")])
+    assert problems(original, make_student_notebook(original)) == [
+        "cell 2 names `best_next`, which only a removed solution defines"]
+
+
+def test_the_same_chapters_make_the_same_edition_byte_for_byte(tmp_path):
+    (tmp_path / "in").mkdir()
+    nbformat.write(_tiny_notebook(), tmp_path / "in" / "00_tiny.ipynb")
+    [first] = write_student_edition(tmp_path / "in", tmp_path / "a")
+    [second] = write_student_edition(tmp_path / "in", tmp_path / "b")
+    assert first.read_bytes() == second.read_bytes()  # so a workspace sees no change
 
 
 @pytest.mark.parametrize("sentence", [
@@ -160,3 +181,29 @@ def test_course_notebooks(path, tmp_path):
     assert len(student.cells) == len(original.cells) + len(questions) - sum(
         "answer" in c.metadata.get("tags", []) for c in original.cells)
     assert student.metadata.sbrlib == {"chapter": path.stem}
+
+
+def _loaded_names(source: str) -> set[str]:
+    tree = ast.parse("\n".join("" if line.lstrip().startswith("%") else line
+                               for line in source.splitlines()))
+    return {node.id for node in ast.walk(tree)
+            if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load)}
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
+    """So that Run All on the untouched edition never reaches a stub: outside its check, an
+    exercise is used only in a cell that first asks ``checks.is_written`` about it (the browser
+    tests and ``benchmarks/chapter_times.py --student`` run the chapters themselves)."""
+    original = nbformat.read(path, as_version=4)
+    exercises = set().union(*(defined_names(c.source) for c in original.cells
+                              if "solution" in c.metadata.get("tags", [])))
+    unguarded = []
+    for index, cell in enumerate(original.cells):
+        if cell.cell_type != "code" or "solution" in cell.metadata.get("tags", []):
+            continue
+        for name in sorted(_loaded_names(cell.source) & exercises):
+            checked = re.search(rf"checks\.check_\w+\({name}\)", cell.source)
+            if not checked and f"is_written({name}" not in cell.source:
+                unguarded.append(f"cell {index} uses {name}")
+    assert unguarded == []

@@ -5,7 +5,8 @@ import json
 import nbformat
 from nbformat.v4 import new_markdown_cell, new_notebook
 
-from sbrlib.course.student_edition import ANSWER_PROMPT, answer_cell
+from sbrlib.course.grading import COURSE
+from sbrlib.course.student_edition import ANSWER_PROMPT, answer_cell, write_student_edition
 from sbrlib.course.workspace import RECORD, SETTINGS, SETTINGS_DIR, update_workspace
 
 
@@ -54,3 +55,13 @@ def test_a_deleted_chapter_comes_back_and_settings_are_written_once(tmp_path):
     assert update_workspace(edition, workspace) == [f"added {workspace / '03_pid_expert.ipynb'}"]
     assert settings.read_text() == '{"saveState": true, "mine": 1}'
     assert list(json.loads((workspace / RECORD).read_text())) == ["03_pid_expert.ipynb"]
+
+
+def test_a_rebuilt_edition_of_unchanged_chapters_delivers_nothing(tmp_path):
+    (tmp_path / "course").mkdir()
+    for name in ("01_discounted_rewards.ipynb", "04_imitation_learning.ipynb"):
+        (tmp_path / "course" / name).write_bytes((COURSE / name).read_bytes())
+    write_student_edition(tmp_path / "course", tmp_path / "edition")
+    assert len(update_workspace(tmp_path / "edition", tmp_path / "workspace")) == 3  # and settings
+    write_student_edition(tmp_path / "course", tmp_path / "edition")  # make student, again
+    assert update_workspace(tmp_path / "edition", tmp_path / "workspace") == []
