@@ -57,11 +57,18 @@ class CheckResult:
 
 
 def is_written(function, *example_args) -> bool:
-    """True unless calling ``function(*example_args)`` raises NotImplementedError, the student
-    edition's stub: later cells use the student's code where it is written, sbrlib's where not."""
+    """True when ``function(*example_args)`` runs: later cells use the student's code where it
+    is written, sbrlib's where not. False when it raises NotImplementedError, the student
+    edition's stub, and also when it raises anything else, which one printed line names (the
+    cells then go on with sbrlib's reference, and the exercise's check says what is wrong)."""
     try:
         function(*example_args)
     except NotImplementedError:
+        return False
+    except (Exception, SystemExit) as error:  # noqa: BLE001 - a student's error stops nothing
+        name = getattr(function, "__name__", "it")
+        print(f"{name} raised {type(error).__name__}: {error}; the cells below use sbrlib's "
+              "reference instead")
         return False
     return True
 
@@ -99,7 +106,7 @@ def _outcome(body, exercise: str, answer) -> CheckResult:
         if _raised_in_sbrlib(error):
             return CheckResult(exercise, WRONG, f"{_SYMBOLS[WRONG]} {exercise}: {error}")
         return CheckResult(exercise, WRONG, _raised_by_student(exercise, error))
-    except Exception as error:  # noqa: BLE001 - whatever the student's code raises is reported
+    except (Exception, SystemExit) as error:  # noqa: BLE001 - whatever the code raises, reported
         return CheckResult(exercise, WRONG, _raised_by_student(exercise, error))
     return CheckResult(exercise, PASSED, f"{_SYMBOLS[PASSED]} {passed}")
 
@@ -116,13 +123,19 @@ def _raised_in_sbrlib(error: BaseException) -> bool:
 
 
 def _raised_by_student(exercise: str, error: BaseException) -> str:
-    """The ✗ line for an error the student's code raised: its type and message, then where in
-    the student's code it happened (the frames outside sbrlib and the installed libraries)."""
+    """The ✗ line for an error raised while the student's code was checked: its type and
+    message, then where in the student's code it happened (the frames outside sbrlib and the
+    installed libraries). With no such frame the student's code did not raise: the check could
+    not use what it returned."""
     frames = [frame for frame in traceback.extract_tb(error.__traceback__)
               if not _in_sbrlib_or_libraries(frame.filename)]
+    what = f"{type(error).__name__}: {error}"
+    if not frames:
+        return (f"{_SYMBOLS[WRONG]} {exercise}: the check could not use what it returned "
+                f"({what}). Hint: return what its docstring says, of the type it says.")
     where = "".join(f"\n    in {frame.name}, line {frame.lineno}"
                     + (f": {frame.line}" if frame.line else "") for frame in frames[-3:])
-    return (f"{_SYMBOLS[WRONG]} {exercise} raised {type(error).__name__}: {error}{where}\n"
+    return (f"{_SYMBOLS[WRONG]} {exercise} raised {what}{where}\n"
             "Hint: run your function on a small example of your own to see where it fails.")
 
 

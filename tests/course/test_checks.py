@@ -9,6 +9,7 @@ from torch import nn
 
 from sbrlib import Net, checks, nearest_action
 from sbrlib.course.checks import STRICT_VARIABLE, CheckFailed
+from sbrlib.worlds.gridworld import GridWorld
 
 
 @pytest.fixture
@@ -53,6 +54,32 @@ def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a
     assert "in _indexes_too_far, line" in shown
     assert "states[step + 1]" in shown  # the failing line of the student's function
     assert "sbrlib" not in shown and "Traceback" not in shown
+
+
+def test_a_return_value_the_check_cannot_use_is_wrong_not_an_error_of_the_student(
+        as_a_student, capsys):
+    checks.check_run_rewards(lambda states, maze: 5)  # len(5) fails inside the check
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards: the check could not use what it returned "
+                            "(TypeError: object of type 'int' has no len())")
+
+
+def _exits(states, maze):
+    raise SystemExit(2)
+
+
+def test_sys_exit_in_the_students_code_stops_nothing(as_a_student, capsys):
+    checks.check_run_rewards(_exits)
+    assert capsys.readouterr().out.startswith("✗ run_rewards raised SystemExit: 2\n    in _exits")
+
+
+def test_is_written_falls_back_on_any_error_of_the_students_code(capsys):
+    assert not checks.is_written(_stub, [0, 1], None)
+    assert capsys.readouterr().out == ""
+    assert not checks.is_written(_indexes_too_far, [0, 1], GridWorld.homework_maze())
+    assert capsys.readouterr().out == ("_indexes_too_far raised IndexError: list index out of "
+                                       "range; the cells below use sbrlib's reference instead\n")
+    assert checks.is_written(_all_zero, [0, 1], None)
 
 
 def test_a_right_answer_passes_for_a_student_too(as_a_student, capsys):
