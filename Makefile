@@ -99,10 +99,14 @@ benchmarks: setup
 	for script in benchmarks/*.py; do echo "== $$script"; $(PY) $$script || exit 1; done
 
 ## Grade a class: every notebook in SUBMISSIONS (a folder per student, or files named by student)
-## executed in a sandbox, results in grades.csv and grades_summary.csv.
+## executed in a sandbox, results in grades.csv and grades_summary.csv. TIME_LIMIT: seconds a
+## notebook; JOBS: notebooks side by side.
+TIME_LIMIT ?= 600
+JOBS       ?= 1
 grade: setup
 	@test -n "$(SUBMISSIONS)" || { echo "usage: make grade SUBMISSIONS=DIR"; exit 2; }
-	$(PY) -m sbrlib.grade $(SUBMISSIONS) --out grades.csv
+	$(PY) -m sbrlib.grade "$(SUBMISSIONS)" --out grades.csv --time-limit $(TIME_LIMIT) \
+		--jobs $(JOBS)
 
 ## Deletes what the build made; never the workspace.
 clean:

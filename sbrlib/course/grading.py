@@ -2,36 +2,39 @@
 chapter.
 
 ``python -m sbrlib.grade SUBMISSIONS --out grades.csv`` (``make grade SUBMISSIONS=DIR``) finds the
-submissions in SUBMISSIONS, one folder per student (``alice/03_pid_expert.ipynb``) or files named
-by student (``alice_03_pid_expert.ipynb``, ``alice-03_pid_expert.ipynb``); a chapter is known by
-its file stem in the name (``03_pid_expert``, ``03_pid_expert (updated)`` included). Each
+submissions in SUBMISSIONS (see :func:`find_submissions`): one folder per student
+(``alice/03_pid_expert.ipynb``) or files named by student (``alice_03_pid_expert.ipynb``). Each
 notebook is executed by nbclient from top to bottom, with checks reporting as they do for a
 student (no ``SBRLIB_CHECKS``) and a failing cell not stopping the rest:
 
-- in a process of its own, inside Debian's bubblewrap (``bwrap``): the whole file system
-  read-only, a fresh ``/tmp``, the submissions folder hidden, no network, and one writable
-  temporary working folder, which is deleted afterwards. What the notebook writes or deletes
-  anywhere else fails, and it cannot see the other submissions;
-- within a time limit (``--time-limit`` seconds, the whole notebook): a cell still running then
-  is stopped and the notebook is marked as timed out, with what ran before kept.
+- in a process of its own, inside Debian's bubblewrap (``bwrap``, see :func:`sandbox_command`):
+  the whole file system read-only, the submissions folder hidden, no network, the notebook in a
+  working folder of its own on the sandbox's fresh ``/tmp``. Writing or deleting anywhere but in
+  the sandbox's fresh temporary folders fails; what lands in those vanishes with the sandbox;
+- within a time limit (``--time-limit`` seconds for the whole notebook): a cell still running
+  then is stopped, no later cell starts, and the notebook is marked as timed out, with what ran
+  before kept.
 
-A file that is no notebook (empty, broken JSON, not nbformat 4) or that holds another chapter
-than its name says (by the chapter the student edition records, or the chapter's title) is not
-executed and is marked as such. A notebook that loops, calls ``sys.exit``, kills its kernel or
-raises at import is marked and stops nothing else.
+A file that is no notebook (empty, broken JSON, not valid nbformat; an older nbformat is
+converted) or that holds another chapter than its name says (by the chapter the student edition
+records, or the chapter's title) is not executed and is marked as such. A notebook that loops,
+calls ``sys.exit``, kills its kernel or raises at import is marked and stops nothing else.
 
-The CSV (``--out``) has one row per student and handed-in chapter, in these columns: student,
-chapter, outcome (``ran``, ``timed out after N s``, ``kernel died ...``, ``not a notebook: ...``,
-``holds chapter ...``, ``not handed in``), seconds, exercises passed ("k of n"); for each exercise
-its name, result (``passed``, ``wrong``, ``not written``, ``not run``, or ``error`` when its check
-cell raised) and hint (the line the check showed, unless it passed); the answers written ("k of
-n") and for each question whether its answer cell holds text (``yes``, ``no``, ``no cell``); and
-the first error a cell showed. Beside it, ``NAME_summary.csv`` counts, per chapter and exercise,
-how many submissions had each result; it is also printed. A chapter nobody handed in gets no
-rows.
+The CSV (``--out``) has one row per student and chapter that anyone handed in, and one per
+notebook whose name holds no chapter, in these columns: student, chapter, outcome (``ran``,
+``timed out after N s``, ``kernel died ...``, ``not a notebook: ...``, ``holds chapter ...``, ``not
+a chapter of the course ...``, ``names no chapter of the course``, ``not handed in``, or, should
+the grading itself fail, ``grading failed: ...`` and ``the grading process ended ...``), seconds,
+exercises passed ("k of n"); for each exercise its name, result (``passed``, ``wrong``, ``not
+written``, ``error`` when its check cell raised, ``not run``) and hint (the line the check showed,
+unless it passed); the answers written ("k of n") and for each question whether its answer cell
+holds text (``yes``, ``no``, ``no cell``); the first error a cell showed; and the student's other
+files of the chapter, not graded. Beside it, ``NAME_summary.csv`` counts, per chapter and
+exercise, how many handed-in notebooks had each result; it is also printed.
 
 What the executed notebook shows is taken as it is: the sandbox protects the machine and the
-other submissions, not a check's verdict from a student's code that rewrites the checks.
+other submissions, not a check's verdict from a student's code that rewrites the checks. It does
+not cap a notebook's memory or processes.
 """
 
 from __future__ import annotations
@@ -56,7 +59,7 @@ import nbformat
 from nbclient.exceptions import CellTimeoutError
 
 from sbrlib.course import checks
-from sbrlib.course.checks import NOT_WRITTEN, PASSED, RESULTS, STRICT_VARIABLE
+from sbrlib.course.checks import PASSED, RESULTS, STRICT_VARIABLE
 from sbrlib.course.execution import KernelDied, execute
 from sbrlib.course.student_edition import (
     YOUR_ANSWER_TAG,
@@ -69,7 +72,7 @@ from sbrlib.course.student_edition import (
 COURSE = Path(__file__).resolve().parents[2] / "notebooks"
 TIME_LIMIT = 600.0  # seconds a notebook, by default
 NOT_RUN, ERROR = "not run", "error"
-_CHAPTER_IN_NAME = re.compile(r"(\d\d_[a-z0-9_]+?)(?: \(updated(?: \d+)?\))?$")
+NOT_HANDED_IN, NAMES_NO_CHAPTER = "not handed in", "names no chapter of the course"
 
 
 @dataclass(frozen=True)
@@ -94,11 +97,12 @@ class Grade:
 
     student: str
     chapter: Chapter
-    outcome: str = "not handed in"
+    outcome: str = NOT_HANDED_IN
     seconds: float | None = None
     results: dict[str, tuple[str, str]] = field(default_factory=dict)  # exercise -> result, hint
     answers: dict[int, str] = field(default_factory=dict)  # question number -> yes/no/no cell
     error: str = ""
+    not_graded: list[str] = field(default_factory=list)  # more files of the chapter, ignored
 
     def result(self, exercise: str) -> tuple[str, str]:
         return self.results.get(exercise, (NOT_RUN, ""))
@@ -115,55 +119,84 @@ def _title(nb) -> str:
 
 
 # --- finding the submissions ------------------------------------------------------------------
-def find_submissions(folder: Path, chapters: dict[str, Chapter]) -> dict[tuple[str, str], Path]:
-    """(student, chapter stem) -> notebook file, for every ``*.ipynb`` under ``folder`` whose
-    name holds a chapter's stem. A later "(updated)" copy does not replace the student's own
-    file of the same chapter."""
-    found: dict[tuple[str, str], Path] = {}
+@dataclass(frozen=True)
+class Submissions:
+    """What a submissions folder holds.
+
+    Attributes:
+        by_chapter: (student, chapter stem) -> the notebook files naming that chapter, the one
+            graded first: the student's own before a "(updated)" copy, then by name.
+        unnamed: (student, file) for each notebook whose name holds no chapter's stem.
+    """
+
+    by_chapter: dict[tuple[str, str], list[Path]]
+    unnamed: list[tuple[str, Path]]
+
+
+def find_submissions(folder: Path, chapters: dict[str, Chapter]) -> Submissions:
+    """The ``*.ipynb`` files under ``folder``: in a folder per student (the student is the
+    first folder under ``folder``) or named by student (the student is what comes before the
+    chapter's stem). A chapter is found by its stem anywhere in the file's name, in any case
+    (``2024_01_Discounted_Rewards (1).ipynb``). Hidden files and folders (``.name``, and
+    ``__MACOSX`` of a zip made on a Mac) are skipped."""
+    by_chapter: dict[tuple[str, str], list[Path]] = {}
+    unnamed: list[tuple[str, Path]] = []
     for path in sorted(folder.rglob("*.ipynb"), key=lambda p: ("(updated" in p.name, p)):
-        if ".ipynb_checkpoints" in path.parts or not path.is_file():
-            continue
         relative = path.relative_to(folder)
-        name = path.stem
+        if any(part.startswith(".") or part == "__MACOSX" for part in relative.parts):
+            continue
+        if not path.is_file():
+            continue
+        name = path.stem.lower()
+        stem = max((stem for stem in chapters if stem in name), key=len, default=None)
         if len(relative.parts) > 1:
             student = relative.parts[0]
+        elif stem is not None:
+            student = path.stem[:name.index(stem)].rstrip(" _-") or "(unnamed)"
         else:
-            stems = [stem for stem in chapters if stem in name]
-            if not stems:
-                continue
-            student = name[:name.index(stems[0])].rstrip(" _-") or "(unnamed)"
-            name = name[name.index(stems[0]):]
-        match = _CHAPTER_IN_NAME.search(name)
-        if match and match.group(1) in chapters:
-            found.setdefault((student, match.group(1)), path)
-    return found
+            student = path.stem
+        if stem is None:
+            unnamed.append((student, path))
+        else:
+            by_chapter.setdefault((student, stem), []).append(path)
+    return Submissions(by_chapter, unnamed)
 
 
 # --- running one notebook in the sandbox ------------------------------------------------------
-def sandbox_command(work: Path, hidden: list[Path]) -> list[str]:
-    """bubblewrap's command line for a process that may write only into ``work``, with a fresh
-    ``/tmp`` (where the course's Python and sbrlib stay visible, read-only, if they live there),
-    each of ``hidden`` replaced by an empty folder, and no network."""
-    command = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc",
-               "--tmpfs", "/tmp"]
+#: inside the sandbox: the notebook's working folder, on the sandbox's own /tmp
+WORK = Path("/tmp/submission")
+#: the size of each of the sandbox's fresh temporary folders, in bytes
+TMP_BYTES = 512 * 2**20
+
+
+def sandbox_command(notebook: Path, hidden: list[Path]) -> list[str]:
+    """bubblewrap's command line for a process that sees the file system read-only, with fresh
+    temporary folders of TMP_BYTES each (``/tmp`` and the temporary folder Python uses here; the
+    course's Python and sbrlib stay visible in them, read-only, if they live there), ``notebook``
+    read-only in the working folder :data:`WORK`, each of ``hidden`` as an empty folder, and no
+    network. What the process writes lands in the fresh folders, which vanish with it."""
+    command = ["bwrap", "--ro-bind", "/", "/", "--dev", "/dev", "--proc", "/proc"]
+    fresh = sorted({Path("/tmp"), Path(tempfile.gettempdir()).resolve()})
+    for folder in fresh:
+        command += ["--size", str(TMP_BYTES), "--tmpfs", str(folder)]
     course = {Path(sys.prefix).resolve(), Path(sys.base_prefix).resolve(), COURSE.parent}
     for folder in sorted(course):
-        if folder.is_relative_to("/tmp"):
+        if any(folder.is_relative_to(temporary) for temporary in fresh):
             command += ["--ro-bind", str(folder), str(folder)]
     for folder in hidden:
         command += ["--tmpfs", str(folder.resolve())]
-    return command + ["--bind", str(work), str(work), "--chdir", str(work), "--unshare-net",
-                      "--unshare-pid", "--die-with-parent", "--new-session", "--"]
+    return command + ["--ro-bind", str(notebook.resolve()), str(WORK / "submission.ipynb"),
+                      "--chdir", str(WORK), "--unshare-net", "--unshare-pid",
+                      "--die-with-parent", "--new-session", "--"]
 
 
 def require_sandbox() -> None:
-    """Raise SystemExit with what to install when bubblewrap cannot run here."""
+    """Raise SystemExit saying what is missing when bubblewrap cannot make the sandbox here."""
     if shutil.which("bwrap") is None:
         raise SystemExit("grading runs every notebook in bubblewrap, which is not installed: "
                          "sudo apt-get install bubblewrap")
-    with tempfile.TemporaryDirectory() as work:
-        tried = subprocess.run([*sandbox_command(Path(work), []), "true"], capture_output=True,
-                               text=True)
+    tried = subprocess.run([*sandbox_command(Path(__file__), []), "true"], capture_output=True,
+                           text=True)
     if tried.returncode != 0:
         raise SystemExit(f"bubblewrap cannot make a sandbox here: {tried.stderr.strip()}")
 
@@ -172,27 +205,24 @@ def run_sandboxed(path: Path, time_limit: float, hidden: list[Path]) -> tuple[di
     """Execute the notebook at ``path`` in the sandbox; returns what :func:`_execute_here`
     reports (``{"notebook": ..., "outcome": ...}``, or ``{"outcome": ...}`` alone if it left
     nothing) and the seconds it took."""
-    with tempfile.TemporaryDirectory(prefix="sbrlib-grade-") as work:
-        work = Path(work).resolve()
-        shutil.copyfile(path, work / "submission.ipynb")
-        environment = {key: value for key, value in os.environ.items()
-                       if key != STRICT_VARIABLE and not key.startswith("JUPYTER")}
-        environment |= {"HOME": str(work), "MPLCONFIGDIR": str(work / ".matplotlib"),
-                        "IPYTHONDIR": str(work / ".ipython"), "TMPDIR": "/tmp",
-                        "JUPYTER_RUNTIME_DIR": str(work / ".jupyter-runtime")}
-        command = [*sandbox_command(work, hidden), sys.executable, "-m", __name__,
-                   "--execute", str(work / "submission.ipynb"), "--time-limit", str(time_limit)]
-        started = time.perf_counter()
-        process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                   env=environment, cwd=work, start_new_session=True)
-        try:
-            # the notebook's own limit is enforced inside; this one catches a runner that hangs
-            output, errors = process.communicate(timeout=time_limit + 60)
-        except subprocess.TimeoutExpired:
-            os.killpg(process.pid, signal.SIGKILL)
-            process.communicate()
-            return {"outcome": f"timed out after {time_limit:.0f} s"}, time_limit
-        seconds = time.perf_counter() - started
+    environment = {key: value for key, value in os.environ.items()
+                   if key != STRICT_VARIABLE and not key.startswith("JUPYTER")}
+    environment |= {"HOME": str(WORK), "MPLCONFIGDIR": str(WORK / ".matplotlib"),
+                    "IPYTHONDIR": str(WORK / ".ipython"), "TMPDIR": "/tmp",
+                    "JUPYTER_RUNTIME_DIR": str(WORK / ".jupyter-runtime")}
+    command = [*sandbox_command(path, hidden), sys.executable, "-m", __name__,
+               "--execute", str(WORK / "submission.ipynb"), "--time-limit", str(time_limit)]
+    started = time.perf_counter()
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                               env=environment, start_new_session=True)
+    try:
+        # the notebook's own limit is kept inside; this one catches a runner that hangs
+        output, errors = process.communicate(timeout=time_limit + 60)
+    except subprocess.TimeoutExpired:
+        os.killpg(process.pid, signal.SIGKILL)
+        process.communicate()
+        return {"outcome": f"timed out after {time_limit:.0f} s"}, time_limit
+    seconds = time.perf_counter() - started
     try:
         return json.loads(output), seconds
     except json.JSONDecodeError:
@@ -201,17 +231,27 @@ def run_sandboxed(path: Path, time_limit: float, hidden: list[Path]) -> tuple[di
                            f"{last}"}, seconds
 
 
+class _OutOfTime(Exception):
+    """The notebook's time is up before its next cell."""
+
+
 def _execute_here(path: Path, time_limit: float) -> dict:
-    """Execute the notebook at ``path`` (in the sandbox): every cell, errors allowed, the whole
-    notebook within ``time_limit`` seconds; returns the executed notebook and its outcome."""
+    """Execute the notebook at ``path`` (in the sandbox, working in :data:`WORK`): every cell,
+    errors allowed, the whole notebook within ``time_limit`` seconds (a cell running then is
+    stopped, and no cell starts after); returns the executed notebook and its outcome."""
     nb = nbformat.read(path, as_version=4)
     deadline = time.monotonic() + time_limit
+
+    def before_each_cell(cell, cell_index):  # nbclient's on_cell_execute hook
+        if time.monotonic() >= deadline:
+            raise _OutOfTime
+
     outcome = "ran"
     try:
-        execute(nb, cwd=str(path.parent), name=path.name, kernel_name="python3",
-                allow_errors=True, timeout_func=lambda cell: max(1, int(deadline -
-                                                                      time.monotonic())))
-    except CellTimeoutError:
+        execute(nb, cwd=str(WORK), name=path.name, kernel_name="python3", allow_errors=True,
+                on_cell_execute=before_each_cell,
+                timeout_func=lambda cell: max(0.1, deadline - time.monotonic()))
+    except (CellTimeoutError, _OutOfTime):
         outcome = f"timed out after {time_limit:.0f} s"
     except KernelDied as died:
         outcome = f"kernel died ({died.ended}) in code cell {died.cell}"
@@ -237,59 +277,68 @@ def read_notebook(path: Path) -> tuple[nbformat.NotebookNode | None, str]:
     return nb, ""
 
 
+def _dict(value) -> dict:
+    """``value`` if it is a dict, else an empty one (a notebook's metadata is the student's)."""
+    return value if isinstance(value, dict) else {}
+
+
 def chapter_of(nb, chapters: dict[str, Chapter]) -> str | None:
     """The chapter a notebook holds: the stem the student edition recorded, else the chapter
     whose title it has; None for neither."""
-    recorded = nb.metadata.get("sbrlib", {}).get("chapter")
-    if recorded in chapters:
+    recorded = _dict(nb.metadata.get("sbrlib")).get("chapter")
+    if isinstance(recorded, str) and recorded in chapters:
         return recorded
     title = _title(nb)
     return next((stem for stem, chapter in chapters.items() if chapter.title == title), None)
 
 
 def read_results(nb, grade: Grade) -> None:
-    """Fill ``grade`` from an executed notebook: each check's result and line, each answer
-    cell, the first error a cell showed."""
+    """Fill ``grade`` from an executed notebook: each check's result and line (from the check
+    cells' outputs), each answer cell, the first error a cell showed."""
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
-        calls = checker_calls(nbformat.v4.new_notebook(cells=[cell]))
+        exercises = [getattr(checks, name).exercise
+                     for name in checker_calls(nbformat.v4.new_notebook(cells=[cell]))]
         for output in cell.get("outputs", []):
-            if output.output_type == "error":
-                grade.error = grade.error or f"{output.ename}: {output.evalue}"[:300]
-                for name in calls:
-                    exercise = getattr(checks, name).exercise
-                    grade.results.setdefault(exercise, (ERROR, f"{output.ename}: "
-                                                               f"{output.evalue}"[:300]))
-            shown = output.get("metadata", {}).get("sbrlib", {})
-            if shown.get("result") in RESULTS and shown.get("exercise") in grade.chapter.exercises:
-                line = output.get("data", {}).get("text/plain", "")
-                grade.results[shown["exercise"]] = (shown["result"],
-                                                    "" if shown["result"] == PASSED else line)
+            if output.get("output_type") == "error":
+                error = f"{output.get('ename')}: {output.get('evalue')}"[:300]
+                grade.error = grade.error or error
+                for exercise in exercises:
+                    grade.results.setdefault(exercise, (ERROR, error))
+            shown = _dict(_dict(output.get("metadata")).get("sbrlib"))
+            exercise, result = shown.get("exercise"), shown.get("result")
+            if exercise in exercises and result in RESULTS:
+                line = str(_dict(output.get("data")).get("text/plain", ""))
+                grade.results[exercise] = (result, "" if result == PASSED else line)
     for cell in nb.cells:
-        if YOUR_ANSWER_TAG in cell.get("metadata", {}).get("tags", []):
-            number = cell.metadata.get("sbrlib", {}).get("question")
+        tags = _dict(cell.get("metadata")).get("tags")
+        if isinstance(tags, list) and YOUR_ANSWER_TAG in tags:
+            number = _dict(cell.metadata.get("sbrlib")).get("question")
             if isinstance(number, int):
                 grade.answers[number] = "yes" if answer_written(cell) else "no"
 
 
-def grade_one(student: str, chapter: Chapter, path: Path, chapters: dict[str, Chapter],
-              time_limit: float, hidden: list[Path]) -> Grade:
-    """Grade one submitted notebook (executing it only if it is the chapter its name says)."""
-    grade = Grade(student, chapter)
-    nb, why = read_notebook(path)
-    if nb is None:
-        grade.outcome = why
-        return grade
-    holds = chapter_of(nb, chapters)
-    if holds != chapter.stem:
-        grade.outcome = (f"holds chapter {holds}, not {chapter.stem}" if holds else
-                         f"not a chapter of the course (named as {chapter.stem})")
-        return grade
-    report, grade.seconds = run_sandboxed(path, time_limit, hidden)
-    grade.outcome = report["outcome"]
-    if "notebook" in report:
-        read_results(nbformat.from_dict(report["notebook"]), grade)
+def grade_one(grade: Grade, path: Path, chapters: dict[str, Chapter], time_limit: float,
+              hidden: list[Path]) -> Grade:
+    """Grade one submitted notebook into ``grade``, executing it only if it holds the chapter
+    its name says; whatever the file holds, this returns."""
+    try:
+        nb, why = read_notebook(path)
+        if nb is None:
+            grade.outcome = why
+            return grade
+        holds = chapter_of(nb, chapters)
+        if holds != grade.chapter.stem:
+            grade.outcome = (f"holds chapter {holds}, not {grade.chapter.stem}" if holds else
+                             f"not a chapter of the course (named as {grade.chapter.stem})")
+            return grade
+        report, grade.seconds = run_sandboxed(path, time_limit, hidden)
+        grade.outcome = str(report.get("outcome"))
+        if "notebook" in report:
+            read_results(nbformat.from_dict(report["notebook"]), grade)
+    except Exception as error:  # noqa: BLE001 - one submission never stops the others
+        grade.outcome = f"grading failed: {type(error).__name__}: {error}"[:300]
     return grade
 
 
@@ -302,7 +351,7 @@ def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
     for number in range(1, exercises + 1):
         header += [f"exercise {number}", f"result {number}", f"hint {number}"]
     header += ["answers written"] + [f"question {n}" for n in range(1, questions + 1)]
-    header += ["first error"]
+    header += ["first error", "not graded"]
     table = []
     for grade in grades:
         chapter = grade.chapter
@@ -318,19 +367,20 @@ def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
                 row += ["", "", ""]
         answers = [grade.answers.get(n, "no cell") for n in range(1, chapter.questions + 1)]
         row += [f"{answers.count('yes')} of {len(answers)}"]
-        row += answers + [""] * (questions - len(answers)) + [grade.error]
+        row += answers + [""] * (questions - len(answers))
+        row += [grade.error, "; ".join(grade.not_graded)]
         table.append(row)
     return header, table
 
 
 def summary(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
-    """Per chapter and exercise, how many submissions had each result."""
-    kinds = [PASSED, "wrong", NOT_WRITTEN, ERROR, NOT_RUN]
-    header = ["chapter", "exercise", "submissions", *kinds]
+    """Per chapter and exercise, how many handed-in notebooks had each result."""
+    kinds = [*RESULTS, ERROR, NOT_RUN]
+    header = ["chapter", "exercise", "handed in", *kinds]
     table = []
     chapters = {g.chapter.stem: g.chapter for g in grades}
     for stem, chapter in chapters.items():
-        graded = [g for g in grades if g.chapter.stem == stem]
+        graded = [g for g in grades if g.chapter.stem == stem and g.outcome != NOT_HANDED_IN]
         for exercise in chapter.exercises:
             counts = Counter(g.result(exercise)[0] for g in graded)
             table.append([stem, exercise, str(len(graded)), *(str(counts[k]) for k in kinds)])
@@ -341,23 +391,32 @@ def grade_class(submissions: Path, out: Path, time_limit: float = TIME_LIMIT, jo
                 course: Path = COURSE) -> list[Grade]:
     """Grade every submission in ``submissions``; write ``out`` and its summary beside it."""
     require_sandbox()
-    needed = [Path(sys.prefix).resolve(), Path(__file__).resolve()]
+    needed = [Path(p).resolve() for p in (sys.prefix, sys.base_prefix, __file__)]
     if any(path.is_relative_to(submissions.resolve()) for path in needed):
         raise SystemExit(f"{submissions} holds the course's Python or sbrlib, which the sandbox "
                          "would hide with the submissions: put the submissions in a folder of "
                          "their own")
     chapters = {path.stem: Chapter.of(path) for path in sorted(course.glob("*.ipynb"))}
     found = find_submissions(submissions, chapters)
-    students = sorted({student for student, _ in found})
-    handed_in = sorted({stem for _, stem in found})
+    students = sorted({student for student, _ in found.by_chapter}
+                      | {student for student, _ in found.unnamed})
+    handed_in = sorted({stem for _, stem in found.by_chapter})
     hidden = [submissions]
-    work = [(s, chapters[c], found.get((s, c))) for s in students for c in handed_in]
+    work = []
+    for student in students:
+        for stem in handed_in:
+            paths = found.by_chapter.get((student, stem), [])
+            grade = Grade(student, chapters[stem],
+                          not_graded=[str(p.relative_to(submissions)) for p in paths[1:]])
+            work.append((grade, paths[0] if paths else None))
+        for named, path in found.unnamed:
+            if named == student:
+                nowhere = Chapter(path.name, "", (), 0)
+                work.append((Grade(student, nowhere, outcome=NAMES_NO_CHAPTER), None))
 
     def one(item) -> Grade:
-        student, chapter, path = item
-        if path is None:
-            return Grade(student, chapter)
-        return grade_one(student, chapter, path, chapters, time_limit, hidden)
+        grade, path = item
+        return grade if path is None else grade_one(grade, path, chapters, time_limit, hidden)
 
     with ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
         grades = list(pool.map(one, work))

@@ -16,17 +16,25 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_notebook
 
-from sbrlib.course.grading import COURSE, Chapter, find_submissions, grade_class
+from sbrlib.course.grading import (
+    COURSE,
+    Chapter,
+    find_submissions,
+    grade_class,
+    require_sandbox,
+)
 from sbrlib.course.student_edition import ANSWER_PROMPT, YOUR_ANSWER_TAG, make_student_notebook
 
 ROOT = Path(__file__).resolve().parents[2]
 CHAPTER = "01_discounted_rewards"
 TIME_LIMIT = 25  # seconds: Chapter 1 runs in well under this, the endless loop reaches it
 
-if shutil.which("bwrap") is None:
+try:
+    require_sandbox()
+except SystemExit as missing:
     if os.environ.get("SBRLIB_SANDBOX") == "required":
-        pytest.fail("no bubblewrap: apt-get install bubblewrap", pytrace=False)
-    pytest.skip("no bubblewrap (apt-get install bubblewrap)", allow_module_level=True)
+        pytest.fail(str(missing), pytrace=False)
+    pytest.skip(str(missing), allow_module_level=True)
 
 
 def _solution():
@@ -68,10 +76,12 @@ def _half_done():
 def graded(tmp_path_factory):
     """Grade a class of every kind of submission once; the CSV rows by student, the summary,
     and the paths the misbehaving notebooks aimed at."""
-    base = tmp_path_factory.mktemp("grading")
-    # outside /tmp, which the sandbox replaces by an empty one of its own
-    submissions, canary = base / "submissions", ROOT / "_build" / "grading-canary" / "keep.txt"
-    canary.parent.mkdir(parents=True, exist_ok=True)
+    # outside /tmp, which the sandbox replaces by an empty one of its own: what is hidden and
+    # what is read-only must be so by the sandbox's own rules
+    base = ROOT / "_build" / "grading-test"
+    shutil.rmtree(base, ignore_errors=True)
+    submissions, canary = base / "submissions", base / "elsewhere" / "keep.txt"
+    canary.parent.mkdir(parents=True)
     canary.write_text("still here")
     outside = ROOT / "written-by-a-submission.txt"
     _write(_student(), submissions / "untouched" / f"{CHAPTER}.ipynb")
@@ -94,27 +104,43 @@ def graded(tmp_path_factory):
     renamed = make_student_notebook(nbformat.read(COURSE / "03_pid_expert.ipynb", as_version=4),
                                     chapter="03_pid_expert")
     _write(renamed, submissions / "renamed" / f"{CHAPTER}.ipynb")
+    # metadata of the wrong types, where grading reads it: the notebook's, a cell's and, from
+    # the student's code, a check cell's output's
+    crafted = _small("x = 1")
+    crafted.metadata["sbrlib"] = {"chapter": [CHAPTER]}
+    _write(crafted, submissions / "crafted" / f"{CHAPTER}.ipynb")
+    forger = _small("from IPython.display import display\n"
+                    "checks.check_run_rewards(lambda states, maze: [])\n"
+                    "display({'text/plain': 'x'}, raw=True, metadata={'sbrlib': 'x'})\n"
+                    "display({'text/plain': 'x'}, raw=True,\n"
+                    "        metadata={'sbrlib': {'exercise': ['x'], 'result': {}}})")
+    forger.cells[0].metadata["sbrlib"] = "not a dict"
+    _write(forger, submissions / "forger" / f"{CHAPTER}.ipynb")
+    _write(_small("x = 1"), submissions / "renamed" / "my notes.ipynb")  # names no chapter
     out = base / "out" / "grades.csv"
     grade_class(submissions, out, time_limit=TIME_LIMIT, jobs=2)
     with out.open(encoding="utf-8") as file:
-        by_student = {row["student"]: row for row in csv.DictReader(file)}
+        rows = list(csv.DictReader(file))
+    by_student = {row["student"]: row for row in rows if row["chapter"] == CHAPTER}
     with (base / "out" / "grades_summary.csv").open(encoding="utf-8") as file:
         summary = list(csv.DictReader(file))
-    yield by_student, summary, canary, outside
-    shutil.rmtree(canary.parent)
+    yield by_student, summary, canary, outside, rows
+    shutil.rmtree(base)
     outside.unlink(missing_ok=True)
 
 
 def test_every_submission_has_a_row(graded):
-    by_student, _, _, _ = graded
+    by_student = graded[0]
     assert sorted(by_student) == sorted(["untouched", "solutions", "half_done", "loops", "exits",
                                          "kills", "bad_import", "vandal", "empty", "broken",
-                                         "renamed"])
-    assert {row["chapter"] for row in by_student.values()} == {CHAPTER}
+                                         "renamed", "crafted", "forger"])
+    [notes] = [row for row in graded[4] if row["chapter"] == "my notes.ipynb"]
+    assert (notes["student"], notes["outcome"]) == ("renamed", "names no chapter of the course")
+    assert len(graded[4]) == len(by_student) + 1
 
 
 def test_the_two_editions_and_a_half_done_one(graded):
-    by_student, _, _, _ = graded
+    by_student = graded[0]
     untouched, solutions, half = (by_student[s] for s in ("untouched", "solutions", "half_done"))
     assert untouched["outcome"] == "ran" and untouched["first error"] == ""
     assert (untouched["result 1"], untouched["result 2"]) == ("not written", "not written")
@@ -130,7 +156,7 @@ def test_the_two_editions_and_a_half_done_one(graded):
 
 
 def test_misbehaving_notebooks_are_marked(graded):
-    by_student, _, _, _ = graded
+    by_student = graded[0]
     assert by_student["loops"]["outcome"] == f"timed out after {TIME_LIMIT} s"
     assert by_student["exits"]["outcome"] == "ran"
     assert by_student["exits"]["first error"].startswith("SystemExit: 3")
@@ -142,10 +168,15 @@ def test_misbehaving_notebooks_are_marked(graded):
     assert by_student["broken"]["outcome"].startswith("not a notebook: broken JSON")
     assert by_student["renamed"]["outcome"] == (
         f"holds chapter 03_pid_expert, not {CHAPTER}")
+    # metadata of the wrong types: no recorded chapter, and no title either
+    assert by_student["crafted"]["outcome"] == (
+        f"not a chapter of the course (named as {CHAPTER})")
+    forger = by_student["forger"]
+    assert (forger["outcome"], forger["result 1"], forger["first error"]) == ("ran", "wrong", "")
 
 
 def test_a_submission_changes_nothing_outside_its_folder_and_sees_no_other(graded):
-    by_student, _, canary, outside = graded
+    by_student, _, canary, outside, _ = graded
     vandal = by_student["vandal"]
     # the other submissions were hidden (the first cell's assert held), the deletion failed
     assert vandal["first error"].startswith("OSError: [Errno 30] Read-only file system")
@@ -154,29 +185,36 @@ def test_a_submission_changes_nothing_outside_its_folder_and_sees_no_other(grade
 
 
 def test_the_summary_counts_each_result(graded):
-    _, summary, _, _ = graded
+    summary = graded[1]
     rows = {row["exercise"]: row for row in summary}
     assert list(rows) == ["run_rewards", "run_returns"]
-    assert rows["run_rewards"]["submissions"] == "11"
+    assert rows["run_rewards"]["handed in"] == "13"
     assert (rows["run_rewards"]["passed"], rows["run_returns"]["passed"]) == ("2", "1")
     assert rows["run_returns"]["wrong"] == "1" and rows["run_rewards"]["not written"] == "1"
+    assert rows["run_rewards"]["wrong"] == "2"  # the one after sys.exit, and the forger's
     assert rows["run_rewards"]["error"] == "1"
 
 
 def test_files_named_by_student_and_folders_per_student(tmp_path):
     chapters = {path.stem: Chapter.of(path) for path in sorted(COURSE.glob("*.ipynb"))}
     for name in ("ann/01_discounted_rewards.ipynb", "ann/03_pid_expert (updated).ipynb",
-                 "ann/03_pid_expert.ipynb", "ben_02_reward_design.ipynb",
-                 "cho-02_reward_design.ipynb", "notes.ipynb", "ann/imitation_agent.gif"):
+                 "ann/03_pid_expert.ipynb", "ann/2024_04_Imitation_Learning (1).ipynb",
+                 "ben_02_reward_design.ipynb", "cho-02_reward_design copy.ipynb",
+                 "notes.ipynb", "ann/imitation_agent.gif", "__MACOSX/._01_discounted_rewards.ipynb",
+                 "ann/.ipynb_checkpoints/01_discounted_rewards-checkpoint.ipynb"):
         (tmp_path / name).parent.mkdir(exist_ok=True)
         (tmp_path / name).write_text("")
     found = find_submissions(tmp_path, chapters)
-    assert {key: path.name for key, path in found.items()} == {
-        ("ann", "01_discounted_rewards"): "01_discounted_rewards.ipynb",
-        ("ann", "03_pid_expert"): "03_pid_expert.ipynb",  # the student's own before an update
-        ("ben", "02_reward_design"): "ben_02_reward_design.ipynb",
-        ("cho", "02_reward_design"): "cho-02_reward_design.ipynb",
+    assert {key: [p.name for p in paths] for key, paths in found.by_chapter.items()} == {
+        ("ann", "01_discounted_rewards"): ["01_discounted_rewards.ipynb"],
+        # the student's own first, an update after it (not graded)
+        ("ann", "03_pid_expert"): ["03_pid_expert.ipynb", "03_pid_expert (updated).ipynb"],
+        ("ann", "04_imitation_learning"): ["2024_04_Imitation_Learning (1).ipynb"],
+        ("ben", "02_reward_design"): ["ben_02_reward_design.ipynb"],
+        ("cho", "02_reward_design"): ["cho-02_reward_design copy.ipynb"],
     }
+    assert [(student, path.name) for student, path in found.unnamed] == [
+        ("notes", "notes.ipynb")]
     assert chapters["01_discounted_rewards"].exercises == ("run_rewards", "run_returns")
     assert chapters["04_imitation_learning"].questions == 4
 
