@@ -9,5 +9,6 @@ chapters:
   - file: notebooks/05_policy_improvement
   - file: notebooks/06_q_learning
   - file: notebooks/07_deep_rl_cartpole
+  - file: book/glossary
   - file: book/instructors
   - file: book/references
