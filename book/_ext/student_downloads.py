@@ -33,11 +33,11 @@ def student_notebooks_role(name, rawtext, text, lineno, inliner, options=None, c
     return [node], []
 
 
-def _student_edition(path: Path) -> bytes:
+def _student_edition(path: Path, cited: dict) -> bytes:
     from sbrlib.course.student_edition import make_student_notebook, problems
 
     original = nbformat.read(path, as_version=4)
-    student = make_student_notebook(original)
+    student = make_student_notebook(original, chapter=path.stem, cited=cited)
     issues = problems(original, student)
     if issues:
         raise ExtensionError(f"student edition of {path.name}: {'; '.join(issues)}")
@@ -47,14 +47,19 @@ def _student_edition(path: Path) -> bytes:
 def write_student_downloads(app, exception) -> None:
     if exception is not None or app.builder.format != "html":
         return
+    from sbrlib.course.student_edition import citations
+
     outdir = Path(app.outdir)
+    cited = {}
+    for bibliography in app.config.bibtex_bibfiles:
+        cited |= citations(Path(app.srcdir) / bibliography)
     buffer = io.BytesIO()
     with zipfile.ZipFile(buffer, "w", zipfile.ZIP_DEFLATED) as archive:
         for docname in sorted(app.env.found_docs):
             source = Path(app.env.doc2path(docname))
             if source.suffix != ".ipynb":
                 continue
-            edition = _student_edition(source)
+            edition = _student_edition(source, cited)
             copy = outdir / "_sources" / f"{docname}.ipynb"  # html_sourcelink_suffix is ""
             if copy.exists():
                 copy.write_bytes(edition)

@@ -13,6 +13,10 @@ Authoring conventions this relies on (see the README):
   the cell after it is an answer cell: markdown, tagged ``your-answer``, with the question's number
   in the chapter (from 1) as ``metadata["sbrlib"]["question"]`` and :data:`ANSWER_PROMPT` as its
   text, under which the student writes (:func:`answer_written` tells whether they did).
+- The book's cross-references become plain text, since JupyterLab has no glossary or bibliography
+  to resolve them: ``{term}`Adam``` becomes "Adam", ``{cite:t}`ross2011``` "Ross et al. (2011)"
+  and ``{cite:p}`ross2011``` "(Ross et al., 2011)", from the bibliography the edition is given
+  (:func:`citations`).
 - Nothing outside the removed cells refers to them: :func:`problems` refuses an edition whose text
   names a removed block by its title ("model answer") or a name only a removed solution defines.
 
@@ -29,6 +33,7 @@ import ast
 import io
 import re
 import tokenize
+import unicodedata
 from pathlib import Path
 
 import nbformat
@@ -42,6 +47,8 @@ ANSWER_PROMPT = ("**Your answer.** *Double-click this cell, write your answer be
 STUB_LINE = 'raise NotImplementedError("Exercise: write this part, then run the check below.")'
 _CHECKER_CALL = re.compile(r"checks\.(check_\w+)\(")
 _QUESTION = re.compile(r"\{admonition\}\s*Question")
+_ROLE = re.compile(r"\{([a-z:-]+)\}`([^`]*)`")
+_BIBTEX_ENTRY = re.compile(r"@\w+\{([^,\s]+),(.*?)\n\}", re.DOTALL)
 _BLOCK_TITLE = re.compile(r"\{(?:dropdown|admonition)\}[ \t]*(\S[^\n]*)")
 
 
@@ -119,16 +126,59 @@ def answer_written(cell) -> bool:
     return any(line.strip() and opening not in line for line in cell.source.splitlines())
 
 
-def make_student_notebook(notebook: nbformat.NotebookNode,
-                          chapter: str = "") -> nbformat.NotebookNode:
+def citations(bibliography: Path) -> dict[str, tuple[str, str]]:
+    """Each BibTeX entry of the file ``bibliography`` by its key: (authors, year), the authors as
+    the book's author-year style names them ("Ross et al.", "Kingma and Ba", "Thomas")."""
+    found = {}
+    for key, body in _BIBTEX_ENTRY.findall(bibliography.read_text(encoding="utf-8")):
+        fields = dict(re.findall(r"(\w+)\s*=\s*\{(.*?)\}\s*,?\s*$", body, re.MULTILINE))
+        names = _plain_tex(fields.get("author", ""))
+        surnames = [name.split(",")[0].strip() for name in names.split(" and ")]
+        authors = (surnames[0] if len(surnames) == 1 else " and ".join(surnames)
+                   if len(surnames) == 2 else f"{surnames[0]} et al.")
+        found[key] = (authors, fields.get("year", ""))
+    return found
+
+
+_ACCENTS = {"'": "\u0301", "`": "\u0300", '"': "\u0308", "^": "\u0302", "~": "\u0303"}
+
+
+def _plain_tex(text: str) -> str:
+    """BibTeX's accents as letters ({\\'e} -> é) and its braces dropped."""
+    accented = re.sub(r"\{?\\(['`\"^~])\{?(\w)\}?\}?",
+                      lambda m: unicodedata.normalize("NFC", m.group(2) + _ACCENTS[m.group(1)]),
+                      text)
+    return accented.replace("{", "").replace("}", "")
+
+
+def plain_roles(text: str, cited: dict[str, tuple[str, str]]) -> str:
+    """``text`` with every MyST role written out as plain text (see the module's docstring); a
+    citation of a key ``cited`` lacks keeps the key."""
+    def plain(match: re.Match) -> str:
+        role, body = match.groups()
+        if role in ("cite:t", "cite:p") and body in cited:
+            authors, year = cited[body]
+            return f"{authors} ({year})" if role == "cite:t" else f"({authors}, {year})"
+        explicit = re.fullmatch(r"(.+?)\s*<[^<>]+>", body)  # {term}`text <target>`
+        return explicit.group(1) if explicit else body
+
+    return _ROLE.sub(plain, text)
+
+
+def make_student_notebook(notebook: nbformat.NotebookNode, chapter: str = "",
+                          cited: dict[str, tuple[str, str]] | None = None
+                          ) -> nbformat.NotebookNode:
     """A copy of ``notebook`` with solution cells stubbed, answer cells dropped, an answer cell
-    under every question, outputs cleared, and ``chapter`` recorded in its metadata."""
+    under every question, the book's roles in plain text (citations from ``cited``, see
+    :func:`citations`), outputs cleared, and ``chapter`` recorded in its metadata."""
     student = nbformat.from_dict(notebook)
     cells = []
     for cell in student.cells:
         tags = _tags(cell)
         if ANSWER_TAG in tags:
             continue
+        if cell.cell_type == "markdown":
+            cell.source = plain_roles(cell.source, cited or {})
         if cell.cell_type == "code":
             if SOLUTION_TAG in tags:
                 cell.source = stub_source(cell.source)
@@ -195,6 +245,10 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) ->
             if following is None or YOUR_ANSWER_TAG not in _tags(following):
                 found.append(f"no answer cell under the question in cell {index}")
     found += _references_to_removed(original, student)
+    roles = sorted({m.group(0) for c in student.cells if c.cell_type == "markdown"
+                    for m in _ROLE.finditer(c.source)})
+    if roles:
+        found.append(f"roles JupyterLab cannot resolve survive: {roles[:3]}")
     return found
 
 
@@ -254,13 +308,21 @@ def _comments(source: str) -> str:
     return "\n".join(token.string for token in tokens if token.type == tokenize.COMMENT)
 
 
-def write_student_edition(source_dir: Path, target_dir: Path) -> list[Path]:
-    """Write the student edition of every notebook in ``source_dir`` into ``target_dir``."""
+#: the book's bibliography, beside the notebooks' folder in the repository
+BIBLIOGRAPHY = Path("book") / "references.bib"
+
+
+def write_student_edition(source_dir: Path, target_dir: Path,
+                          bibliography: Path | None = None) -> list[Path]:
+    """Write the student edition of every notebook in ``source_dir`` into ``target_dir``, its
+    citations from ``bibliography`` (default: :data:`BIBLIOGRAPHY` beside ``source_dir``)."""
+    bibliography = bibliography or source_dir.resolve().parent / BIBLIOGRAPHY
+    cited = citations(bibliography) if bibliography.exists() else {}
     target_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for path in sorted(source_dir.glob("*.ipynb")):
         original = nbformat.read(path, as_version=4)
-        student = make_student_notebook(original, chapter=path.stem)
+        student = make_student_notebook(original, chapter=path.stem, cited=cited)
         issues = problems(original, student)
         if issues:
             raise ValueError(f"{path.name}: " + "; ".join(issues))

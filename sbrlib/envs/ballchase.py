@@ -182,7 +182,7 @@ class BallChaseEnv(gymnasium.Env):
 #: The student report's printed test figures (50 greedy episodes each) under the keys of
 #: :func:`report_figures`: Q1 the fixed ball with its 4 states, Q2 the moving ball with its 45
 #: (NaN: not printed). The report prints no catches: Q1's "caught of 50" is the number of its 50
-#: printed test returns above 0, which only a catch can pay.
+#: printed test returns above 45, more than dithering for its bonus pays in 1000 steps.
 REPORT_TESTS = {
     "Q1": {"mean": 51.29, "std": 221.73, "max": 1000.0, "worst": -11.81, "caught of 50": 3,
            "mean steps": math.nan},

@@ -10,12 +10,15 @@ from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
 from sbrlib.course.student_edition import (
     ANSWER_PROMPT,
+    BIBLIOGRAPHY,
     STUB_LINE,
     YOUR_ANSWER_TAG,
     answer_written,
+    citations,
     defined_names,
     is_question,
     make_student_notebook,
+    plain_roles,
     problems,
     stub_source,
     write_student_edition,
@@ -164,9 +167,12 @@ def test_course_notebooks(path, tmp_path):
     original = nbformat.read(path, as_version=4)
     (tmp_path / "in").mkdir()
     nbformat.write(original, tmp_path / "in" / path.name)
-    [written] = write_student_edition(tmp_path / "in", tmp_path / "out")
+    [written] = write_student_edition(tmp_path / "in", tmp_path / "out",
+                                      bibliography=ROOT / BIBLIOGRAPHY)
     student = nbformat.read(written, as_version=4)
     nbformat.validate(student)
+    text = "\n".join(c.source for c in student.cells if c.cell_type == "markdown")
+    assert "{cite" not in text and "{term}" not in text
     assert problems(original, student) == []
     solutions = [c for c in original.cells if "solution" in c.metadata.get("tags", [])]
     assert solutions, f"{path.name} has no exercise"
@@ -207,3 +213,38 @@ def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
             if not checked and f"is_written({name}" not in cell.source:
                 unguarded.append(f"cell {index} uses {name}")
     assert unguarded == []
+
+
+BIBTEX = r"""@inproceedings{ross2011,
+  author    = {Ross, St{\'e}phane and Gordon, Geoffrey and Bagnell, Drew},
+  title     = {A Reduction of Imitation Learning},
+  year      = {2011}
+}
+
+@inproceedings{kingma2015,
+  author    = {Kingma, Diederik P. and Ba, Jimmy},
+  year      = {2015}
+}
+
+@book{thomas2014,
+  author = {Thomas, Philip},
+  year   = {2014}
+}
+"""
+
+
+def test_the_books_roles_become_plain_text(tmp_path):
+    (tmp_path / "refs.bib").write_text(BIBTEX)
+    cited = citations(tmp_path / "refs.bib")
+    assert cited == {"ross2011": ("Ross et al.", "2011"), "kingma2015": ("Kingma and Ba", "2015"),
+                     "thomas2014": ("Thomas", "2014")}
+    text = ("{cite:t}`ross2011` and {cite:p}`kingma2015`; an {term}`epoch`, a "
+            "{term}`log-softmax <softmax>`, {cite:p}`unknown2020`")
+    assert plain_roles(text, cited) == ("Ross et al. (2011) and (Kingma and Ba, 2015); an epoch, "
+                                        "a log-softmax, unknown2020")
+    original = new_notebook(cells=[new_markdown_cell("As {term}`Adam` does.")])
+    student = make_student_notebook(original)
+    assert student.cells[0].source == "As Adam does." and problems(original, student) == []
+    student.cells[0].source = original.cells[0].source
+    assert problems(original, student) == [
+        "roles JupyterLab cannot resolve survive: ['{term}`Adam`']"]
