@@ -19,7 +19,7 @@ from pathlib import Path
 
 import nbformat
 
-from sbrlib.course.checks import NOT_WRITTEN, STRICT_VARIABLE
+from sbrlib.course.checks import NOT_WRITTEN, STRICT_VARIABLE, shown_result
 from sbrlib.course.execution import execute
 from sbrlib.course.student_edition import make_student_notebook
 
@@ -55,7 +55,7 @@ def shown(nb: nbformat.NotebookNode) -> tuple[int, int]:
     outputs = [(cell, output) for cell in nb.cells if cell.cell_type == "code"
                for output in cell.outputs]
     errors = {id(cell) for cell, output in outputs if output.output_type == "error"}
-    unwritten = sum(output.get("metadata", {}).get("sbrlib", {}).get("result") == NOT_WRITTEN
+    unwritten = sum(getattr(shown_result(output), "result", None) == NOT_WRITTEN
                     for _, output in outputs)
     return len(errors), unwritten
 

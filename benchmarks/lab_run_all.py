@@ -10,18 +10,14 @@ next opens.
 """
 
 import json
-import os
-import socket
-import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
-from sbrlib.course.checks import NOT_WRITTEN, STRICT_VARIABLE
+from sbrlib.course.checks import NOT_WRITTEN, shown_result
 from sbrlib.course.student_edition import write_student_edition
-from sbrlib.course.workspace import SETTINGS_DIR, update_workspace
+from sbrlib.course.workspace import SETTINGS_DIR, serve_lab, update_workspace
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
@@ -35,29 +31,6 @@ DONE = (f"() => {{ const p = {PANEL}; const cells = [...p.content.model.cells]; 
         "p.sessionContext.session.kernel.status === 'idle'; }")
 OUTPUTS = (f"() => [...{PANEL}.content.model.cells].filter(c => c.type === 'code')"
            ".map(c => c.outputs.toJSON())")
-
-
-def start_lab(workspace: Path, runtime: Path) -> tuple[str, subprocess.Popen]:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        port = s.getsockname()[1]
-    env = {k: v for k, v in os.environ.items() if k != STRICT_VARIABLE}
-    env |= {"JUPYTERLAB_SETTINGS_DIR": str(workspace / SETTINGS_DIR),
-            "JUPYTERLAB_WORKSPACES_DIR": str(runtime), "JUPYTER_RUNTIME_DIR": str(runtime)}
-    server = subprocess.Popen(
-        [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
-         f"--port={port}", "--IdentityProvider.token=", "--ServerApp.password=",
-         f"--ServerApp.root_dir={workspace}", "--LabApp.expose_app_in_browser=True"],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    base = f"http://127.0.0.1:{port}/"
-    for _ in range(120):
-        try:
-            urllib.request.urlopen(base + "api", timeout=1)
-            return base, server
-        except OSError:
-            time.sleep(0.5)
-    server.kill()
-    raise SystemExit("JupyterLab did not start")
 
 
 def run_all(browser, base: str, notebook: str) -> tuple[float, int, int]:
@@ -77,7 +50,7 @@ def run_all(browser, base: str, notebook: str) -> tuple[float, int, int]:
     finally:
         page.close()
     errors = sum(any(o["output_type"] == "error" for o in cell) for cell in outputs)
-    unwritten = sum(o.get("metadata", {}).get("sbrlib", {}).get("result") == NOT_WRITTEN
+    unwritten = sum(getattr(shown_result(o), "result", None) == NOT_WRITTEN
                     for cell in outputs for o in cell)
     return seconds, errors, unwritten
 
@@ -95,7 +68,8 @@ def main() -> None:
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(value))
         (scratch / "runtime").mkdir()
-        base, server = start_lab(scratch / "workspace", scratch / "runtime")
+        workspace = scratch / "workspace"
+        base, server = serve_lab(workspace, workspace / SETTINGS_DIR, scratch / "runtime")
         try:
             with sync_playwright() as p:
                 browser = p.chromium.launch(executable_path=CHROMIUM,

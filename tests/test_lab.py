@@ -13,18 +13,14 @@ check to ✓; a saved chapter, opened again with no kernel, shows its slider. Ne
 from __future__ import annotations
 
 import json
-import os
-import socket
 import subprocess
-import sys
-import time
 import urllib.request
 from pathlib import Path
 
 import pytest
 
 from sbrlib.course.student_edition import STUB_LINE
-from sbrlib.course.workspace import SETTINGS_DIR, update_workspace
+from sbrlib.course.workspace import SETTINGS_DIR, serve_lab, update_workspace
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = "05_policy_improvement.ipynb"
@@ -44,40 +40,12 @@ RENDERED = """() => ({
 })"""
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
 def _start_lab(root: Path, settings: Path, scratch) -> tuple[str, subprocess.Popen]:
-    """JupyterLab over ``root`` with user settings from ``settings`` (plus the tests' own), its
-    app reachable from the page (``window.jupyterapp``); returns its URL and process."""
+    """``serve_lab`` over ``root`` with user settings from ``settings`` plus the tests' own."""
     for name, value in SETTINGS.items():
         (settings / name).parent.mkdir(parents=True, exist_ok=True)
         (settings / name).write_text(json.dumps(value))
-    port = _free_port()
-    # a workspace of its own, so that no notebook opened before (by a user or the other test)
-    # is restored into the page beside the one under test
-    env = os.environ | {"JUPYTERLAB_SETTINGS_DIR": str(settings),
-                        "JUPYTERLAB_WORKSPACES_DIR": str(scratch.mktemp("workspaces")),
-                        "JUPYTER_RUNTIME_DIR": str(scratch.mktemp("runtime"))}
-    env.pop("SBRLIB_CHECKS", None)
-    server = subprocess.Popen(
-        [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
-         f"--port={port}", "--IdentityProvider.token=", "--ServerApp.password=",
-         f"--ServerApp.root_dir={root}", "--LabApp.news_url=", "--ServerApp.open_browser=False",
-         "--LabApp.expose_app_in_browser=True"],
-        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    base = f"http://127.0.0.1:{port}/"
-    for _ in range(120):
-        try:
-            urllib.request.urlopen(base + "api", timeout=1)
-            return base, server
-        except OSError:
-            time.sleep(0.5)
-    server.kill()
-    pytest.fail("JupyterLab did not start")
+    return serve_lab(root, settings, scratch.mktemp("lab-runtime"))
 
 
 @pytest.fixture(scope="module")

@@ -155,6 +155,18 @@ def _show(found: CheckResult) -> None:
             metadata={"sbrlib": {"exercise": found.exercise, "result": found.result}})
 
 
+def shown_result(output: dict) -> CheckResult | None:
+    """The check result a notebook output shows (an output as nbformat stores it, a dict), or
+    None for any other output, whatever its metadata holds."""
+    metadata = output.get("metadata")
+    shown = metadata.get("sbrlib") if isinstance(metadata, dict) else None
+    if not isinstance(shown, dict) or shown.get("result") not in RESULTS:
+        return None
+    exercise, data = shown.get("exercise"), output.get("data")
+    line = data.get("text/plain", "") if isinstance(data, dict) else ""
+    return CheckResult(exercise if isinstance(exercise, str) else "", shown["result"], str(line))
+
+
 def _close(actual, expected, tol: float = 1e-6) -> bool:
     actual = np.asarray(actual, dtype=float)
     return actual.shape == np.shape(expected) and np.allclose(actual, expected, atol=tol)

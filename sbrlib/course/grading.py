@@ -59,7 +59,7 @@ import nbformat
 from nbclient.exceptions import CellTimeoutError
 
 from sbrlib.course import checks
-from sbrlib.course.checks import PASSED, RESULTS, STRICT_VARIABLE
+from sbrlib.course.checks import PASSED, RESULTS, STRICT_VARIABLE, shown_result
 from sbrlib.course.execution import KernelDied, execute
 from sbrlib.course.student_edition import (
     YOUR_ANSWER_TAG,
@@ -87,7 +87,7 @@ class Chapter:
     @classmethod
     def of(cls, path: Path) -> Chapter:
         nb = nbformat.read(path, as_version=4)
-        exercises = tuple(getattr(checks, name).exercise for name in checker_calls(nb))
+        exercises = tuple(getattr(checks, name).exercise for name in checker_calls(nb.cells))
         return cls(path.stem, _title(nb), exercises, sum(map(is_question, nb.cells)))
 
 
@@ -298,19 +298,17 @@ def read_results(nb, grade: Grade) -> None:
     for cell in nb.cells:
         if cell.cell_type != "code":
             continue
-        exercises = [getattr(checks, name).exercise
-                     for name in checker_calls(nbformat.v4.new_notebook(cells=[cell]))]
+        exercises = [getattr(checks, name).exercise for name in checker_calls([cell])]
         for output in cell.get("outputs", []):
             if output.get("output_type") == "error":
                 error = f"{output.get('ename')}: {output.get('evalue')}"[:300]
                 grade.error = grade.error or error
                 for exercise in exercises:
                     grade.results.setdefault(exercise, (ERROR, error))
-            shown = _dict(_dict(output.get("metadata")).get("sbrlib"))
-            exercise, result = shown.get("exercise"), shown.get("result")
-            if exercise in exercises and result in RESULTS:
-                line = str(_dict(output.get("data")).get("text/plain", ""))
-                grade.results[exercise] = (result, "" if result == PASSED else line)
+            shown = shown_result(output)
+            if shown is not None and shown.exercise in exercises:
+                grade.results[shown.exercise] = (shown.result,
+                                                 "" if shown.result == PASSED else shown.message)
     for cell in nb.cells:
         tags = _dict(cell.get("metadata")).get("tags")
         if isinstance(tags, list) and YOUR_ANSWER_TAG in tags:

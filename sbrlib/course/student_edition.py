@@ -193,10 +193,10 @@ def make_student_notebook(notebook: nbformat.NotebookNode, chapter: str = "",
     return student
 
 
-def checker_calls(notebook: nbformat.NotebookNode) -> list[str]:
-    """The names of the checkers (``check_run_rewards``, ...) the notebook's code cells call, in
-    order."""
-    return [name for cell in notebook.cells if cell.cell_type == "code"
+def checker_calls(cells) -> list[str]:
+    """The names of the checkers (``check_run_rewards``, ...) the code cells among ``cells`` (a
+    notebook's, or one) call, in order."""
+    return [name for cell in cells if cell.cell_type == "code"
             for name in _CHECKER_CALL.findall(cell.source)]
 
 
@@ -234,10 +234,10 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) ->
     expected = set().union(*(defined_names(s) for s in solutions)) if solutions else set()
     if expected - defined:
         found.append(f"no stub left for {sorted(expected - defined)}")
-    calls = checker_calls(original)
+    calls = checker_calls(original.cells)
     if len(calls) < len(solutions):
         found.append(f"{len(solutions)} solution cells but only {len(calls)} checker calls")
-    if checker_calls(student) != calls:
+    if checker_calls(student.cells) != calls:
         found.append("the checker calls differ from the original notebook's")
     for index, cell in enumerate(student.cells):
         if is_question(cell):

@@ -11,7 +11,8 @@ unchanged chapter is not delivered again.
 The workspace also holds the JupyterLab settings that ``make lab`` starts JupyterLab with
 (:data:`SETTINGS`, under ``.jupyter/lab/user-settings``), written only where absent: the widget
 manager saves widget state with the notebook, so a saved chapter shows its sliders when it is
-opened again.
+opened again. :func:`serve_lab` starts such a JupyterLab on 127.0.0.1 for a program to drive
+(the browser tests and ``benchmarks/lab_run_all.py``).
 
 Usage: ``python -m sbrlib.course.workspace _build/student workspace``
 """
@@ -21,7 +22,15 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
+import os
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
 from pathlib import Path
+
+from sbrlib.course.checks import STRICT_VARIABLE
 
 #: inside the workspace: what it received, chapter file name -> SHA-256 of the file's bytes
 RECORD = Path(".course") / "received.json"
@@ -78,6 +87,44 @@ def update_workspace(edition: Path, workspace: Path) -> list[str]:
     record_path.parent.mkdir(exist_ok=True)
     record_path.write_text(json.dumps(received, indent=1, sort_keys=True) + "\n")
     return said
+
+
+def serve_lab(root: Path, settings: Path, scratch: Path,
+              wait: float = 60.0) -> tuple[str, subprocess.Popen]:
+    """JupyterLab serving ``root`` on a free port of 127.0.0.1, with no token, no browser and no
+    news, its user settings read from ``settings`` and its runtime files and remembered layout
+    kept in ``scratch`` (so that no notebook opened before is restored beside the one a program
+    opens), its app reachable from the page as ``window.jupyterapp``, and its kernels running as
+    a student's (checks report: no ``SBRLIB_CHECKS``).
+
+    Returns its URL, once it answers, and its process, which the caller stops.
+
+    Raises:
+        RuntimeError: it did not answer within ``wait`` seconds (the process is killed).
+    """
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    environment = {key: value for key, value in os.environ.items() if key != STRICT_VARIABLE}
+    environment |= {"JUPYTERLAB_SETTINGS_DIR": str(settings),
+                    "JUPYTERLAB_WORKSPACES_DIR": str(scratch), "JUPYTER_RUNTIME_DIR": str(scratch)}
+    server = subprocess.Popen(
+        [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
+         f"--port={port}", "--IdentityProvider.token=", "--ServerApp.password=",
+         f"--ServerApp.root_dir={root}", "--LabApp.news_url=", "--ServerApp.open_browser=False",
+         "--LabApp.expose_app_in_browser=True"],
+        env=environment, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}/"
+    deadline = time.monotonic() + wait
+    while time.monotonic() < deadline:
+        try:
+            urllib.request.urlopen(url + "api", timeout=1)
+            return url, server
+        except OSError:
+            time.sleep(0.5)
+    server.kill()
+    server.wait()
+    raise RuntimeError(f"JupyterLab did not answer at {url} within {wait:.0f} s")
 
 
 def main(argv: list[str] | None = None) -> None:

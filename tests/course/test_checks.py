@@ -354,3 +354,13 @@ def test_check_td_target_passes_a_torch_and_a_numpy_answer(capsys):
     checks.check_td_target(lambda r, q, t, g: r + g * (1 - t) * q.max(dim=1).values)
     assert capsys.readouterr().out.startswith("✓ td_target")
     checks.check_td_target(lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())
+
+
+def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
+    output = {"output_type": "display_data", "data": {"text/plain": "✗ run_rewards: Hint: ..."},
+              "metadata": {"sbrlib": {"exercise": "run_rewards", "result": "wrong"}}}
+    assert checks.shown_result(output) == checks.CheckResult("run_rewards", "wrong",
+                                                             "✗ run_rewards: Hint: ...")
+    for junk in ({"metadata": {"sbrlib": "x"}}, {"metadata": "x"}, {"output_type": "stream"},
+                 {"metadata": {"sbrlib": {"exercise": ["x"], "result": {}}}}):
+        assert checks.shown_result(junk) is None
