@@ -1,9 +1,11 @@
-"""Input validation shared by the whole package: real numbers, real flags, counts and indices.
+"""Input validation shared by the whole package: real numbers, real flags, counts, indices,
+seeds, choices, finite arrays and instances of a type.
 
 Each function returns the value in its plain Python type or raises ``ValueError`` naming the
-parameter, what it accepts and what it was given; callers validate before they change any state.
-A bool is not accepted as a number (``True`` is not a motor command) and a string is not accepted
-as a flag (``"no"`` is truthy).
+parameter, what it accepts and what it was given (``TypeError`` only from
+:func:`require_instance`: an object of the wrong kind); callers validate before they change any
+state. A bool is not accepted as a number (``True`` is not a motor command) and a string is not
+accepted as a flag (``"no"`` is truthy).
 """
 
 from __future__ import annotations
@@ -49,6 +51,46 @@ def require_count(name: str, value, least: int = 1) -> int:
             or value < least:
         raise ValueError(f"{name} must be an integer >= {least}, got {_given(value)}")
     return int(value)
+
+
+def require_seed(name: str, value) -> int | None:
+    """``value`` as a seed: None (fresh entropy) or an int >= 0 (what numpy and gymnasium take)."""
+    return None if value is None else require_count(name, value, least=0)
+
+
+def require_choice(name: str, value, choices: tuple):
+    """``value`` itself if it is one of ``choices`` (equal, and of the choice's type)."""
+    if not any(isinstance(value, type(choice)) and value == choice for choice in choices):
+        raise ValueError(f"{name} must be one of {choices}, got {_given(value)}")
+    return value
+
+
+def require_instance(name: str, value, kind: type):
+    """``value`` itself if it is an instance of ``kind``; otherwise ``TypeError``."""
+    if not isinstance(value, kind):
+        raise TypeError(f"{name} must be a {kind.__module__}.{kind.__qualname__}, got "
+                        f"{_given(value)}")
+    return value
+
+
+def require_finite(name: str, values, shape: tuple[int | None, ...] | None = None) -> np.ndarray:
+    """``values`` as a float64 array of finite real numbers, of ``shape`` if given (None in it:
+    any length on that axis). Bools, strings, None and objects are refused."""
+    try:
+        array = None if isinstance(values, str | bytes) else np.asarray(values)
+    except (ValueError, TypeError):  # ragged nesting
+        array = None
+    if array is None or array.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be real numbers, got {_given(values)}")
+    if shape is not None and (array.ndim != len(shape) or any(
+            size is not None and size != found for size, found in zip(shape, array.shape,
+                                                                      strict=True))):
+        wanted = "(" + ", ".join("any" if n is None else str(n) for n in shape) + ")"
+        raise ValueError(f"{name} must have shape {wanted}, got shape {array.shape}")
+    array = array.astype(float)
+    if not np.isfinite(array).all():
+        raise ValueError(f"{name} must be finite, got NaN or infinity in {values!r}"[:300])
+    return array
 
 
 def require_index(name: str, value, size: int, what: str = "") -> int:

@@ -5,7 +5,16 @@ import math
 import numpy as np
 import pytest
 
-from sbrlib.core.validation import require_count, require_flag, require_index, require_number
+from sbrlib.core.validation import (
+    require_choice,
+    require_count,
+    require_finite,
+    require_flag,
+    require_index,
+    require_instance,
+    require_number,
+    require_seed,
+)
 
 
 def test_flags_are_real_bools():
@@ -48,3 +57,35 @@ def test_indices_are_integers_below_the_size_or_one_element_integer_arrays():
             require_index("action", bad, 5)
     with pytest.raises(ValueError, match=r"\(an index into ACTIONS\), got 7 \(int\)"):
         require_index("action", 7, 5, "ACTIONS")
+
+
+def test_seeds_are_none_or_counts_from_zero():
+    assert require_seed("seed", None) is None and require_seed("seed", np.int64(3)) == 3
+    for bad in (-1, 1.0, "1", True):
+        with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+            require_seed("seed", bad)
+
+
+def test_choices_are_matched_by_value_and_type():
+    assert require_choice("observation", "features", ("sensors", "features")) == "features"
+    assert require_choice("render_mode", None, (None, "rgb_array")) is None
+    with pytest.raises(ValueError, match=r"render_mode must be one of \(None, 'rgb_array'\), got "
+                                         r"'human' \(str\)"):
+        require_choice("render_mode", "human", (None, "rgb_array"))
+    with pytest.raises(ValueError, match="got 0 "):  # 0 == False, but it is not None
+        require_choice("render_mode", 0, (None, "rgb_array"))
+
+
+def test_instances_are_refused_with_a_type_error_naming_the_type():
+    assert require_instance("x", 3, int) == 3
+    with pytest.raises(TypeError, match=r"config must be a builtins.dict, got \[\] \(list\)"):
+        require_instance("config", [], dict)
+
+
+def test_finite_arrays_have_their_shape_and_no_nan():
+    assert require_finite("q", [[1, 2]], (1, None)).dtype == np.float64
+    for bad, message in (([[1.0], [math.nan]], "q must be finite"), ([[1], [2, 3]], "real numbers"),
+                         ("12", "real numbers"), ([True], "real numbers"), (None, "real numbers"),
+                         ([[1.0, 2.0]], r"must have shape \(2, any\), got shape \(1, 2\)")):
+        with pytest.raises(ValueError, match=message):
+            require_finite("q", bad, (2, None))
