@@ -31,7 +31,8 @@ from __future__ import annotations
 import pymunk
 from pymunk._chipmunk import ffi, lib
 
-__all__ = ["lib", "pointer"]  # lib: chipmunk's C functions (cpSpaceStep, cpBodyGetAngle, ...)
+# lib: chipmunk's C functions (cpSpaceStep, cpBodyGetAngle, ...)
+__all__ = ["lib", "pointer", "CopiedByReplay"]
 
 #: pymunk's owning cffi handle of each kind of object (pymunk 7.4, pinned)
 _HANDLES = {pymunk.Space: "_space", pymunk.Body: "_body", pymunk.Shape: "_shape",
@@ -55,3 +56,33 @@ def _handle(obj):
         if isinstance(obj, kind):
             return getattr(obj, handle)
     raise TypeError(f"only a pymunk Space, Body, Shape or Constraint has a C object, got {obj!r}")
+
+
+class CopiedByReplay:
+    """Pickling and copying (``pickle``, ``copy.deepcopy``) of a simulation that holds a pymunk
+    space, which neither can copy (its C objects, and the borrowed pointers, are not data).
+
+    A copy holds everything else the simulation holds, and rebuilds its space by replaying the
+    episode so far: it builds a space as a reset does, from the start the reset recorded, and
+    takes the recorded control steps again. A reset leaves the space exactly as a new build
+    would and the steps are deterministic, so the copy's space is the original's bit for bit,
+    contact caches and joint impulses included, which no snapshot of positions and velocities
+    would give; the copy's next steps are the original's. The cost is the episode's steps again.
+
+    A subclass names in ``_SPACE_STATE`` the attributes its space's build sets (pymunk objects,
+    pointers, chipmunk vectors) and implements :meth:`_replay`, which sets them again from the
+    rest, without drawing from any generator.
+    """
+
+    _SPACE_STATE: tuple[str, ...] = ()
+
+    def __getstate__(self) -> dict:
+        return {name: value for name, value in self.__dict__.items()
+                if name not in self._SPACE_STATE}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._replay()
+
+    def _replay(self) -> None:
+        raise NotImplementedError

@@ -76,8 +76,8 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from sbrlib.core.validation import require_flag, require_number
-from sbrlib.worlds.chipmunk import lib, pointer
+from sbrlib.core.validation import require_flag, require_instance, require_number
+from sbrlib.worlds.chipmunk import CopiedByReplay, lib, pointer
 
 
 @dataclass(frozen=True)
@@ -206,11 +206,12 @@ class Move:
     omega: float
 
 
-class OmniArena:
+class OmniArena(CopiedByReplay):
     """The arena, the robot and the ball: the physics behind ``sbrlib/BallChase-v0``.
 
     See the module docstring for the specification. ``reset(rng)`` must come before ``step``;
-    the pymunk space is rebuilt at every reset.
+    the pymunk space is rebuilt at every reset. An arena pickles and copies, mid-episode too,
+    into one whose next steps are this one's (:class:`~sbrlib.worlds.chipmunk.CopiedByReplay`).
 
     Args:
         moving_ball: the ball rolls (and bounces); otherwise it lies still.
@@ -219,12 +220,16 @@ class OmniArena:
 
     def __init__(self, moving_ball: bool = False, params: OmniParams = PARAMS):
         self.moving_ball = require_flag("moving_ball", moving_ball)
-        self.params = params
+        self.params = require_instance("params", params, OmniParams)
         self.steps = 0
         self.caught = False
         self._space = None
         self._episode_steps = 0  # advance() refuses until a reset is done
         self._moves: dict[tuple[float, float, float], Move] = {}
+        self._start_state = None  # (robot pose, ball position, ball velocity) of the last reset
+        self._moves_taken: list[Move] = []  # ... and the steps since: what a copy replays
+
+    _SPACE_STATE = ("_space", "_cp_space", "_cp_robot", "_cp_ball", "_robot_xy", "_ball_xy")
 
     # --- episode --------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator, robot_pose=None, ball_position=None,
@@ -235,44 +240,89 @@ class OmniArena:
             rng: draws whatever is not given (see the module docstring for the distributions).
             robot_pose: (x m, y m, heading rad) instead of a random one.
             ball_position: (x m, y m) instead of a random one.
-            ball_velocity: (vx, vy) m/s instead of a random one (a fixed ball ignores it).
+            ball_velocity: (vx, vy) m/s instead of a random one (a moving ball only).
 
         Raises:
-            ValueError: a given position outside the arena or overlapping the wall, a ball
-                already caught, or a velocity faster than the ball's top speed.
+            ValueError: see :meth:`check_start` (before anything is drawn or changed).
         """
+        robot_pose, ball_position, ball_velocity = self.check_start(robot_pose, ball_position,
+                                                                    ball_velocity)
         p = self.params
         lo, hi = -p.half + p.start_margin, p.half - p.start_margin
-        if robot_pose is None:
+        while robot_pose is None:
             robot_pose = (rng.uniform(lo, hi), rng.uniform(lo, hi), rng.uniform(-math.pi, math.pi))
-        robot_pose = _numbers("robot_pose", robot_pose, "(x m, y m, heading rad)")
-        self._check_inside("robot_pose", robot_pose[:2], p.robot_radius)
-        if ball_position is None:
-            while True:
-                ball_position = (rng.uniform(lo, hi), rng.uniform(lo, hi))
-                if math.dist(ball_position, robot_pose[:2]) >= p.min_start_distance:
-                    break
-        ball_position = _numbers("ball_position", ball_position, "(x m, y m)")
-        self._check_inside("ball_position", ball_position, p.ball_radius)
-        if math.dist(ball_position, robot_pose[:2]) <= p.catch_distance:
-            raise ValueError(f"the ball starts caught: its centre must lie more than "
-                             f"{p.catch_distance} m from the robot's")
+            if ball_position is not None and math.dist(ball_position, robot_pose[:2]) < \
+                    p.min_start_distance:
+                robot_pose = None  # too near a ball placed by hand: drawn again
+        while ball_position is None:
+            ball_position = (rng.uniform(lo, hi), rng.uniform(lo, hi))
+            if math.dist(ball_position, robot_pose[:2]) < p.min_start_distance:
+                ball_position = None
         if not self.moving_ball:
             ball_velocity = (0.0, 0.0)
         elif ball_velocity is None:
             speed, direction = rng.uniform(*p.ball_speed), rng.uniform(-math.pi, math.pi)
             ball_velocity = (speed * math.cos(direction), speed * math.sin(direction))
-        ball_velocity = _numbers("ball_velocity", ball_velocity, "(vx m/s, vy m/s)")
-        if not math.hypot(*ball_velocity) <= p.ball_speed[1] + 1e-12:
-            raise ValueError(f"ball_velocity must be finite and at most {p.ball_speed[1]} m/s "
-                             f"fast, got {ball_velocity}")
         self._episode_steps = 0  # even if this reset is interrupted from here on
+        self._start_state = None
+        self._start(robot_pose, ball_position, ball_velocity)
+        self._episode_steps = p.episode_steps
+        return self.observation()
+
+    def _start(self, robot_pose, ball_position, ball_velocity) -> None:
+        """A new space with the robot and the ball at this start, before the first step."""
         self._build_space(robot_pose, ball_position, ball_velocity)
         self._ball_speed = math.hypot(*ball_velocity)
         self.steps = 0
         self.caught = False
-        self._episode_steps = p.episode_steps
-        return self.observation()
+        self._start_state, self._moves_taken = (robot_pose, ball_position, ball_velocity), []
+
+    def _replay(self) -> None:
+        """The space of a copy: started as the last reset started and driven by the moves
+        since."""
+        self._space = None
+        if self._start_state is not None:
+            moves, episode_steps = self._moves_taken, self._episode_steps
+            self._episode_steps = self.params.episode_steps
+            self._start(*self._start_state)
+            for move in moves:
+                self.advance(move)
+            self._episode_steps = episode_steps
+
+    @property
+    def started(self) -> bool:
+        """True once a reset has placed the robot and the ball (their state exists)."""
+        return self._start_state is not None
+
+    def check_start(self, robot_pose=None, ball_position=None, ball_velocity=None):
+        """The given parts of a start (see :meth:`reset`) as tuples of floats, None where not
+        given; draws nothing and changes nothing.
+
+        Raises:
+            ValueError: a part that is not that many finite numbers, a position outside the
+                arena or overlapping the wall, a ball already caught by the robot, a velocity for
+                a fixed ball or one faster than the ball's top speed.
+        """
+        p = self.params
+        if robot_pose is not None:
+            robot_pose = _numbers("robot_pose", robot_pose, "(x m, y m, heading rad)")
+            self._check_inside("robot_pose", robot_pose[:2], p.robot_radius)
+        if ball_position is not None:
+            ball_position = _numbers("ball_position", ball_position, "(x m, y m)")
+            self._check_inside("ball_position", ball_position, p.ball_radius)
+        if robot_pose is not None and ball_position is not None and \
+                math.dist(ball_position, robot_pose[:2]) <= p.catch_distance:
+            raise ValueError(f"the ball starts caught: its centre must lie more than "
+                             f"{p.catch_distance} m from the robot's")
+        if ball_velocity is not None:
+            if not self.moving_ball:
+                raise ValueError("ball_velocity: a fixed ball does not move (make it with "
+                                 f"moving_ball=True), got {ball_velocity!r}")
+            ball_velocity = _numbers("ball_velocity", ball_velocity, "(vx m/s, vy m/s)")
+            if not math.hypot(*ball_velocity) <= p.ball_speed[1] + 1e-12:
+                raise ValueError(f"ball_velocity must be at most {p.ball_speed[1]} m/s fast, "
+                                 f"got {ball_velocity}")
+        return robot_pose, ball_position, ball_velocity
 
     def _check_inside(self, name: str, xy, radius: float) -> None:
         room = self.params.half - radius
@@ -336,6 +386,7 @@ class OmniArena:
             self._ball_v = (v.x * scale, v.y * scale)
             if scale != 1.0:  # after a bounce: keep the speed exactly
                 lib.cpBodySetVelocity(ball, self._ball_v)
+        self._moves_taken.append(move)
         self.steps += 1
         return self.caught
 

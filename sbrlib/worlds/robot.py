@@ -53,11 +53,11 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from sbrlib.core.validation import require_flag
+from sbrlib.core.validation import require_flag, require_instance
 
 # steps and resets call chipmunk directly, through borrowed pointers (sbrlib.worlds.chipmunk says
 # why)
-from sbrlib.worlds.chipmunk import lib, pointer
+from sbrlib.worlds.chipmunk import CopiedByReplay, lib, pointer
 
 # what every control step calls, looked up once
 _space_step, _get_angle, _get_position, _set_rate = (
@@ -101,13 +101,14 @@ class RobotParams:
 PARAMS = RobotParams()
 
 
-class Robot:
+class Robot(CopiedByReplay):
     """One simulated robot: the shared physics behind :class:`CartPole` and the gymnasium env.
 
     See the module docstring for the specification. ``reset(rng)`` must come before ``step``;
     ``harder`` and ``params`` take effect there. A seeded reset gives a bit-identical episode
     whatever ran before: the robot keeps one pymunk space, and a reset returns it exactly to the
-    state of a freshly built one.
+    state of a freshly built one. A robot pickles and copies, mid-episode too, into one whose
+    next steps are this one's (:class:`~sbrlib.worlds.chipmunk.CopiedByReplay`).
 
     Args:
         harder: the harder robot of the module docstring.
@@ -116,13 +117,18 @@ class Robot:
 
     def __init__(self, harder: bool = False, params: RobotParams = PARAMS):
         self.harder = require_flag("harder", harder)
-        self.params = params
+        self.params = require_instance("params", params, RobotParams)
         self.steps = 0
         self.fallen = False
         self.truncated = False  # the episode ended by the step limit, not by a fall
         self._space = None
         self._built_from = None  # the params the space was built from
         self._episode_steps = 0  # step() refuses until a reset is done
+        self._start_state = None  # (tilt rad, chassis mass kg) of the last reset's start ...
+        self._commands: list[float] = []  # ... and the motor commands since: what a copy replays
+
+    _SPACE_STATE = ("_space", "_wheel", "_chassis", "_motor", "_cp_space", "_cp_wheel",
+                    "_cp_tyre", "_cp_chassis", "_cp_pivot", "_cp_motor", "_built_from")
 
     # --- episode --------------------------------------------------------------------------
     def reset(self, rng: np.random.Generator, tilt: float | None = None) -> np.ndarray:
@@ -150,6 +156,7 @@ class Robot:
         if self._built_from is not p:
             self._build_space()
         self._start(tilt, mass)
+        self._start_state, self._commands = (tilt, mass), []
         self._rad_per_s_per_unit = math.radians(
             p.harder_motor_unit_deg_per_s if self.harder else p.motor_unit_deg_per_s)
         self._episode_steps = p.episode_steps
@@ -178,16 +185,36 @@ class Robot:
                                f"the episode is over ({self._end_reason()}); call reset() to "
                                "start a new one")
         self.last_action = command = motor_command(action, self._max_command)
-        _set_rate(self._cp_motor, command * self._rad_per_s_per_unit)
-        # (what Space.step adds, deferred adds and removes and post-step callbacks, is unused here)
-        space, dt = self._cp_space, self._dt
-        for _ in self._substeps:
-            _space_step(space, dt)
+        self._advance(command)
+        self._commands.append(command)
         self.steps += 1
         angle = _get_angle(self._cp_chassis)
         self.fallen = fallen = abs(angle) > self._max_tilt
         self.truncated = not fallen and self.steps >= self._episode_steps
         return self._observe(angle), fallen
+
+    def _advance(self, command: float) -> None:
+        """The physics of one control step at a motor command already checked."""
+        _set_rate(self._cp_motor, command * self._rad_per_s_per_unit)
+        # (what Space.step adds, deferred adds and removes and post-step callbacks, is unused here)
+        space, dt = self._cp_space, self._dt
+        for _ in self._substeps:
+            _space_step(space, dt)
+
+    def _replay(self) -> None:
+        """The space of a copy: built, started as the last reset started and driven by the
+        commands since (the readings, the noise and the counts came with the copy)."""
+        self._space = self._built_from = None
+        if self._start_state is not None:
+            self._build_space()
+            self._start(*self._start_state)
+            for command in self._commands:
+                self._advance(command)
+
+    @property
+    def started(self) -> bool:
+        """True once a reset has placed the robot (its state and drawing exist)."""
+        return self._start_state is not None
 
     @property
     def reward(self) -> float:
@@ -357,7 +384,8 @@ def reward(fallen: bool) -> float:
 def motor_command(action, limit: float = PARAMS.max_motor_speed) -> float:
     """The action as a motor command: a float clamped to [-limit, limit].
 
-    Accepts a Python or numpy number, or an array holding exactly one.
+    Accepts a Python or numpy number, or an array holding exactly one; an integer of any size is
+    clamped like a float.
 
     Raises:
         ValueError: the action is not one finite real number (a bool, a string, None, NaN, an
@@ -368,11 +396,16 @@ def motor_command(action, limit: float = PARAMS.max_motor_speed) -> float:
         # .item() turns a numpy number into a Python one, a float exactly
         one_number = (type(action) is np.ndarray and action.size == 1
                       or isinstance(action, np.generic))
-        item = action.item() if one_number else None
+        item = action.item() if one_number else action
         if type(item) is float:
             action = item
+        elif type(item) is int:  # of any size: Python compares it exactly, so 10**400 clamps
+            return float(-limit if item < -limit else limit if item > limit else item)
         else:
-            values = np.asarray(action) if not isinstance(action, str | bytes) else None
+            try:
+                values = np.asarray(action) if not isinstance(action, str | bytes) else None
+            except ValueError:  # ragged nesting
+                values = None
             if values is None or values.dtype.kind not in "iuf":  # bools, strings, None, objects
                 raise ValueError(f"the action must be a number in [-{limit:g}, {limit:g}], "
                                  f"got {action!r}")

@@ -1,9 +1,11 @@
 """The omni robot and the ball: kinematics by hand and by a second method, motion, walls, bounces,
 catches, seeded starts, bad input."""
 
+import copy
 import dataclasses
 import itertools
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -259,3 +261,34 @@ def test_bad_construction_and_reset_arguments():
         arena.reset(rng, robot_pose=(0.0, 0.0, 0.0), ball_position=(0.1, 0.0))
     with pytest.raises(ValueError, match="at most 0.7 m/s"):
         OmniArena(True).reset(rng, ball_velocity=(1.0, 0.0))
+
+
+@pytest.mark.parametrize("copy_of", [copy.deepcopy, lambda a: pickle.loads(pickle.dumps(a))])
+def test_a_copy_mid_episode_steps_on_exactly_as_the_original(copy_of):
+    arena = OmniArena(moving_ball=True)
+    arena.reset(np.random.default_rng(3))
+    moves = [ACTIONS[i] for i in np.random.default_rng(0).integers(len(ACTIONS), size=200)]
+    for wheels in moves[:50]:  # (long enough for the ball to bounce off a wall)
+        arena.step(wheels)
+    twin = copy_of(arena)
+    assert twin.state() == arena.state() and twin.steps == 50
+    for wheels in moves[50:]:
+        ours, theirs = arena.step(wheels), twin.step(wheels)
+        assert np.array_equal(ours[0], theirs[0]) and ours[1] == theirs[1]
+        if ours[1]:
+            break
+
+
+def test_a_start_is_checked_before_anything_is_drawn():
+    fixed = OmniArena()
+    rng = np.random.default_rng(0)
+    state = rng.bit_generator.state
+    for bad in ({"ball_velocity": (0.1, 0.0)}, {"robot_pose": (0.0, 0.0, math.nan)},
+                {"robot_pose": (0.0, 0.0, 0.0), "ball_position": (0.1, 0.0)}):
+        with pytest.raises(ValueError):
+            fixed.reset(rng, **bad)
+        assert rng.bit_generator.state == state and not fixed.started
+    # a ball placed by hand: the robot is drawn until it starts 0.5 m away or more
+    for seed in range(20):
+        fixed.reset(np.random.default_rng(seed), ball_position=(0.0, 0.0))
+        assert fixed.distance >= PARAMS.min_start_distance

@@ -1,7 +1,9 @@
 """The simulated robot: physics against hand formulas, sensors, episodes, bad input."""
 
+import copy
 import dataclasses
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -246,3 +248,28 @@ def test_a_harder_reset_interrupted_after_its_draws_leaves_a_robot_that_can_be_r
     robot._start = start
     robot.reset(np.random.default_rng(2))
     assert robot.step(0.0)[0].shape == (3,)
+
+
+def test_an_integer_of_any_size_is_clamped_like_a_float():
+    assert motor_command(10**20) == 70.0 == motor_command(1e30)
+    assert motor_command(-(10**400)) == -70.0 and motor_command(np.int64(-3)) == -3.0
+    assert type(motor_command(5)) is float
+
+
+@pytest.mark.parametrize("copy_of", [copy.deepcopy, lambda r: pickle.loads(pickle.dumps(r))])
+def test_a_copy_mid_episode_steps_on_exactly_as_the_original(copy_of):
+    robot = fresh(harder=True, seed=4)
+    commands = np.random.default_rng(1).uniform(-70, 70, size=60)
+    for command in commands[:20]:
+        robot.step(command)
+    twin = copy_of(robot)
+    assert twin.steps == 20 and twin.tilt == robot.tilt and twin.x == robot.x
+    for command in commands[20:]:
+        ours, theirs = robot.step(command), twin.step(command)
+        assert np.array_equal(ours[0], theirs[0]) and ours[1] == theirs[1]
+        if ours[1]:
+            break
+    unstarted = copy_of(Robot())
+    assert not unstarted.started
+    with pytest.raises(RuntimeError, match=r"reset\(\)"):
+        unstarted.step(0.0)
