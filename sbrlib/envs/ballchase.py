@@ -45,30 +45,42 @@ ball rolls at 0.3 to 0.7 m/s (:mod:`sbrlib.worlds.omni` has the details). Drawn 
 
 Episode end: ``terminated`` on the step the robot catches the ball (their centres within 20 cm;
 ``info["is_success"]``, the key stable-baselines3 reads, is True on that step only),
-``truncated`` after 1000 steps (the registered ``max_episode_steps``, and the env itself stops
-there too).
+``truncated`` by the time limit ``gymnasium.make`` adds, the registered 1000 steps or its
+``max_episode_steps=`` (the env itself never truncates: made without ``gymnasium.make`` it runs
+until the catch).
 
 ``render_mode="rgb_array"``: ``render()`` returns a (308, 308, 3) uint8 top view
 (:mod:`sbrlib.drawing.omni`); show episodes with ``sbrlib.show_gif(frames)``
-(:mod:`sbrlib.drawing.gif`).
+(:mod:`sbrlib.drawing.gif`). ``render()`` or ``step()`` before the first ``reset()`` raises
+``RuntimeError``.
+
+Bad input: an action, a reset seed or option, or a constructor argument outside what is said
+here raises ``ValueError`` (``TypeError`` for params of the wrong type) and changes nothing, so
+the episode goes on as if the call had not been made. The env pickles and deep-copies,
+mid-episode too, into one whose next steps are this one's (the copy replays the episode,
+:class:`sbrlib.worlds.chipmunk.CopiedByReplay`).
 
     env = gymnasium.make("sbrlib/BallChase-v0", moving_ball=True, render_mode="rgb_array")
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import sys
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from sbrlib.core.validation import require_flag, require_index
+from sbrlib.core.validation import require_choice, require_flag, require_index, require_instance
 from sbrlib.drawing.omni import draw_frame
+from sbrlib.envs.boundary import checked_reset
 from sbrlib.worlds.omni import ACTIONS, PARAMS, OmniArena, OmniParams, relative_view
 
 ENV_ID = "sbrlib/BallChase-v0"
 OBSERVATIONS = ("absolute", "relative", "position")
+RESET_OPTIONS = ("robot_pose", "ball_position", "ball_velocity")
 
 
 class BallChaseEnv(gymnasium.Env):
@@ -84,6 +96,7 @@ class BallChaseEnv(gymnasium.Env):
 
     Raises:
         ValueError: a flag that is not a real bool, an unknown observation or render mode.
+        TypeError: params that are not an :class:`~sbrlib.worlds.omni.OmniParams`.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": round(1 / PARAMS.control_dt)}
@@ -93,14 +106,13 @@ class BallChaseEnv(gymnasium.Env):
                  params: OmniParams = PARAMS):
         moving_ball = require_flag("moving_ball", moving_ball)
         shaping = require_flag("shaping", shaping)
-        if observation not in OBSERVATIONS:
-            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        observation = str(require_choice("observation", observation, OBSERVATIONS))
+        self.render_mode = require_choice("render_mode", render_mode, (None, "rgb_array"))
         self.moving_ball, self.shaping, self.observation = moving_ball, shaping, observation
-        self.render_mode = render_mode
         self.params = params
-        self.arena = OmniArena(moving_ball, params)
+        # gymnasium's time limit ends the episodes, not the arena's own 1000 steps
+        self.arena = OmniArena(moving_ball, dataclasses.replace(
+            require_instance("params", params, OmniParams), episode_steps=sys.maxsize))
         self._moves = [self.arena.move_for(wheels) for wheels in ACTIONS]
         self.action_space = spaces.Discrete(len(ACTIONS))
         speed = params.ball_speed[1]
@@ -119,14 +131,16 @@ class BallChaseEnv(gymnasium.Env):
         """Start an episode from a random start drawn from ``self.np_random``.
 
         ``options`` may fix the start: ``{"robot_pose": (x, y, heading), "ball_position": (x, y),
-        "ball_velocity": (vx, vy)}`` (any of them; see :meth:`sbrlib.worlds.omni.OmniArena.reset`).
+        "ball_velocity": (vx, vy)}`` (any of them; see :meth:`sbrlib.worlds.omni.OmniArena.reset`;
+        a fixed ball takes no velocity).
+
+        Raises:
+            ValueError: a seed that is not None or an integer >= 0, another option, a start
+                :meth:`~sbrlib.worlds.omni.OmniArena.reset` refuses (nothing changes).
         """
+        options = checked_reset(seed, options, RESET_OPTIONS)
+        self.arena.check_start(**options)
         super().reset(seed=seed)
-        options = dict(options or {})
-        unknown = sorted(set(options) - {"robot_pose", "ball_position", "ball_velocity"})
-        if unknown:
-            raise ValueError(f"unknown reset options {unknown}; use robot_pose, ball_position, "
-                             "ball_velocity")
         self.arena.reset(self.np_random, **options)
         self._previous_action = None
         self._toward = 0.0
@@ -148,7 +162,7 @@ class BallChaseEnv(gymnasium.Env):
         else:
             reward = self.params.step_reward
         self._previous_action = index
-        return (self._observe(state), reward, caught, arena.truncated, {"is_success": caught})
+        return (self._observe(state), reward, caught, False, {"is_success": caught})
 
     def _shaped_reward(self, before, after, index: int) -> float:
         """The report's chain for a step that did not catch the ball (module docstring)."""
@@ -176,6 +190,8 @@ class BallChaseEnv(gymnasium.Env):
         """The current top view, uint8 array (308, 308, 3), in render_mode "rgb_array"."""
         if self.render_mode != "rgb_array":
             return None
+        if not self.arena.started:
+            raise RuntimeError("call reset() before render()")
         return draw_frame(self.arena)
 
 

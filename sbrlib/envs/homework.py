@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sbrlib.core.validation import require_flag
+from sbrlib.core.validation import require_flag, require_seed
 from sbrlib.drawing.gif import show_gif
 from sbrlib.drawing.robot import draw_frame, is_recorded_step
 from sbrlib.worlds.robot import Robot
@@ -32,10 +32,12 @@ class HomeworkRobot:
     Args:
         harder: the harder robot (see :mod:`sbrlib.worlds.robot`).
         rendering: record frames and show the episode's GIF when it ends.
-        seed: seeds the start tilts (and harder variations) of all following episodes.
+        seed: seeds the start tilts (and harder variations) of all following episodes (None or
+            an integer >= 0).
 
     Raises:
-        ValueError: ``harder`` or ``rendering`` is not True or False (at construction or reset).
+        ValueError: ``harder`` or ``rendering`` is not True or False (at construction or reset),
+            or a seed that is not None or an integer >= 0.
     """
 
     def __init__(self, harder: bool = False, rendering: bool = False, seed: int | None = None):
@@ -43,16 +45,20 @@ class HomeworkRobot:
         self.rendering = require_flag("rendering", rendering)
         self.frames: list[np.ndarray] = []
         self.robot = Robot(self.harder)
-        self._rng = np.random.default_rng(seed)
+        self._rng = np.random.default_rng(require_seed("seed", seed))
 
     def reset(self, seed: int | None = None) -> np.ndarray:
         """Start a new episode; returns (left_sensor cm, right_sensor cm, motor_encoder deg).
 
         ``seed`` restarts the random generator, so the same seed gives the same episode.
+
+        Raises:
+            ValueError: ``harder`` or ``rendering`` is not True or False, or a seed that is not
+                None or an integer >= 0 (nothing changes).
         """
         harder = require_flag("harder", self.harder)
         rendering = require_flag("rendering", self.rendering)
-        if seed is not None:
+        if require_seed("seed", seed) is not None:
             self._rng = np.random.default_rng(seed)
         self.robot.harder = harder
         observation = self.robot.reset(self._rng)
@@ -85,9 +91,12 @@ CartPole = HomeworkRobot
 
 
 def _display_inline(frames) -> None:
-    """Show the GIF in a running notebook or IPython; do nothing in a plain interpreter."""
-    from IPython import get_ipython
-    from IPython.display import display
-
+    """Show the GIF in a running notebook or IPython; do nothing in a plain interpreter or where
+    IPython is not installed (the frames stay in ``frames``)."""
+    try:
+        from IPython import get_ipython
+        from IPython.display import display
+    except ImportError:
+        return
     if get_ipython() is not None:
         display(show_gif(frames))

@@ -21,10 +21,22 @@ specification is the docstring of :mod:`sbrlib.worlds.robot`):
     and the integral need, exactly as the course's network policies do;
 - reward 1.0 per step the robot is still up and 0.0 on the step it falls
   (:func:`sbrlib.worlds.robot.reward`); ``terminated`` when it falls (|tilt| > 30 degrees),
-  ``truncated`` after 800 steps; ``info["is_success"]`` (the key stable-baselines3 reads) is
-  True on the 800th step of a robot that never fell;
+  ``truncated`` by the time limit ``gymnasium.make`` adds, the registered 800 steps or its
+  ``max_episode_steps=`` (as gymnasium's CartPole-v1, the env itself never truncates: made
+  without ``gymnasium.make`` it runs until the robot falls); ``info["is_success"]`` (the key
+  stable-baselines3 reads at an episode's end) is True on every step the robot is still up, so
+  at the end exactly when it balanced to the time limit;
+- start: a tilt drawn from [-5, 5] degrees, or ``reset(options={"tilt": radians})``, within
+  +-30 degrees (positive leaning right);
 - ``harder=True``: a slower gearbox, sensor noise and a varied payload;
-- ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame.
+- ``render_mode="rgb_array"``: ``render()`` returns a (200, 400, 3) uint8 frame; ``render()``
+  or ``step()`` before the first ``reset()`` raises ``RuntimeError``.
+
+Bad input: an action, a reset seed or option, or a constructor argument outside what is said here
+raises ``ValueError`` and changes nothing, so the episode goes on as if the call had not been
+made. The env pickles and
+deep-copies, mid-episode too, into one whose next steps are this one's (the copy replays the
+episode, :class:`sbrlib.worlds.chipmunk.CopiedByReplay`).
 
 For a learner from outside the course: a learner for discrete actions (DQN) takes the Discrete
 env; one that expects actions in [-1, 1] takes the other wrapped in
@@ -41,13 +53,18 @@ differences, which are the wheel's speed.
 
 from __future__ import annotations
 
+import dataclasses
+import math
+import sys
+
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from sbrlib.core.validation import require_flag, require_index
+from sbrlib.core.validation import require_choice, require_flag, require_index, require_number
 from sbrlib.drawing.robot import draw_frame
 from sbrlib.envs.actions import MOTOR_COMMANDS
+from sbrlib.envs.boundary import checked_reset
 from sbrlib.envs.sensing import Features
 from sbrlib.worlds.robot import PARAMS, Robot, reward
 
@@ -55,6 +72,8 @@ ENV_ID = "sbrlib/SelfBalancingRobot-v0"
 DISCRETE_ENV_ID = "sbrlib/SelfBalancingRobotDiscrete-v0"
 OBSERVATIONS = ("sensors", "features")
 _COMMANDS = tuple(MOTOR_COMMANDS.tolist())  # as Python floats, read at a fifth of the cost
+#: The robot of the env: gymnasium's time limit ends its episodes, not the robot's own 800 steps
+_NO_STEP_LIMIT = dataclasses.replace(PARAMS, episode_steps=sys.maxsize)
 
 
 class SelfBalancingRobotEnv(gymnasium.Env):
@@ -73,14 +92,10 @@ class SelfBalancingRobotEnv(gymnasium.Env):
 
     def __init__(self, harder: bool = False, render_mode: str | None = None,
                  observation: str = "sensors"):
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
-        if observation not in OBSERVATIONS:
-            raise ValueError(f"observation must be one of {OBSERVATIONS}, got {observation!r}")
+        self.render_mode = require_choice("render_mode", render_mode, (None, "rgb_array"))
+        self.observation = str(require_choice("observation", observation, OBSERVATIONS))
         self.harder = require_flag("harder", harder)
-        self.render_mode = render_mode
-        self.observation = observation
-        self.robot = Robot(self.harder)
+        self.robot = Robot(self.harder, _NO_STEP_LIMIT)
         self.features = Features() if observation == "features" else None
         top = PARAMS.max_motor_speed
         self.action_space = spaces.Box(-top, top, shape=(1,), dtype=np.float32)
@@ -94,11 +109,22 @@ class SelfBalancingRobotEnv(gymnasium.Env):
                                                 dtype=np.float32)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
-        """Start an episode from a random small tilt drawn from ``self.np_random``."""
+        """Start an episode from a random small tilt drawn from ``self.np_random``, or from
+        ``options={"tilt": radians}`` (positive leaning right, within +-30 degrees).
+
+        Raises:
+            ValueError: a seed that is not None or an integer >= 0, another option, or a tilt
+                out of range (nothing changes).
+        """
+        options = checked_reset(seed, options, ("tilt",))
+        tilt = options.get("tilt")
+        if tilt is not None:
+            top = math.radians(PARAMS.max_tilt_deg)
+            tilt = require_number("options['tilt'] (radians)", tilt, -top, top)
         super().reset(seed=seed)
         if self.features is not None:
             self.features.reset()
-        sensors = self.robot.reset(self.np_random)
+        sensors = self.robot.reset(self.np_random, tilt)
         return (sensors if self.features is None else self.features(sensors)), {}
 
     def step(self, action):
@@ -108,13 +134,14 @@ class SelfBalancingRobotEnv(gymnasium.Env):
         # the features exactly as a NetworkPolicy computes them
         observation = (np.array(readings) if self.features is None
                        else self.features.of_readings(*readings))
-        truncated = robot.truncated
-        return observation, reward(fallen), fallen, truncated, {"is_success": truncated}
+        return observation, reward(fallen), fallen, False, {"is_success": not fallen}
 
     def render(self) -> np.ndarray | None:
         """The current frame, uint8 array (200, 400, 3), in render_mode "rgb_array"."""
         if self.render_mode != "rgb_array":
             return None
+        if not self.robot.started:
+            raise RuntimeError("call reset() before render()")
         return draw_frame(self.robot)
 
 

@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from sbrlib.core.validation import require_finite
 from sbrlib.worlds.robot import PARAMS
 
 #: Typical sizes of (error cm, integral cm s, rate cm/s, encoder deg) while the robot recovers from
@@ -26,22 +27,40 @@ def read_observation(observation) -> tuple[float, float, float]:
     """The observation as (left_sensor cm, right_sensor cm, motor_encoder deg) floats.
 
     Raises:
-        ValueError: not 3 finite numbers.
+        ValueError: not 3 finite real numbers, or a sensor reading outside the sensors' range
+            [0, 50] cm (no reading of the robot is; the features of a wild one would overflow).
     """
     if type(observation) is np.ndarray and observation.shape == (3,) and \
             observation.dtype.kind == "f":  # what the envs give, read at a tenth of the cost
         values = observation.tolist()
     else:
         try:
-            values = np.asarray(observation, dtype=float)
-        except (TypeError, ValueError):
+            values = require_finite("the observation", observation, (3,)).tolist()
+        except ValueError:
             values = None
-        values = values.tolist() if values is not None and values.shape == (3,) else None
-    if values is None or not (math.isfinite(values[0]) and math.isfinite(values[1])
-                              and math.isfinite(values[2])):
-        raise ValueError("the observation must be 3 finite numbers (left_sensor, right_sensor, "
-                         f"motor_encoder), got {observation!r}")
+    top = PARAMS.sensor_range_cm
+    if values is None or not (0.0 <= values[0] <= top and 0.0 <= values[1] <= top
+                              and abs(values[2]) < _MAX_ENCODER):
+        raise ValueError(f"the observation must be {_READINGS}, got {observation!r}")
     return tuple(values)
+
+
+_MAX_ENCODER = 1e30  # degrees: far beyond any episode, and its feature still a float32
+_READINGS = (f"3 finite numbers (left_sensor, right_sensor in [0, {PARAMS.sensor_range_cm:g}] "
+             "cm, motor_encoder deg)")
+
+
+def _readings(observations) -> np.ndarray | None:
+    """Observations (k, 3) as floats, or None unless each row is what :func:`read_observation`
+    accepts."""
+    try:
+        readings = require_finite("the observations", observations, (None, 3))
+    except ValueError:
+        return None
+    sensors = readings[:, :2]
+    inside = ((sensors >= 0.0) & (sensors <= PARAMS.sensor_range_cm)).all() and \
+        (np.abs(readings[:, 2]) < _MAX_ENCODER).all()
+    return readings if inside else None
 
 
 class RateOfChange:
@@ -160,13 +179,12 @@ class BatchFeatures:
         Raises:
             ValueError: observations that are not (k, 3) finite numbers, or not one per index.
         """
-        readings = np.asarray(observations, dtype=float)
+        readings = _readings(observations)
         episodes = np.asarray(episodes)
-        if readings.ndim != 2 or readings.shape[1] != 3 or len(readings) != len(episodes) \
-                or not np.isfinite(readings).all():
-            raise ValueError("the observations must be k rows of 3 finite numbers (left_sensor, "
-                             "right_sensor, motor_encoder), one per episode index, got shape "
-                             f"{readings.shape} for {len(episodes)} indices")
+        if readings is None or len(readings) != len(episodes):
+            raise ValueError(f"the observations must be k rows of {_READINGS}, one per episode "
+                             f"index, got shape {getattr(observations, 'shape', '?')} for "
+                             f"{len(episodes)} indices")
         if episodes.ndim != 1 or episodes.dtype.kind not in "iu" or not len(episodes) \
                 or episodes.min() < 0 or len(np.unique(episodes)) != len(episodes):
             raise ValueError("the episodes must be one or more distinct integer indices >= 0, "

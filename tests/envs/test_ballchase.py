@@ -1,7 +1,9 @@
 """The gymnasium face of the ball chase: check_env, spaces, rewards by hand, shaping, catches,
 truncation, the relative view, seeding, bad input."""
 
+import copy
 import math
+import pickle
 
 import gymnasium
 import numpy as np
@@ -82,12 +84,10 @@ def test_standing_still_is_cut_off_after_1000_steps_with_return_minus_10():
         rewards.append(reward)
         steps += 1
     assert steps == 1000 and math.fsum(rewards) == pytest.approx(-10.0, abs=1e-9)
-    # the env stops there by itself too, not only through gymnasium's TimeLimit
+    # gymnasium's TimeLimit stops it: the env itself runs on, as gymnasium's CartPole does
     unwrapped = BallChaseEnv()
     start(unwrapped)
-    for _ in range(999):
-        assert not unwrapped.step(STILL)[3]
-    assert unwrapped.step(STILL)[3]
+    assert not any(unwrapped.step(STILL)[3] for _ in range(1100))
 
 
 def test_report_shaping_for_a_fixed_ball_by_hand():
@@ -177,7 +177,7 @@ def test_bad_keyword_arguments_raise(kwargs, message):
 
 def test_only_rgb_array_rendering():
     # (gymnasium.make would wrap "human" in its pygame HumanRendering before the env sees it)
-    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+    with pytest.raises(ValueError, match=r"render_mode must be one of \(None, 'rgb_array'\)"):
         BallChaseEnv(render_mode="human")
 
 
@@ -214,3 +214,52 @@ def test_report_figures_of_two_hand_made_episodes():
     assert report_figures(scores) == {"mean": 1.0, "std": 2.0, "max": 3.0, "worst": -1.0,
                                       "caught of 50": 1, "mean steps": 1.5}
     assert REPORT_TESTS["Q1"].keys() == report_figures(scores).keys()
+
+
+def test_a_fixed_ball_takes_no_velocity_and_a_refused_reset_changes_nothing():
+    env = make()
+    env.reset(seed=1)
+    env.step(FORWARD)
+    twin = copy.deepcopy(env)
+    for options, message in (({"ball_velocity": (0.3, 0.0)}, "a fixed ball does not move"),
+                             ({"ball_speed": 0.3}, r"unknown reset options \['ball_speed'\]"),
+                             ({"robot_pose": (9.0, 0.0, 0.0)}, "inside the walls")):
+        with pytest.raises(ValueError, match=message):
+            env.reset(seed=2, options=options)
+    for _ in range(5):
+        assert np.array_equal(env.step(FORWARD)[0], twin.step(FORWARD)[0])
+
+
+@pytest.mark.parametrize("limit", [None, 1200])
+def test_the_time_limit_is_gymnasiums_registered_1000_or_the_one_asked_for(limit):
+    env = make(**({} if limit is None else {"max_episode_steps": limit}))
+    env.reset(seed=0)
+    steps, truncated, info = 0, False, {}
+    while not truncated:
+        _, _, terminated, truncated, info = env.step(STILL)  # a still robot never catches
+        steps += 1
+        assert not terminated
+    assert steps == (limit or 1000) and info["is_success"] is False
+
+
+def test_render_and_step_before_reset_say_so():
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before render\(\)"):
+        BallChaseEnv(render_mode="rgb_array").render()
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before step\(\)"):
+        BallChaseEnv().step(STILL)
+
+
+@pytest.mark.parametrize("copy_of", [copy.deepcopy, lambda e: pickle.loads(pickle.dumps(e))])
+def test_the_env_copies_mid_episode_and_steps_on_exactly_as_the_original(copy_of):
+    env = make(moving_ball=True, shaping=True)
+    env.reset(seed=3)
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(300)]
+    for action in actions[:40]:
+        env.step(action)
+    twin = copy_of(env)
+    for action in actions[40:]:
+        ours, theirs = env.step(action), twin.step(action)
+        assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
+        if ours[2] or ours[3]:
+            assert np.array_equal(env.reset()[0], twin.reset()[0])

@@ -1,5 +1,7 @@
 """The homework's CartPole: its API, rendering into frames, and flags that must be real bools."""
 
+import sys
+
 import numpy as np
 import pytest
 
@@ -56,3 +58,21 @@ def test_cartpole_is_the_homeworks_name_for_the_homework_robot():
     from sbrlib.envs.homework import HomeworkRobot
 
     assert CartPole is HomeworkRobot and sbrlib.CartPole is sbrlib.HomeworkRobot
+
+
+def test_bad_seeds_are_refused_in_the_courses_words():
+    for bad in (-1, "1", 1.5):
+        with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+            CartPole(seed=bad)
+        with pytest.raises(ValueError, match="seed must be an integer >= 0"):
+            CartPole().reset(seed=bad)
+
+
+def test_rendering_without_ipython_keeps_the_frames_and_the_last_step(monkeypatch):
+    monkeypatch.setitem(sys.modules, "IPython", None)  # import IPython now raises ImportError
+    sbr = CartPole(seed=1, rendering=True)
+    sbr.reset()
+    done = False
+    while not done:
+        _, done, reward = sbr.step(0.0)
+    assert reward == 0.0 and len(sbr.frames) > 1  # the last step returned, frames kept

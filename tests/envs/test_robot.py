@@ -1,6 +1,7 @@
 """The gymnasium face of the robot: registration, check_env, types, termination, seeding."""
 
-import dataclasses
+import copy
+import pickle
 
 import gymnasium
 import numpy as np
@@ -8,12 +9,12 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import sbrlib  # noqa: F401  (registers the env)
+from sbrlib.core.episode import run_env_episode
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.robot import DISCRETE_ENV_ID, ENV_ID, SelfBalancingRobotEnv
 from sbrlib.envs.robot_episode import run_episode
 from sbrlib.envs.sensing import Features
 from sbrlib.policies.pid import Pid
-from sbrlib.worlds.robot import PARAMS, Robot
 
 
 # Two advisories are by design: the homework's action range is [-70, 70], and an encoder counts
@@ -49,13 +50,14 @@ def test_falling_terminates_with_zero_reward():
     assert terminated and not truncated and reward == 0.0 and steps < 200
 
 
-def test_step_limit_truncates_the_unwrapped_env_too():
-    env = SelfBalancingRobotEnv()
-    env.robot = Robot(params=dataclasses.replace(PARAMS, episode_steps=3))
-    env.reset(seed=0)
-    results = [env.step(np.zeros(1)) for _ in range(3)]
-    assert [r[3] for r in results] == [False, False, True]
-    assert not any(r[2] for r in results)
+def test_the_unwrapped_env_has_no_step_limit_of_its_own():
+    # gymnasium's TimeLimit ends the episodes (as for its CartPole): made directly, the env
+    # runs past the homework robot's 800 steps while the expert keeps it up
+    env, expert = SelfBalancingRobotEnv(), Pid()
+    observation, _ = env.reset(seed=0)
+    for _ in range(900):
+        observation, _, terminated, truncated, info = env.step([expert(observation)])
+        assert not (terminated or truncated) and info["is_success"]
 
 
 def test_same_seed_same_episode_and_matches_the_shared_robot():
@@ -203,11 +205,11 @@ def test_discrete_env_is_seeded_like_the_robot():
 @pytest.mark.filterwarnings("ignore:.*not in the possible render_modes:UserWarning")
 @pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
 def test_a_bad_render_mode_is_refused_through_make(env_id):
-    with pytest.raises(ValueError, match="render_mode must be None or 'rgb_array'"):
+    with pytest.raises(ValueError, match=r"render_mode must be one of \(None, 'rgb_array'\)"):
         gymnasium.make(env_id, render_mode="video")
 
 
-def test_info_says_success_on_the_last_step_of_a_balanced_episode_only():
+def test_info_says_success_at_the_end_of_a_balanced_episode_only():
     from sbrlib.policies.pid import Pid
 
     env = gymnasium.make("sbrlib/SelfBalancingRobot-v0")
@@ -217,5 +219,54 @@ def test_info_says_success_on_the_last_step_of_a_balanced_episode_only():
         while not (terminated or truncated):
             observation, _, terminated, truncated, info = env.step(policy(observation))
             infos.append(info["is_success"])
-        assert infos[-1] is balances and not any(infos[:-1])
+        # True while the robot is up, so at the end exactly when it balanced
+        assert infos == [True] * (len(infos) - 1) + [balances]
         assert truncated is balances and terminated is not balances
+
+
+def test_a_reset_may_fix_the_tilt_and_refuses_anything_else_changing_nothing():
+    env = gymnasium.make(ENV_ID)
+    env.reset(seed=0, options={"tilt": 0.1})
+    assert env.unwrapped.robot.tilt == pytest.approx(0.1, abs=1e-12)
+    env.step(np.array([0.0], np.float32))
+    twin = copy.deepcopy(env)
+    for seed, options, message in ((-1, None, "seed must be an integer >= 0"),
+                                   ("1", None, "seed must be an integer >= 0"),
+                                   (None, {"tilted": 0.1}, r"unknown reset options \['tilted'\]"),
+                                   (None, {"tilt": 1.0}, r"options\['tilt'\] \(radians\) must be"),
+                                   (None, [("tilt", 0.1)], "options must be a dict or None")):
+        with pytest.raises(ValueError, match=message):
+            env.reset(seed=seed, options=options)
+    for _ in range(5):  # the episode goes on as in the untouched copy
+        ours, theirs = (e.step(np.array([5.0], np.float32)) for e in (env, twin))
+        assert np.array_equal(ours[0], theirs[0])
+
+
+@pytest.mark.parametrize("limit", [None, 1000, 30])
+def test_the_time_limit_is_gymnasiums_registered_800_or_the_one_asked_for(limit):
+    env = gymnasium.make(ENV_ID, **({} if limit is None else {"max_episode_steps": limit}))
+    expert = Pid()
+    episode = run_env_episode(expert, env, seed=0)
+    assert episode.steps == (limit or 800) and not episode.terminated and episode.success
+
+
+def test_render_before_reset_says_so():
+    with pytest.raises(RuntimeError, match=r"call reset\(\) before render\(\)"):
+        SelfBalancingRobotEnv(render_mode="rgb_array").render()
+
+
+@pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
+@pytest.mark.parametrize("copy_of", [copy.deepcopy, lambda e: pickle.loads(pickle.dumps(e))])
+def test_an_env_copies_mid_episode_and_steps_on_exactly_as_the_original(env_id, copy_of):
+    env = gymnasium.make(env_id, harder=True, observation="features")
+    env.reset(seed=5)
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(200)]
+    for action in actions[:10]:
+        env.step(action)
+    twin = copy_of(env)
+    for action in actions[10:]:
+        ours, theirs = env.step(action), twin.step(action)
+        assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
+        if ours[2] or ours[3]:
+            assert np.array_equal(env.reset()[0], twin.reset()[0])  # the generator came too
