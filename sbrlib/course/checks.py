@@ -96,6 +96,10 @@ def _checker(exercise: str):
 
 def _outcome(body, exercise: str, answer) -> CheckResult:
     """Run ``body(answer)`` and say what it found, whatever the student's code does."""
+    if not callable(answer):
+        return CheckResult(exercise, WRONG, (
+            f"{_SYMBOLS[WRONG]} {exercise}: the check takes your {exercise} itself (a function "
+            f"or class, not its result), got {answer!r} ({type(answer).__name__})."[:400]))
     try:
         passed = body(answer)
     except NotImplementedError:

@@ -58,6 +58,7 @@ from pathlib import Path
 import nbformat
 from nbclient.exceptions import CellTimeoutError
 
+from sbrlib.core.validation import require_count, require_number
 from sbrlib.course import checks
 from sbrlib.course.checks import PASSED, RESULTS, STRICT_VARIABLE, shown_result
 from sbrlib.course.execution import KernelDied, execute
@@ -385,9 +386,31 @@ def summary(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
     return header, table
 
 
+def checked_arguments(submissions, out, time_limit, jobs) -> tuple[Path, Path, float, int]:
+    """:func:`grade_class`'s arguments, checked (see there), in their plain types."""
+    submissions, out = Path(submissions), Path(out)
+    if not submissions.is_dir():
+        raise ValueError(f"submissions: {submissions} is not a folder of submissions")
+    if out.is_dir():
+        raise ValueError(f"out: {out} is a folder; name the CSV file to write")
+    if out.resolve().is_relative_to(submissions.resolve()):
+        raise ValueError(f"out: {out} lies in the submissions folder; write the grades elsewhere")
+    return (submissions, out,
+            require_number("time_limit (seconds)", time_limit, 0.0, include_low=False),
+            require_count("jobs", jobs))
+
+
 def grade_class(submissions: Path, out: Path, time_limit: float = TIME_LIMIT, jobs: int = 1,
                 course: Path = COURSE) -> list[Grade]:
-    """Grade every submission in ``submissions``; write ``out`` and its summary beside it."""
+    """Grade every submission in ``submissions``; write ``out`` and its summary beside it.
+
+    Raises:
+        ValueError: ``submissions`` is not a folder, ``out`` is a folder or lies in
+            ``submissions``, a time limit that is not a positive number of seconds, or jobs that
+            are not an integer >= 1 (before anything runs).
+        SystemExit: no sandbox here, or ``submissions`` holds the course itself.
+    """
+    submissions, out, time_limit, jobs = checked_arguments(submissions, out, time_limit, jobs)
     require_sandbox()
     needed = [Path(p).resolve() for p in (sys.prefix, sys.base_prefix, __file__)]
     if any(path.is_relative_to(submissions.resolve()) for path in needed):
@@ -442,8 +465,12 @@ def main(argv: list[str] | None = None) -> None:
         report = _execute_here(args.execute, args.time_limit)
         sys.stdout.write(json.dumps(report))
         return
-    if args.submissions is None or not args.submissions.is_dir():
-        raise SystemExit(f"{args.submissions} is not a folder of submissions")
+    if args.submissions is None:
+        parser.error("name the folder of submissions")
+    try:
+        checked_arguments(args.submissions, args.out, args.time_limit, args.jobs)
+    except ValueError as error:
+        parser.error(str(error))
     grades = grade_class(args.submissions, args.out, args.time_limit, args.jobs)
     header, table = summary(grades)
     print(f"graded {len(grades)} notebooks of {len({g.student for g in grades})} students: "

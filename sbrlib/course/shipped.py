@@ -41,6 +41,8 @@ import torch
 
 from sbrlib.core.episode import evaluate
 from sbrlib.course.registry import RECIPES, Recipe
+from sbrlib.envs.actions import MOTOR_COMMANDS
+from sbrlib.envs.sensing import Features
 from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy
 from sbrlib.policies.networks import Net, QNet
 from sbrlib.policies.tables import TablePolicy
@@ -53,23 +55,24 @@ def _robot_network(path: Path) -> NetworkPolicy:
     return NetworkPolicy(Net.from_checkpoint(path))
 
 
-def _greedy_q_network(path: Path) -> GreedyPolicy:
-    """The greedy policy of a Q-network's checkpoint."""
-    return GreedyPolicy(QNet.from_checkpoint(path))
+def _greedy_q_network(in_size: int, out_size: int):
+    """The greedy policy of a Q-network's checkpoint of these sizes."""
+    return lambda path: GreedyPolicy(QNet.from_checkpoint(path, in_size, out_size))
 
 
-#: How each shipped file becomes a policy on the env it is scored on.
+#: How each shipped file becomes a policy on the env it is scored on (a file whose network has
+#: other sizes than that env's is refused).
 LOADERS = {
     "imitation": _robot_network,
     "cloning": _robot_network,
     "improved": _robot_network,
     "ballchase-fixed": TablePolicy.load,
     "ballchase-moving": TablePolicy.load,
-    "ballchase-network": lambda path: GreedyPolicy(Net.from_checkpoint(path, in_size=4),
+    "ballchase-network": lambda path: GreedyPolicy(Net.from_checkpoint(path, 4, 27),
                                                    view=relative_view),
-    "cartpole-reinforce": lambda path: GreedyPolicy(Net.from_checkpoint(path)),
-    "cartpole-dqn": _greedy_q_network,
-    "robot-dqn": _greedy_q_network,
+    "cartpole-reinforce": lambda path: GreedyPolicy(Net.from_checkpoint(path, 4, 2)),
+    "cartpole-dqn": _greedy_q_network(4, 2),
+    "robot-dqn": _greedy_q_network(Features.size, len(MOTOR_COMMANDS)),
 }
 
 
@@ -77,9 +80,10 @@ def load_policy(name: str):
     """The shipped policy called ``name`` (see the module docstring).
 
     Raises:
-        ValueError: an unknown name (the message lists the known ones).
+        ValueError: an unknown name (the message lists the known ones), or a shipped file that
+            is damaged (retrain it with ``make models``).
     """
-    if name not in RECIPES:
+    if not isinstance(name, str) or name not in RECIPES:
         raise ValueError(f"unknown policy {name!r}; choose one of {sorted(RECIPES)}")
     return LOADERS[name](MODELS / RECIPES[name].file)
 

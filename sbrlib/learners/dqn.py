@@ -57,17 +57,16 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import gymnasium
 import numpy as np
 import torch
 import torch.nn.functional as F
-from gymnasium import spaces
 from tqdm.auto import tqdm
 
 from sbrlib.core.episode import run_episodes, success
 from sbrlib.core.progress import finish_early
-from sbrlib.core.validation import require_count, require_flag, require_number
+from sbrlib.core.validation import require_count, require_flag, require_instance, require_number
 from sbrlib.learners.log import TrainingLog as BaseLog
+from sbrlib.learners.spaces import checked_env
 from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.networks import QNet
 
@@ -121,6 +120,10 @@ class Config:
         if self.stop_total_reward is not None:
             require_number("stop_total_reward", self.stop_total_reward)
         require_flag("target_network", self.target_network)
+        if self.learning_starts >= self.total_timesteps:
+            raise ValueError(f"learning_starts ({self.learning_starts}) must be below "
+                             f"total_timesteps ({self.total_timesteps}): no gradient step would "
+                             "be taken")
         if self.buffer_size < self.batch_size:
             raise ValueError(f"buffer_size ({self.buffer_size}) must hold at least one batch "
                              f"({self.batch_size})")
@@ -235,35 +238,24 @@ class TrainingLog(BaseLog):
                 f"{self.best_step} of {self.timesteps}")
 
 
-def checked(env: gymnasium.Env) -> gymnasium.Env:
-    """``env``, checked for Discrete actions and a flat Box observation.
-
-    Raises:
-        ValueError: an env DQN cannot learn (its spaces are named).
-    """
-    name = env.spec.id if env.spec is not None else type(env).__name__
-    if not isinstance(env.action_space, spaces.Discrete):
-        raise ValueError(f"DQN needs Discrete actions; {name} has {env.action_space}")
-    if not (isinstance(env.observation_space, spaces.Box)
-            and len(env.observation_space.shape) == 1):
-        raise ValueError(f"DQN needs a flat Box observation; {name} has "
-                         f"{env.observation_space}")
-    return env
-
-
 def train(make_env, config: Config = Config(), *,
           progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
     """Train a Q-network with DQN on envs from ``make_env()`` as the module docstring says;
     returns (the greedy policy of the best network, log).
 
     The progress bar counts environment steps and shows the mean total reward of the last 20
-    training
-    episodes and epsilon; it ends finished when training stops early.
+    training episodes and epsilon; it ends finished when training stops early.
+
+    Raises:
+        TypeError: a config that is not a :class:`Config`.
+        ValueError: an env without Discrete actions or a flat Box observation.
     """
+    require_instance("config", config, Config)
+    progress = require_flag("progress", progress)
     start = time.perf_counter()
     rng = np.random.default_rng(config.seed)
-    env = checked(make_env())
-    validation_envs = [checked(make_env()) for _ in range(config.eval_episodes)]
+    env = checked_env(make_env(), "DQN")
+    validation_envs = [checked_env(make_env(), "DQN") for _ in range(config.eval_episodes)]
     validation_seeds = [config.validation_seed + k for k in range(config.eval_episodes)]
     n_actions = int(env.action_space.n)
     observation_size = env.observation_space.shape[0]

@@ -36,7 +36,7 @@ from tqdm.auto import tqdm
 
 from sbrlib.core.episode import reset_policy, success
 from sbrlib.core.progress import finish_early
-from sbrlib.core.validation import require_count, require_number
+from sbrlib.core.validation import require_count, require_flag, require_instance, require_number
 from sbrlib.envs.actions import MOTOR_COMMANDS, nearest_action
 from sbrlib.envs.sensing import Features
 from sbrlib.learners.log import TrainingLog as BaseLog
@@ -143,8 +143,17 @@ def fit(net: torch.nn.Module, data: LabelledStates, config: Config = Config(), *
     Stops after the first epoch whose mean loss is below ``config.loss_threshold`` (or after
     ``config.max_epochs``). ``seed`` orders the minibatches. With ``log_path`` the losses are
     also written as CSV (epoch, loss), the homework's log.
+
+    Raises:
+        TypeError: a config that is not a :class:`Config`, or data that are not
+            :class:`LabelledStates`.
+        ValueError: a seed that is not an integer >= 0, or no data.
     """
-    generator = torch.Generator().manual_seed(seed)
+    require_instance("config", config, Config)
+    require_instance("data", data, LabelledStates)
+    if len(data) == 0:
+        raise ValueError("no labelled states to fit")
+    generator = torch.Generator().manual_seed(require_count("seed", seed, least=0))
     x, y = torch.from_numpy(data.features), torch.from_numpy(data.labels)
     optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
     # The net outputs log-probabilities; log_softmax leaves them unchanged, so this is their NLL.
@@ -184,7 +193,16 @@ def train(make_env, config: Config = Config(), *, expert=None, net: torch.nn.Mod
     ``dagger_episodes`` learner-driven episodes from seed ``seed + 1000 k``, labels them with
     the expert, aggregates everything and refits the same network (minibatch order seeded the
     same way).
+
+    Raises:
+        TypeError: a config that is not a :class:`Config`.
+        ValueError: a network that does not take the 4 features to one score per command
+            (before any training).
     """
+    require_instance("config", config, Config)
+    progress = require_flag("progress", progress)
+    if net is not None:
+        NetworkPolicy(net)  # refuses a network of the wrong sizes, with its reason
     start = time.perf_counter()
     expert = Pid() if expert is None else expert
     env = make_env()

@@ -26,13 +26,13 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
-import gymnasium
 import numpy as np
 from tqdm.auto import tqdm
 
 from sbrlib.core.episode import success
-from sbrlib.core.validation import require_count, require_flag, require_number
+from sbrlib.core.validation import require_count, require_flag, require_instance, require_number
 from sbrlib.learners.log import TrainingLog as BaseLog
+from sbrlib.learners.spaces import checked_env
 from sbrlib.policies.discretisers import BearingDistance
 from sbrlib.policies.tables import TablePolicy
 
@@ -121,13 +121,13 @@ def train(make_env, config: Config = Config(), *,
     bar shows epsilon and the share of the last 100 episodes that succeeded.
 
     Raises:
+        TypeError: a config that is not a :class:`Config`.
         ValueError: an env without Discrete actions.
     """
+    require_instance("config", config, Config)
     progress = require_flag("progress", progress)
     start = time.perf_counter()
-    env = make_env()
-    if not isinstance(env.action_space, gymnasium.spaces.Discrete):
-        raise ValueError(f"tabular Q-learning needs Discrete actions, got {env.action_space}")
+    env = checked_env(make_env(), "tabular Q-learning", flat_observation=False)
     discretiser = config.discretiser
     q = np.zeros((discretiser.n_states, int(env.action_space.n)))
     epsilons = epsilon_schedule(config)

@@ -38,8 +38,15 @@ from tqdm.auto import tqdm
 from sbrlib.core.episode import Episode, run_episodes
 from sbrlib.core.progress import finish_early
 from sbrlib.core.returns import discounted_returns
-from sbrlib.core.validation import require_count, require_flag, require_number
+from sbrlib.core.validation import (
+    require_count,
+    require_finite,
+    require_flag,
+    require_instance,
+    require_number,
+)
 from sbrlib.learners.log import TrainingLog as BaseLog
+from sbrlib.learners.spaces import check_network, checked_env
 from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.networks import Net
 
@@ -124,25 +131,48 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
         The loss minimised, -mean_t A_t log pi(a_t | s_t).
 
     Raises:
-        ValueError: no steps, gamma outside [0, 1), mismatched lengths, an action index outside
-            the network's range, an unknown or too short baseline (nothing is changed).
+        TypeError: a network that is not a :class:`~sbrlib.policies.networks.Net`, an optimizer
+            that is not a torch optimizer, or an episode that is not an
+            :class:`~sbrlib.core.episode.Episode`.
+        ValueError: no steps, gamma outside [0, 1), a flag that is not True or False, a
+            temperature or max_grad_norm that is not a positive number, mismatched lengths,
+            observations of another size than the network's input, an action index outside the
+            network's range, NaN or infinite observations or rewards, an unknown or too short
+            baseline (nothing is changed).
     """
+    require_instance("net", net, Net)
+    require_instance("optimizer", optimizer, torch.optim.Optimizer)
     episodes = [episodes] if isinstance(episodes, Episode) else list(episodes)
     gamma = require_number("gamma", gamma, 0.0, 1.0, include_high=False)
-    if not episodes or any(len(e) == 0 for e in episodes):
-        raise ValueError("an episode is empty: reinforce_step needs at least one recorded step")
+    normalise = require_flag("normalise", normalise)
+    temperature = require_number("temperature", temperature, 0.0, include_low=False)
+    if max_grad_norm is not None:
+        require_number("max_grad_norm", max_grad_norm, 0.0, include_low=False)
+    if not episodes:
+        raise ValueError("no episodes (the batch is empty): reinforce_step needs at least one "
+                         "recorded step")
     for e in episodes:
+        require_instance("an episode", e, Episode)
+        if len(e) == 0:
+            raise ValueError("an episode is empty: reinforce_step needs at least one recorded "
+                             "step")
         if not len(e.observations) == len(e.actions) + 1 == len(e.rewards) + 1:
             raise ValueError(f"an episode of T steps needs T+1 observations, T actions and T "
                              f"rewards, got {len(e.observations)}, {len(e.actions)}, "
                              f"{len(e.rewards)}")
-        if np.any(np.asarray(e.actions) < 0) or np.any(np.asarray(e.actions) >= net.out_size):
-            raise ValueError(f"action indices must lie in [0, {net.out_size - 1}]")
+        require_finite("an episode's observations", e.observations, (None, net.in_size))
+        require_finite("an episode's rewards", e.rewards)
+        actions = require_finite("an episode's actions", e.actions)
+        if np.any(actions != np.round(actions)) or np.any(actions < 0) \
+                or np.any(actions >= net.out_size):
+            raise ValueError(f"action indices must be integers in [0, {net.out_size - 1}]")
     returns = [discounted_returns(e.rewards, gamma) for e in episodes]
     advantages = np.concatenate(returns) - _baseline_per_step(baseline, episodes, returns, gamma)
     spread = advantages.std()
     if normalise and spread > 0:
         advantages = advantages / spread
+    if not np.isfinite(advantages).all():
+        raise ValueError("the advantages overflow: the returns or the baseline are too large")
     inputs = torch.from_numpy(np.concatenate([e.observations[:-1] for e in episodes])
                               .astype(np.float32))
     actions = torch.from_numpy(np.concatenate([e.actions for e in episodes]).astype(np.int64))
@@ -242,12 +272,23 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None,
     ``max_episodes`` (rounded up to whole batches). ``success_streak=None`` never stops early: a
     fixed budget of ``max_episodes``, and ``solved`` stays False. The progress bar shows the mean
     length of the last 100 episodes and the current streak.
+
+    Raises:
+        TypeError: a config that is not a :class:`Config`, or a network that is not a
+            :class:`~sbrlib.policies.networks.Net`.
+        ValueError: an env without Discrete actions or a flat Box observation, or a network
+            whose sizes are not the env's (before any training).
     """
     start = time.perf_counter()
-    envs = [make_env() for _ in range(config.batch_episodes)]
+    require_instance("config", config, Config)
+    progress = require_flag("progress", progress)
+    if net is not None:
+        require_instance("net", net, Net)
+    envs = [checked_env(make_env(), "REINFORCE") for _ in range(config.batch_episodes)]
     if net is None:
         net = Net(envs[0].observation_space.shape[0], int(envs[0].action_space.n),
                   config.hidden_size, config.hidden_layers, seed=config.init_seed)
+    check_network(net, envs[0])
     policy = GreedyPolicy(net)
     generator = torch.Generator().manual_seed(config.seed)
     act = greedy_actions(net) if config.greedy else sampled_actions(net, config.temperature,

@@ -23,11 +23,12 @@ with its Q table and rebuilds it with :func:`from_spec`.
 from __future__ import annotations
 
 import math
+import numbers
 from bisect import bisect_right
 
 import numpy as np
 
-from sbrlib.core.validation import require_count, require_flag, require_number
+from sbrlib.core.validation import require_count, require_finite, require_flag, require_number
 from sbrlib.worlds.omni import PARAMS, relative_view
 
 _BALLCHASE_SIZE = 7  # the absolute observation of sbrlib/BallChase-v0
@@ -36,9 +37,11 @@ _BALLCHASE_SIZE = 7  # the absolute observation of sbrlib/BallChase-v0
 def _unpack(observation) -> list[float]:
     """The 7 numbers of BallChase-v0's absolute observation as Python floats."""
     values = observation.tolist() if isinstance(observation, np.ndarray) else list(observation)
-    if len(values) != _BALLCHASE_SIZE:
-        raise ValueError(f"expected the 7 numbers of BallChase-v0's absolute observation (robot "
-                         f"x, y, heading, ball x, y, vx, vy), got {len(values)}")
+    if len(values) != _BALLCHASE_SIZE or not all(
+            isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+            for v in values):
+        raise ValueError(f"expected the 7 finite numbers of BallChase-v0's absolute observation "
+                         f"(robot x, y, heading, ball x, y, vx, vy), got {observation!r}")
     return values
 
 
@@ -179,9 +182,7 @@ class Grid:
         self.n_states = int(np.prod(self.bins))
 
     def __call__(self, observation) -> int:
-        x = np.asarray(observation, dtype=float)
-        if x.shape != self.low.shape:
-            raise ValueError(f"expected an observation of shape {self.low.shape}, got {x.shape}")
+        x = require_finite("the observation", observation, self.low.shape)
         cells = ((x - self.low) / (self.high - self.low) * self.bins).astype(int)
         return int(np.ravel_multi_index(np.clip(cells, 0, np.array(self.bins) - 1), self.bins))
 
@@ -203,9 +204,18 @@ DISCRETISERS = {cls.__name__: cls for cls in (ReportFourStates, ReportFortyFive,
 
 
 def from_spec(spec: dict):
-    """The discretiser a ``spec()`` describes."""
+    """The discretiser a ``spec()`` describes.
+
+    Raises:
+        ValueError: an unknown kind, or settings that kind refuses or does not take.
+    """
+    if not isinstance(spec, dict):
+        raise ValueError(f"a discretiser spec is a dict, got {spec!r}")
     settings = dict(spec)
     kind = settings.pop("kind", None)
-    if kind not in DISCRETISERS:
+    if not isinstance(kind, str) or kind not in DISCRETISERS:
         raise ValueError(f"unknown discretiser {kind!r}; known: {sorted(DISCRETISERS)}")
-    return DISCRETISERS[kind](**settings)
+    try:
+        return DISCRETISERS[kind](**settings)
+    except TypeError as error:  # a setting it does not take
+        raise ValueError(f"a {kind} discretiser cannot be made from {settings}: {error}") from None

@@ -19,7 +19,7 @@ import numpy as np
 import torch
 from torch.nn import functional
 
-from sbrlib.core.validation import require_flag
+from sbrlib.core.validation import require_finite, require_flag
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.sensing import BatchFeatures, Features
 
@@ -144,7 +144,8 @@ class GreedyPolicy:
     default observation.
 
     Raises:
-        ValueError: (when called) a viewed observation that is not ``net.in_size`` numbers.
+        ValueError: (when called) a viewed observation that is not ``net.in_size`` finite
+            numbers (a NaN has no greatest score).
     """
 
     def __init__(self, net: torch.nn.Module, view=None):
@@ -154,7 +155,7 @@ class GreedyPolicy:
 
     def __call__(self, observation) -> int:
         seen = observation if self.view is None else self.view(observation)
-        inputs = torch.as_tensor(np.asarray(seen, dtype=np.float32))
+        inputs = _inputs(seen)
         if inputs.shape != (self.in_size,):
             raise ValueError(f"this policy reads observations of {self.in_size} numbers, got "
                              f"shape {tuple(inputs.shape)}")
@@ -165,7 +166,7 @@ class GreedyPolicy:
         for all k; the same choices as k calls. ``episodes`` (which episodes they come from, as
         :func:`sbrlib.core.episode.run_episodes` passes them) is not needed: no memory."""
         seen = observations if self.view is None else [self.view(o) for o in observations]
-        inputs = torch.as_tensor(np.asarray(seen, dtype=np.float32))
+        inputs = _inputs(seen)
         if inputs.ndim != 2 or inputs.shape[1] != self.in_size:
             raise ValueError(f"this policy reads observations of {self.in_size} numbers, got a "
                              f"batch of shape {tuple(inputs.shape)}")
@@ -174,3 +175,16 @@ class GreedyPolicy:
     def save(self, path) -> None:
         """Write the network's checkpoint to ``path`` (``net.save``)."""
         self.net.save(path)
+
+
+def _inputs(observations) -> torch.Tensor:
+    """Observations as a float32 tensor of finite numbers, for a network to score.
+
+    Raises:
+        ValueError: something that is not real numbers, a NaN or infinite one, or one too large
+            for float32.
+    """
+    inputs = torch.from_numpy(require_finite("the observation", observations).astype(np.float32))
+    if not bool(torch.isfinite(inputs).all()):
+        raise ValueError("the observation is too large for the network's float32 inputs")
+    return inputs

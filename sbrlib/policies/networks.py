@@ -16,9 +16,7 @@ training come from a ``torch.Generator`` of their own.
 
 from __future__ import annotations
 
-import pickle
 import re
-import zipfile
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -216,8 +214,7 @@ def read_checkpoint(path) -> dict[str, torch.Tensor]:
         raise FileNotFoundError(f"no checkpoint at {path}")
     try:
         state = torch.load(path, map_location="cpu", weights_only=True)
-    except (EOFError, RuntimeError, OSError, pickle.UnpicklingError, zipfile.BadZipFile,
-            ValueError) as error:
+    except Exception as error:  # torch's unpickler of damaged bytes fails in many ways
         raise ValueError(f"{path}: cannot read this checkpoint, the file is empty, truncated or "
                          f"not a torch checkpoint ({type(error).__name__}: {error}); retrain it "
                          "(see the README's `make models`)") from None

@@ -364,3 +364,10 @@ def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
     for junk in ({"metadata": {"sbrlib": "x"}}, {"metadata": "x"}, {"output_type": "stream"},
                  {"metadata": {"sbrlib": {"exercise": ["x"], "result": {}}}}):
         assert checks.shown_result(junk) is None
+
+
+def test_a_check_given_something_else_than_the_function_says_so(as_a_student, capsys):
+    checks.check_run_rewards([0.0, -1.0])  # what the function returns, not the function
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards: the check takes your run_rewards itself (a function "
+                            "or class, not its result), got [0.0, -1.0] (list)")

@@ -19,6 +19,7 @@ from nbformat.v4 import new_code_cell, new_notebook
 from sbrlib.course.grading import (
     COURSE,
     Chapter,
+    checked_arguments,
     find_submissions,
     grade_class,
     require_sandbox,
@@ -222,3 +223,19 @@ def test_files_named_by_student_and_folders_per_student(tmp_path):
 def test_a_folder_that_holds_the_course_itself_is_refused(tmp_path):
     with pytest.raises(SystemExit, match="a folder of their own"):
         grade_class(ROOT, tmp_path / "grades.csv")
+
+
+def test_bad_arguments_are_refused_before_anything_runs(tmp_path):
+    (tmp_path / "class").mkdir()
+    good = (tmp_path / "class", tmp_path / "grades.csv", 600, 2)
+    assert checked_arguments(*good) == (tmp_path / "class", tmp_path / "grades.csv", 600.0, 2)
+    for position, bad, message in ((0, tmp_path / "none", "is not a folder of submissions"),
+                                   (1, tmp_path, "is a folder; name the CSV file"),
+                                   (1, tmp_path / "class" / "g.csv", "lies in the submissions"),
+                                   (2, 0, r"time_limit \(seconds\) must be a finite number > 0"),
+                                   (2, "600", "must be a real number"),
+                                   (3, 0, "jobs must be an integer >= 1")):
+        arguments = list(good)
+        arguments[position] = bad
+        with pytest.raises(ValueError, match=message):
+            checked_arguments(*arguments)

@@ -26,6 +26,20 @@ def test_every_recipe_has_its_file_a_loader_and_a_promise_it_can_keep():
 def test_unknown_policy_name():
     with pytest.raises(ValueError, match="unknown policy 'expert'; choose one of"):
         load_policy("expert")
+    with pytest.raises(ValueError, match=r"unknown policy \['imitation'\]"):
+        load_policy(["imitation"])
+
+
+def test_a_damaged_shipped_file_is_refused_and_named(tmp_path, monkeypatch):
+    import sbrlib.course.shipped as shipped
+
+    for name in ("robot-dqn", "ballchase-fixed"):
+        source = shipped.MODELS / RECIPES[name].file
+        (tmp_path / source.name).write_bytes(source.read_bytes()[: source.stat().st_size // 3])
+    monkeypatch.setattr(shipped, "MODELS", tmp_path)
+    for name in ("robot-dqn", "ballchase-fixed"):
+        with pytest.raises(ValueError, match=f"{RECIPES[name].file}: cannot read this"):
+            load_policy(name)
 
 @pytest.mark.parametrize("name", sorted(RECIPES))
 def test_each_shipped_policy_succeeds_on_the_first_three_seeds_it_is_scored_on(name):

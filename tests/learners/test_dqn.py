@@ -13,7 +13,6 @@ from sbrlib.learners.dqn import (
     Batch,
     Config,
     ReplayBuffer,
-    checked,
     dqn_loss,
     linear_schedule,
     td_target,
@@ -109,12 +108,15 @@ def test_bad_hyperparameters_are_refused(kwargs, message):
 
 
 def test_envs_dqn_cannot_learn_are_refused():
-    with pytest.raises(ValueError, match="Discrete actions; sbrlib/SelfBalancingRobot-v0 has"):
-        checked(gymnasium.make("sbrlib/SelfBalancingRobot-v0"))
-    with pytest.raises(ValueError, match="Discrete actions"):
+    with pytest.raises(ValueError, match="DQN needs Discrete actions"):
         train(lambda: gymnasium.make("Pendulum-v1"), progress=False)
-    features = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", observation="features")
-    assert checked(features) is features
+
+
+def test_a_run_that_would_take_no_gradient_step_is_refused():
+    with pytest.raises(ValueError, match=r"learning_starts \(5000\) must be below total_timesteps"):
+        Config(learning_starts=5000, total_timesteps=5000)
+    with pytest.raises(TypeError, match="config must be a sbrlib.learners.dqn.Config"):
+        train(lambda: gymnasium.make("CartPole-v1"), {"lr": 0.1}, progress=False)
 
 
 class _Chain(gymnasium.Env):

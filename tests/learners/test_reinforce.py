@@ -318,3 +318,28 @@ def test_the_cartpole_recipes_train_with_train():
                      progress=False)
     assert short.episodes == 20 and short.total_rewards == [float(n) for n in short.lengths]
     assert short.successes == [n == 500 for n in short.lengths]
+
+
+@pytest.mark.parametrize("setting, message", [
+    ({"max_grad_norm": 0.0}, "max_grad_norm must be a finite number > 0"),
+    ({"max_grad_norm": -1.0}, "max_grad_norm must be a finite number > 0"),  # would flip the step
+    ({"normalise": "yes"}, "normalise must be True or False"),
+    ({"temperature": 0.0}, "temperature must be a finite number > 0"),
+])
+def test_a_step_with_bad_settings_is_refused_and_changes_nothing(setting, message):
+    net = make_net()
+    before = [p.detach().clone() for p in net.parameters()]
+    episode = episode_of(STATES[:2], np.array([0, 1]), np.array([1.0, 0.0]), fell=True)
+    with pytest.raises(ValueError, match=message):
+        reinforce_step(net, torch.optim.SGD(net.parameters(), lr=0.01), episode, 0.9, **setting)
+    for old, new in zip(before, net.parameters(), strict=True):
+        torch.testing.assert_close(old, new.detach())
+
+
+def test_train_refuses_a_network_of_other_sizes_and_a_config_of_another_kind():
+    make = lambda: gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0")  # noqa: E731
+    config = Config(max_episodes=16, success_streak=None)
+    with pytest.raises(ValueError, match="maps 3 inputs to 2 outputs; this env needs 3 inputs"):
+        train(make, config, net=Net(3, 2, 8, 1), progress=False)
+    with pytest.raises(TypeError, match="config must be a sbrlib.learners.reinforce.Config"):
+        train(make, {"lr": 0.01}, progress=False)

@@ -118,5 +118,5 @@ def test_bad_discretiser_settings_and_observations():
         BearingDistance(bearings=0)
     with pytest.raises(ValueError, match="increasing"):
         BearingDistance(distance_edges=(1.0, 0.5))
-    with pytest.raises(ValueError, match="7 numbers"):
+    with pytest.raises(ValueError, match="7 finite numbers"):
         ReportFourStates()([0.0, 0.0, 0.0])
