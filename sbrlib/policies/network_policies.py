@@ -184,7 +184,9 @@ def _inputs(observations) -> torch.Tensor:
         ValueError: something that is not real numbers, a NaN or infinite one, or one too large
             for float32.
     """
-    inputs = torch.from_numpy(require_finite("the observation", observations).astype(np.float32))
+    with np.errstate(over="ignore"):  # (an overflow is refused below)
+        inputs = torch.from_numpy(require_finite("the observation", observations)
+                                  .astype(np.float32))
     if not bool(torch.isfinite(inputs).all()):
         raise ValueError("the observation is too large for the network's float32 inputs")
     return inputs
