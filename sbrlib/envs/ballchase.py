@@ -54,6 +54,15 @@ until the catch).
 (:mod:`sbrlib.drawing.gif`). ``render()`` or ``step()`` before the first ``reset()`` raises
 ``RuntimeError``.
 
+For a learner from outside the course: the sparse +10 / -0.01 reward is learnable as it is (even
+a random policy catches most balls within the 1000 steps, so catches are not rare). What helps is
+to see the ball from the robot, ``observation="relative"`` or the wrapper
+:class:`RelativeObservation`: the action that drives towards the ball then depends on two numbers
+instead of five. ``hyperparams/ppo.yml`` and ``hyperparams/dqn.yml`` hold RL Zoo's settings for
+the moving ball (``python -m rl_zoo3.train --algo dqn --env sbrlib/BallChase-v0 --gym-packages
+sbrlib --conf-file hyperparams/dqn.yml``); ``benchmarks/rl_zoo.py`` trains and scores each, with
+the other observations beside it.
+
 Bad input: an action, a reset seed or option, or a constructor argument outside what is said
 here raises ``ValueError`` (``TypeError`` for params of the wrong type) and changes nothing, so
 the episode goes on as if the call had not been made. The env pickles and deep-copies,
@@ -193,6 +202,31 @@ class BallChaseEnv(gymnasium.Env):
         if not self.arena.started:
             raise RuntimeError("call reset() before render()")
         return draw_frame(self.arena)
+
+
+class RelativeObservation(gymnasium.ObservationWrapper):
+    """A ball chase of the ``"absolute"`` observation seen from the robot: the observation
+    ``observation="relative"`` gives, number for number, computed by a wrapper.
+
+    For tools that name wrappers but pass no keyword arguments everywhere: RL Zoo 2.9.2 builds
+    its evaluation env without the ``env_kwargs`` of its hyperparameter file, so
+    ``hyperparams/*.yml`` name this wrapper instead of ``observation: relative``.
+
+    Raises:
+        ValueError: an env whose observation is not the ball chase's absolute one.
+    """
+
+    def __init__(self, env: gymnasium.Env):
+        super().__init__(env)
+        if getattr(env.unwrapped, "observation", None) != "absolute":
+            raise ValueError("RelativeObservation wraps a ball chase of the 'absolute' "
+                             f"observation, got {env}")
+        self.observation_space = BallChaseEnv(observation="relative").observation_space
+
+    def observation(self, observation) -> np.ndarray:
+        # from the arena's own float64 state, as the env computes it, not from the rounded
+        # float32 observation
+        return np.array(relative_view(self.env.unwrapped.arena.state()), dtype=np.float32)
 
 
 #: The student report's printed test figures (50 greedy episodes each) under the keys of

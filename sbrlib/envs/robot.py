@@ -45,7 +45,12 @@ env; one that expects actions in [-1, 1] takes the other wrapped in
 away (``gymnasium.wrappers.FrameStackObservation(env, 4)``), but the features are the better
 input: a learner that normalises the drifting encoder reading hides its small step-to-step
 differences, which are the wheel's speed.
-``benchmarks/dqn_robot.py`` and ``benchmarks/sb3_ppo_robot.py`` measure two such learners.
+``benchmarks/dqn_robot.py`` and ``benchmarks/sb3_ppo_robot.py`` measure two such learners. The
+wrapper :class:`FeaturesObservation` gives the features to a tool that names wrappers but passes
+no keyword arguments. RL Zoo's settings for both envs, with the wrappers named, are in
+``hyperparams/ppo.yml`` and ``hyperparams/dqn.yml`` (``python -m rl_zoo3.train --algo ppo --env
+sbrlib/SelfBalancingRobot-v0 --gym-packages sbrlib --conf-file hyperparams/ppo.yml``);
+``benchmarks/rl_zoo.py`` trains and scores each.
 
     env = gymnasium.make("sbrlib/SelfBalancingRobotDiscrete-v0", harder=True,
                          observation="features")
@@ -164,6 +169,36 @@ class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
         """One 20 ms control step with the command of index ``action``."""
         return super().step(
             _COMMANDS[require_index("the action", action, len(_COMMANDS), "MOTOR_COMMANDS")])
+
+
+class FeaturesObservation(gymnasium.ObservationWrapper):
+    """A robot env of the ``"sensors"`` observation, seen through the features: the
+    observation ``observation="features"`` gives, number for number, computed by a wrapper.
+
+    For tools that name wrappers but pass no keyword arguments everywhere: RL Zoo 2.9.2 builds
+    its evaluation env without the ``env_kwargs`` of its hyperparameter file, so
+    ``hyperparams/*.yml`` name this wrapper instead of ``observation: features``.
+
+    Raises:
+        ValueError: an env whose observation is not the robot's 3 sensor readings.
+    """
+
+    def __init__(self, env: gymnasium.Env):
+        super().__init__(env)
+        if getattr(env.unwrapped, "observation", None) != "sensors":
+            raise ValueError("FeaturesObservation wraps a robot env of the 'sensors' "
+                             f"observation, got {env}")
+        self.features = Features()
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(Features.size,),
+                                            dtype=np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        observation, info = self.env.reset(seed=seed, options=options)
+        self.features.reset()  # (after the env's reset: one it refuses changes nothing)
+        return self.features(observation), info
+
+    def observation(self, observation) -> np.ndarray:
+        return self.features(observation)
 
 
 def register() -> None:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from sbrlib.envs.ballchase import ENV_ID, BallChaseEnv, relative_view
+from sbrlib.envs.ballchase import ENV_ID, BallChaseEnv, RelativeObservation, relative_view
 from sbrlib.worlds.omni import ACTIONS
 
 FORWARD, BACK, STILL, SPIN = 11, 15, 13, 26
@@ -263,3 +263,18 @@ def test_the_env_copies_mid_episode_and_steps_on_exactly_as_the_original(copy_of
         assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
         if ours[2] or ours[3]:
             assert np.array_equal(env.reset()[0], twin.reset()[0])
+
+
+def test_the_relative_wrapper_sees_what_the_relative_observation_sees():
+    direct = make(moving_ball=True, observation="relative")
+    wrapped = RelativeObservation(make(moving_ball=True))
+    assert wrapped.observation_space == direct.observation_space
+    for seed in range(3):
+        assert np.array_equal(direct.reset(seed=seed)[0], wrapped.reset(seed=seed)[0])
+        for step in range(200):
+            ours, theirs = direct.step(step % 27), wrapped.step(step % 27)
+            assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
+            if ours[2] or ours[3]:
+                break
+    with pytest.raises(ValueError, match="wraps a ball chase of the 'absolute' observation"):
+        RelativeObservation(direct)

@@ -11,7 +11,7 @@ from gymnasium.utils.env_checker import check_env
 import sbrlib  # noqa: F401  (registers the env)
 from sbrlib.core.episode import run_env_episode
 from sbrlib.envs.actions import MOTOR_COMMANDS
-from sbrlib.envs.robot import DISCRETE_ENV_ID, ENV_ID, SelfBalancingRobotEnv
+from sbrlib.envs.robot import DISCRETE_ENV_ID, ENV_ID, FeaturesObservation, SelfBalancingRobotEnv
 from sbrlib.envs.robot_episode import run_episode
 from sbrlib.envs.sensing import Features
 from sbrlib.policies.pid import Pid
@@ -270,3 +270,18 @@ def test_an_env_copies_mid_episode_and_steps_on_exactly_as_the_original(env_id, 
         assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
         if ours[2] or ours[3]:
             assert np.array_equal(env.reset()[0], twin.reset()[0])  # the generator came too
+
+
+def test_the_features_wrapper_sees_what_the_features_observation_sees():
+    direct = gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
+    wrapped = FeaturesObservation(gymnasium.make(DISCRETE_ENV_ID, harder=True))
+    assert wrapped.observation_space == direct.observation_space
+    for seed in range(3):
+        assert np.array_equal(direct.reset(seed=seed)[0], wrapped.reset(seed=seed)[0])
+        for step in range(200):
+            ours, theirs = direct.step(step % 23), wrapped.step(step % 23)
+            assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
+            if ours[2] or ours[3]:
+                break
+    with pytest.raises(ValueError, match="wraps a robot env of the 'sensors' observation"):
+        FeaturesObservation(direct)
