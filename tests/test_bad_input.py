@@ -43,6 +43,7 @@ REFUSED = (ValueError, TypeError)
 # --- what a careless caller passes -----------------------------------------------------------
 scalars = st.one_of(
     st.none(), st.booleans(), st.integers(), st.integers(-3, 30),
+    st.integers(2**1024, 2**1100).map(lambda n: n * (-1) ** (n % 2)),  # beyond any float
     st.floats(allow_nan=True, allow_infinity=True), st.floats(-100, 100),
     st.text(max_size=4), st.sampled_from(["0.01", "yes", "no", "features", "rgb_array"]),
     st.binary(max_size=4), st.complex_numbers(max_magnitude=10))
@@ -111,31 +112,50 @@ def test_an_env_refuses_a_bad_reset_and_its_episode_goes_on(name, seed, options)
     try:
         observation, _ = env.reset(seed=seed, options=options)
     except REFUSED:
-        _same_steps(env, twin, valid)  # the episode it was in goes on unchanged
+        _same_steps(env, twin, valid)  # the episode it was in goes on unchanged ...
+        assert np.array_equal(env.reset()[0], twin.reset()[0])  # ... and its generator too
         return
     assert env.observation_space.contains(observation) or name == "robot"  # (features unbounded)
     twin.reset(seed=seed, options=options)
     _same_steps(env, twin, valid)
 
 
+_GOOD = {"harder": (True, False), "observation": ("sensors", "features", "absolute",
+                                                  "relative", "position"),
+         "render_mode": (None, "rgb_array"), "moving_ball": (True, False),
+         "shaping": (True, False)}
+
+
+def _taken(kwargs, observations) -> bool:
+    """True if every argument is one an env must take."""
+    return all(any(type(value) is type(good) and value == good for good in _GOOD[name])
+               and (name != "observation" or value in observations)
+               for name, value in kwargs.items())
+
+
 @given(kwargs=st.dictionaries(st.sampled_from(["harder", "observation", "render_mode"]),
-                              anything, max_size=3))
-def test_robot_envs_refuse_bad_arguments(kwargs):
+                              st.one_of(anything, st.sampled_from(["sensors", "features"])),
+                              max_size=3))
+def test_robot_envs_refuse_bad_arguments_and_take_good_ones(kwargs):
     for kind in (SelfBalancingRobotEnv, SelfBalancingRobotDiscreteEnv):
         try:
             env = kind(**kwargs)
         except REFUSED:
+            assert not _taken(kwargs, ("sensors", "features"))
             continue
         env.reset(seed=0)
         assert env.render() is None or env.render().shape == (200, 400, 3)
 
 
 @given(kwargs=st.dictionaries(st.sampled_from(["moving_ball", "shaping", "observation",
-                                               "render_mode", "params"]), anything, max_size=3))
-def test_the_ball_chase_refuses_bad_arguments(kwargs):
+                                               "render_mode", "params"]),
+                              st.one_of(anything, st.sampled_from(["absolute", "relative"])),
+                              max_size=3))
+def test_the_ball_chase_refuses_bad_arguments_and_takes_good_ones(kwargs):
     try:
         env = BallChaseEnv(**kwargs)
     except REFUSED:
+        assert "params" in kwargs or not _taken(kwargs, ("absolute", "relative", "position"))
         return
     observation, _ = env.reset(seed=0)
     assert env.observation_space.contains(observation)
@@ -158,8 +178,13 @@ def test_the_homework_robot_refuses_bad_input_and_changes_nothing(action, seed):
         twin.step(action)
     for _ in range(3):
         assert np.array_equal(robot.step(1.5)[0], twin.step(1.5)[0])
+    robot.rendering = action if not isinstance(action, bool | np.bool_) else "yes"
     with pytest.raises(REFUSED):
-        robot.rendering = action if not isinstance(action, bool | np.bool_) else "yes"
+        robot.step(1.5)  # a bad flag is refused before the step is taken
+    robot.rendering = False
+    assert np.array_equal(robot.step(1.5)[0], twin.step(1.5)[0])
+    robot.rendering = action if not isinstance(action, bool | np.bool_) else "yes"
+    with pytest.raises(REFUSED):
         robot.reset()
 
 
@@ -297,8 +322,8 @@ def test_every_learners_config_refuses_bad_settings(config_class, data):
         config = config_class(**settings)
     except REFUSED:
         return
-    for name, value in settings.items():  # what it took is what it keeps
-        assert getattr(config, name) == value or (isinstance(value, float) and math.isnan(value))
+    for name, value in settings.items():  # what it took is what it keeps (never a NaN)
+        assert getattr(config, name) == value
 
 
 _EPISODE = sbrlib.Episode(observations=np.zeros((4, 4), np.float32) + [[0.1], [0.2], [0.3], [0.4]],

@@ -36,7 +36,10 @@ def require_number(name: str, value, low: float = -math.inf, high: float = math.
     bounds = _range(low, high, include_low, include_high)
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be a real number{bounds}, got {_given(value)}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond any float
+        number = math.inf if value > 0 else -math.inf
     inside = (math.isfinite(number)
               and (number >= low if include_low else number > low)
               and (number <= high if include_high else number < high))

@@ -60,8 +60,9 @@ to see the ball from the robot, ``observation="relative"`` or the wrapper
 :class:`RelativeObservation`: the action that drives towards the ball then depends on two numbers
 instead of five. ``hyperparams/ppo.yml`` and ``hyperparams/dqn.yml`` hold RL Zoo's settings for
 the moving ball (``python -m rl_zoo3.train --algo dqn --env sbrlib/BallChase-v0 --gym-packages
-sbrlib --conf-file hyperparams/dqn.yml``); ``benchmarks/rl_zoo.py`` trains and scores each, with
-the other observations beside it.
+sbrlib --conf-file hyperparams/dqn.yml --eval-env-kwargs moving_ball:True``: rl_zoo3 2.9.2 gives
+its evaluation env none of the file's ``env_kwargs``, so without the last option it evaluates on a
+fixed ball); ``benchmarks/rl_zoo.py`` trains and scores each.
 
 Bad input: an action, a reset seed or option, or a constructor argument outside what is said
 here raises ``ValueError`` (``TypeError`` for params of the wrong type) and changes nothing, so
@@ -101,7 +102,8 @@ class BallChaseEnv(gymnasium.Env):
         observation: "absolute" (7 numbers), "relative" (4, in the robot's frame) or
             "position" (2, the robot's x, y).
         render_mode: None or "rgb_array".
-        params: the simulation's numbers (default :data:`sbrlib.worlds.omni.PARAMS`).
+        params: the simulation's numbers (default :data:`sbrlib.worlds.omni.PARAMS`; its
+            ``episode_steps`` is not the env's: gymnasium's time limit ends the episodes).
 
     Raises:
         ValueError: a flag that is not a real bool, an unknown observation or render mode.
@@ -147,7 +149,7 @@ class BallChaseEnv(gymnasium.Env):
             ValueError: a seed that is not None or an integer >= 0, another option, a start
                 :meth:`~sbrlib.worlds.omni.OmniArena.reset` refuses (nothing changes).
         """
-        options = checked_reset(seed, options, RESET_OPTIONS)
+        seed, options = checked_reset(seed, options, RESET_OPTIONS)
         self.arena.check_start(**options)
         super().reset(seed=seed)
         self.arena.reset(self.np_random, **options)
@@ -221,7 +223,8 @@ class RelativeObservation(gymnasium.ObservationWrapper):
         if getattr(env.unwrapped, "observation", None) != "absolute":
             raise ValueError("RelativeObservation wraps a ball chase of the 'absolute' "
                              f"observation, got {env}")
-        self.observation_space = BallChaseEnv(observation="relative").observation_space
+        self.observation_space = BallChaseEnv(observation="relative",
+                                              params=env.unwrapped.params).observation_space
 
     def observation(self, observation) -> np.ndarray:
         # from the arena's own float64 state, as the env computes it, not from the rounded

@@ -7,14 +7,15 @@ from __future__ import annotations
 from sbrlib.core.validation import require_seed
 
 
-def checked_reset(seed, options, known: tuple[str, ...]) -> dict:
-    """The reset's ``options`` as a dict, once ``seed`` and ``options`` are checked.
+def checked_reset(seed, options, known: tuple[str, ...]) -> tuple[int | None, dict]:
+    """The reset's seed as a Python int (or None) and its ``options`` as a dict, once both are
+    checked (gymnasium itself takes no numpy integer as a seed).
 
     Raises:
         ValueError: a bad seed, or options that are not a dict or name an option not in
             ``known``.
     """
-    require_seed("seed", seed)
+    seed = require_seed("seed", seed)
     if options is None:
         options = {}
     if not isinstance(options, dict):
@@ -23,4 +24,4 @@ def checked_reset(seed, options, known: tuple[str, ...]) -> dict:
     if unknown:
         raise ValueError(f"unknown reset options {unknown}; this env takes "
                          f"{', '.join(known) if known else 'none'}")
-    return options
+    return seed, options

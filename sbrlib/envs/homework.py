@@ -74,12 +74,14 @@ class HomeworkRobot:
             reward: 1.0 if the robot is still up after this step, else 0.0.
 
         Raises:
-            ValueError: the action is not a finite real number (nothing changes).
+            ValueError: the action is not a finite real number, or ``rendering`` is not True or
+                False (nothing changes).
             RuntimeError: the episode is over; call reset() first.
         """
+        rendering = require_flag("rendering", self.rendering)
         observation, _ = self.robot.step(action)
         done = self.robot.done
-        if require_flag("rendering", self.rendering) and is_recorded_step(self.robot.steps, done):
+        if rendering and is_recorded_step(self.robot.steps, done):
             self.frames.append(draw_frame(self.robot))
             if done:
                 _display_inline(self.frames)

@@ -59,14 +59,13 @@ sbrlib/SelfBalancingRobot-v0 --gym-packages sbrlib --conf-file hyperparams/ppo.y
 from __future__ import annotations
 
 import dataclasses
-import math
 import sys
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from sbrlib.core.validation import require_choice, require_flag, require_index, require_number
+from sbrlib.core.validation import require_choice, require_flag, require_index
 from sbrlib.drawing.robot import draw_frame
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.boundary import checked_reset
@@ -121,11 +120,10 @@ class SelfBalancingRobotEnv(gymnasium.Env):
             ValueError: a seed that is not None or an integer >= 0, another option, or a tilt
                 out of range (nothing changes).
         """
-        options = checked_reset(seed, options, ("tilt",))
+        seed, options = checked_reset(seed, options, ("tilt",))
         tilt = options.get("tilt")
         if tilt is not None:
-            top = math.radians(PARAMS.max_tilt_deg)
-            tilt = require_number("options['tilt'] (radians)", tilt, -top, top)
+            tilt = self.robot.check_tilt(tilt)
         super().reset(seed=seed)
         if self.features is not None:
             self.features.reset()

@@ -27,8 +27,9 @@ def read_observation(observation) -> tuple[float, float, float]:
     """The observation as (left_sensor cm, right_sensor cm, motor_encoder deg) floats.
 
     Raises:
-        ValueError: not 3 finite real numbers, or a sensor reading outside the sensors' range
-            [0, 50] cm (no reading of the robot is; the features of a wild one would overflow).
+        ValueError: not 3 finite real numbers, a sensor reading outside the sensors' range
+            [0, 50] cm or an encoder beyond +-1e30 degrees (no reading of the robot is; the
+            features of a wild one would overflow).
     """
     if type(observation) is np.ndarray and observation.shape == (3,) and \
             observation.dtype.kind == "f":  # what the envs give, read at a tenth of the cost
@@ -183,8 +184,7 @@ class BatchFeatures:
         episodes = np.asarray(episodes)
         if readings is None or len(readings) != len(episodes):
             raise ValueError(f"the observations must be k rows of {_READINGS}, one per episode "
-                             f"index, got shape {getattr(observations, 'shape', '?')} for "
-                             f"{len(episodes)} indices")
+                             f"index, got {observations!r} for {len(episodes)} indices"[:400])
         if episodes.ndim != 1 or episodes.dtype.kind not in "iu" or not len(episodes) \
                 or episodes.min() < 0 or len(np.unique(episodes)) != len(episodes):
             raise ValueError("the episodes must be one or more distinct integer indices >= 0, "

@@ -38,11 +38,18 @@ def _unpack(observation) -> list[float]:
     """The 7 numbers of BallChase-v0's absolute observation as Python floats."""
     values = observation.tolist() if isinstance(observation, np.ndarray) else list(observation)
     if len(values) != _BALLCHASE_SIZE or not all(
-            isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+            isinstance(v, numbers.Real) and not isinstance(v, bool) and _finite(v)
             for v in values):
         raise ValueError(f"expected the 7 finite numbers of BallChase-v0's absolute observation "
                          f"(robot x, y, heading, ball x, y, vx, vy), got {observation!r}")
     return values
+
+
+def _finite(value: numbers.Real) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an integer beyond any float
+        return False
 
 
 class ReportFourStates:

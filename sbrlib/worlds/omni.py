@@ -479,7 +479,10 @@ class OmniArena(CopiedByReplay):
 def relative_view(state) -> tuple[float, float, float, float]:
     """An observation (7,) (:meth:`OmniArena.observation`) -> the ball seen from the robot:
     (ball forward, left m, ball velocity forward, left m/s) in the robot's frame."""
-    x, y, heading, bx, by, vx, vy = (float(v) for v in state)
+    try:
+        x, y, heading, bx, by, vx, vy = (float(v) for v in state)
+    except OverflowError:  # an integer beyond any float
+        raise ValueError(f"an observation's numbers must be finite, got {state!r}") from None
     cos, sin = math.cos(heading), math.sin(heading)
     dx, dy = bx - x, by - y
     return (cos * dx + sin * dy, -sin * dx + cos * dy, cos * vx + sin * vy, -sin * vx + cos * vy)

@@ -53,7 +53,7 @@ from dataclasses import dataclass
 import numpy as np
 import pymunk
 
-from sbrlib.core.validation import require_flag, require_instance
+from sbrlib.core.validation import require_flag, require_instance, require_number
 
 # steps and resets call chipmunk directly, through borrowed pointers (sbrlib.worlds.chipmunk says
 # why)
@@ -142,9 +142,8 @@ class Robot(CopiedByReplay):
         p = self.params
         if tilt is None:
             tilt = math.radians(uniform(rng, -p.initial_tilt_deg, p.initial_tilt_deg))
-        elif not math.isfinite(tilt) or abs(tilt) > math.radians(p.max_tilt_deg):
-            raise ValueError(f"tilt must be finite and within +-{p.max_tilt_deg} degrees (in "
-                             f"radians), got {tilt!r}")
+        else:
+            tilt = self.check_tilt(tilt)
         self._episode_steps = 0  # step() refuses until this reset is done (even if interrupted)
         self.steps = 0
         mass = p.chassis_mass
@@ -208,8 +207,19 @@ class Robot(CopiedByReplay):
         if self._start_state is not None:
             self._build_space()
             self._start(*self._start_state)
+            self._commands = list(self._commands)  # its own, also for a shallow copy
             for command in self._commands:
                 self._advance(command)
+
+    def check_tilt(self, tilt) -> float:
+        """A start tilt given by hand as a float: radians, positive leaning right, finite and
+        within +-``max_tilt_deg``; checks only, changes nothing.
+
+        Raises:
+            ValueError: anything else.
+        """
+        top = math.radians(self.params.max_tilt_deg)
+        return require_number("tilt (radians)", tilt, -top, top)
 
     @property
     def started(self) -> bool:

@@ -233,7 +233,7 @@ def test_a_reset_may_fix_the_tilt_and_refuses_anything_else_changing_nothing():
     for seed, options, message in ((-1, None, "seed must be an integer >= 0"),
                                    ("1", None, "seed must be an integer >= 0"),
                                    (None, {"tilted": 0.1}, r"unknown reset options \['tilted'\]"),
-                                   (None, {"tilt": 1.0}, r"options\['tilt'\] \(radians\) must be"),
+                                   (None, {"tilt": 1.0}, r"tilt \(radians\) must be a finite"),
                                    (None, [("tilt", 0.1)], "options must be a dict or None")):
         with pytest.raises(ValueError, match=message):
             env.reset(seed=seed, options=options)
@@ -258,14 +258,19 @@ def test_render_before_reset_says_so():
 @pytest.mark.parametrize("env_id", [ENV_ID, DISCRETE_ENV_ID])
 @pytest.mark.parametrize("copy_of", [copy.deepcopy, lambda e: pickle.loads(pickle.dumps(e))])
 def test_an_env_copies_mid_episode_and_steps_on_exactly_as_the_original(env_id, copy_of):
-    env = gymnasium.make(env_id, harder=True, observation="features")
-    env.reset(seed=5)
-    env.action_space.seed(0)
-    actions = [env.action_space.sample() for _ in range(200)]
-    for action in actions[:10]:
-        env.step(action)
+    # 300 steps of the expert first (the robot up, so the copy replays a long episode), then
+    # random actions until it falls and beyond
+    env, expert = gymnasium.make(env_id, harder=True), Pid()
+    observation, _ = env.reset(seed=5)
+    for _ in range(300):
+        command = expert(observation)
+        action = ([command] if env_id == ENV_ID else
+                  int(np.abs(MOTOR_COMMANDS - command).argmin()))
+        observation, _, terminated, _, _ = env.step(action)
+        assert not terminated
     twin = copy_of(env)
-    for action in actions[10:]:
+    env.action_space.seed(0)
+    for action in [env.action_space.sample() for _ in range(200)]:
         ours, theirs = env.step(action), twin.step(action)
         assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
         if ours[2] or ours[3]:

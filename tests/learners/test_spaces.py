@@ -1,3 +1,5 @@
+"""What a learner needs of an env and of a network: refused by name before any training."""
+
 import gymnasium
 import pytest
 
