@@ -100,7 +100,7 @@ def test_an_env_refuses_a_bad_action_and_steps_on_as_before(name, action, seed):
 
 
 @pytest.mark.parametrize("name", ENVS)
-@given(seed=st.one_of(anything, st.integers(-3, 3)),
+@given(seed=st.one_of(anything, st.integers(-3, 3), st.integers(0, 3).map(np.int64)),
        options=st.one_of(anything, st.dictionaries(
            st.sampled_from(["tilt", "robot_pose", "ball_position", "ball_velocity", "other"]),
            st.one_of(anything, st.tuples(st.floats(-3, 3), st.floats(-3, 3)),
