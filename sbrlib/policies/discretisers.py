@@ -36,10 +36,15 @@ _BALLCHASE_SIZE = 7  # the absolute observation of sbrlib/BallChase-v0
 
 def _unpack(observation) -> list[float]:
     """The 7 numbers of BallChase-v0's absolute observation as Python floats."""
-    values = observation.tolist() if isinstance(observation, np.ndarray) else list(observation)
-    if len(values) != _BALLCHASE_SIZE or not all(
+    if type(observation) is np.ndarray and observation.dtype.kind == "f":  # the env's, fast
+        values = observation.tolist()
+        good = len(values) == _BALLCHASE_SIZE and all(map(math.isfinite, values))
+    else:
+        values = list(observation)
+        good = len(values) == _BALLCHASE_SIZE and all(
             isinstance(v, numbers.Real) and not isinstance(v, bool) and _finite(v)
-            for v in values):
+            for v in values)
+    if not good:
         raise ValueError(f"expected the 7 finite numbers of BallChase-v0's absolute observation "
                          f"(robot x, y, heading, ball x, y, vx, vy), got {observation!r}")
     return values

@@ -184,9 +184,10 @@ def _inputs(observations) -> torch.Tensor:
         ValueError: something that is not real numbers, a NaN or infinite one, or one too large
             for float32.
     """
+    if type(observations) is not np.ndarray or observations.dtype.kind != "f":
+        observations = require_finite("the observation", observations)  # (an env's are floats)
     with np.errstate(over="ignore"):  # (an overflow is refused below)
-        inputs = torch.from_numpy(require_finite("the observation", observations)
-                                  .astype(np.float32))
+        inputs = torch.from_numpy(observations.astype(np.float32, copy=False))
     if not bool(torch.isfinite(inputs).all()):
         raise ValueError("the observation is too large for the network's float32 inputs")
     return inputs
