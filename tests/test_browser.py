@@ -147,6 +147,77 @@ def test_code_and_printed_lines_fit_the_column(visit):
     assert not wide, f"lines wider than the column (a horizontal scrollbar): {wide[:3]}"
 
 
+WIDTHS = (390, 768, 1280)  # a phone, a tablet, a laptop
+# what fits and what overflows at the current width
+FIT = """() => {
+    const width = document.documentElement.clientWidth;
+    const column = document.querySelector('article.bd-article').getBoundingClientRect();
+    const outside = r => r.width > 0 && (r.left < column.left - 1 || r.right > column.right + 1);
+    const images = [...document.querySelectorAll('article .jupyter-widgets img')]
+        .filter(i => outside(i.getBoundingClientRect())).map(i => i.alt.slice(0, 60));
+    const readouts = [...document.querySelectorAll('article .widget-readout')]
+        .filter(r => { const b = r.getBoundingClientRect();
+                       return b.width === 0 || b.left < 0 || b.right > width + 1; })
+        .map(r => r.textContent);
+    return {scroll: document.documentElement.scrollWidth, width, images, readouts};
+}"""
+# whether each sidebar takes room on the page or is open as a dialog
+SIDEBARS = """() => Object.fromEntries(['primary', 'secondary'].map(side => {
+    const bar = document.getElementById(`pst-${side}-sidebar`);
+    const dialog = document.getElementById(`pst-${side}-sidebar-modal`);
+    const shown = el => !!el && el.getBoundingClientRect().width > 0
+        && getComputedStyle(el).visibility !== 'hidden';
+    return [side, shown(bar) || !!(dialog && dialog.open)];
+}))"""
+
+
+def _away_from_tooltips(page) -> None:
+    """The pointer off the toolbar, no focus and no tooltip: a toggle's tooltip, shown on hover
+    or focus, stays up when a resize hides its toggle (a reader's window does not jump between
+    widths), and would take the next click."""
+    page.mouse.move(5, 895)
+    page.evaluate("""() => { document.activeElement && document.activeElement.blur();
+        document.querySelectorAll('[data-bs-toggle="tooltip"]')
+            .forEach(e => window.bootstrap?.Tooltip.getInstance(e)?.hide()); }""")
+    page.wait_for_timeout(300)
+
+
+def test_the_page_fits_every_screen_and_its_toggles_work(visit):
+    page = visit.page
+    try:
+        for width in WIDTHS:
+            page.set_viewport_size({"width": width, "height": 900})
+            page.wait_for_timeout(250)
+            fit = page.evaluate(FIT)
+            assert fit["scroll"] == fit["width"], \
+                f"at {width} px the page scrolls sideways ({fit['scroll']} px wide)"
+            assert not fit["images"], f"at {width} px widget images overflow: {fit['images']}"
+            assert not fit["readouts"], f"at {width} px slider readouts are hidden: " \
+                                        f"{fit['readouts']}"
+            for side in ("primary", "secondary"):
+                toggles = page.locator(f".{side}-toggle:visible")
+                assert toggles.count() <= 1, f"at {width} px {side} toggles show twice"
+                if not toggles.count():
+                    continue
+                before = page.evaluate(SIDEBARS)[side]
+                _away_from_tooltips(page)
+                toggles.first.click()
+                page.wait_for_timeout(300)
+                assert page.evaluate(SIDEBARS)[side] != before, \
+                    f"at {width} px the {side} toggle changes nothing"
+                if page.evaluate("!!document.querySelector('dialog[open]')"):
+                    page.keyboard.press("Escape")
+                else:
+                    _away_from_tooltips(page)
+                    toggles.first.click()
+                page.wait_for_timeout(300)
+                assert page.evaluate(SIDEBARS)[side] == before
+            assert page.locator(".search-button-field:visible").count() <= 1, \
+                f"at {width} px a second search field shows"
+    finally:
+        page.set_viewport_size({"width": 1280, "height": 900})
+
+
 def test_moving_a_slider_changes_what_it_labels(visit):
     page = visit.page
     sliders = page.locator(".widget-slider")
@@ -165,22 +236,37 @@ def test_moving_a_slider_changes_what_it_labels(visit):
         assert control.evaluate(SHOWN) != before, f"slider {i} moves and changes nothing"
 
 
-def test_search_finds_a_chapter(browser, base_url):
-    opened = Visit(browser, base_url, "search.html?q=discount")
+def test_search_finds_a_chapter_and_its_snippets_read_as_text(browser, base_url):
+    opened = Visit(browser, base_url, "search.html?q=gamma")
     try:
-        opened.page.wait_for_selector("#search-results ul.search li", timeout=10_000)
+        opened.page.wait_for_selector("#search-results ul.search li p.context",
+                                      timeout=10_000)
+        opened.page.wait_for_timeout(500)
+        snippets = opened.page.locator("#search-results p.context").all_inner_texts()
+        assert snippets and not [s for s in snippets if RAW_TEX.search(s)], snippets[:3]
+        assert any("γ" in s for s in snippets)
         assert not opened.foreign and not opened.failed
     finally:
         opened.close()
 
 
 def test_dark_mode_toggle_works(browser, base_url):
-    opened = Visit(browser, base_url, _pages()[0])
+    chapter_1 = next((p for p in _pages() if p.startswith("notebooks/01")), None)
+    opened = Visit(browser, base_url, chapter_1 or _pages()[0])
     try:
+        # the widgets follow: a slider's readout is written in the page's own text colour
+        colours = """() => [getComputedStyle(document.body).color,
+            ...[...document.querySelectorAll('article .widget-readout')]
+               .map(r => getComputedStyle(r).color)]"""
         themes = []
         for _ in range(2):
             opened.page.locator(".theme-switch-button").first.click()
+            opened.page.wait_for_timeout(200)
             themes.append(opened.page.evaluate("document.documentElement.dataset.theme"))
+            if themes[-1] == "dark":
+                body, *readouts = opened.page.evaluate(colours)
+                assert all(c == body for c in readouts), (body, readouts)
+                assert readouts or chapter_1 is None  # Chapter 1 has its gamma slider
         assert "dark" in themes and "light" in themes, themes
     finally:
         opened.close()

@@ -79,3 +79,21 @@ def test_downloads_are_the_student_edition():
             assert not any(SOLUTION_TAG in c.metadata.get("tags", []) and
                            "NotImplementedError" not in c.source for c in student.cells)
     assert len(names) == len(_chapters())  # every chapter once
+
+
+def test_every_citation_links_to_its_entry_labelled_by_author_and_year():
+    site = BUILD / "html"
+    references = (site / "book" / "references.html").read_text(encoding="utf-8")
+    entries = set(re.findall(r'<div class="citation" id="([^"]+)"', references))
+    labels = re.findall(r'<span class="label"><span class="fn-bracket">\[</span>(.*?)<span',
+                        references)
+    assert entries and len(labels) == len(entries)
+    # "Ross et al. 2011", "Kingma and Ba 2015": the surnames and the year, not pybtex's "[RGB11]"
+    assert all(re.fullmatch(r"\D+ \d{4}", label) for label in labels), labels
+    cited = 0
+    for page in sorted(site.glob("notebooks/*.html")) + [site / "book" / "glossary.html"]:
+        for target in re.findall(r'href="(?:\.\./book/)?references\.html#([^"]+)"',
+                                 page.read_text(encoding="utf-8")):
+            assert target in entries, f"{page.name}: a citation links to #{target}, no entry"
+            cited += 1
+    assert cited >= 10  # the chapters' {cite:t} and {cite:p} roles

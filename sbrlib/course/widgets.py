@@ -108,7 +108,7 @@ def _slider(name: str, values: Sequence, labels: Sequence[str] | None, value: An
     return widgets.SelectionSlider(
         options=list(zip(labels, range(len(values)), strict=True)), index=values.index(start),
         description=name, continuous_update=True, style={"description_width": "initial"},
-        layout=widgets.Layout(width=width))
+        layout=widgets.Layout(width="100%", max_width=width))
 
 
 def precomputed_slider(render: Callable[..., Any], params: Mapping[str, Sequence], *,
@@ -122,7 +122,8 @@ def precomputed_slider(render: Callable[..., Any], params: Mapping[str, Sequence
     what to show there: a figure, a table, a GIF, text, or a list of these (shown one under the
     other). ``alt`` is the alt text of its images: a string, or a function of the same keyword
     arguments as ``render``. The result works with no kernel: on the static site, in JupyterLab and
-    after a restart.
+    after a restart. ``width`` (a CSS length) is each slider's largest width: in a narrower column,
+    a phone's, a slider takes the column's width and keeps its value readout in view.
 
     Raises:
         ValueError: no parameter, an empty value list, a start value not among the values, an
