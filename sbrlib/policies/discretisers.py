@@ -23,7 +23,6 @@ with its Q table and rebuilds it with :func:`from_spec`.
 from __future__ import annotations
 
 import math
-import numbers
 from bisect import bisect_right
 
 import numpy as np
@@ -40,21 +39,14 @@ def _unpack(observation) -> list[float]:
         values = observation.tolist()
         good = len(values) == _BALLCHASE_SIZE and all(map(math.isfinite, values))
     else:
-        values = list(observation)
-        good = len(values) == _BALLCHASE_SIZE and all(
-            isinstance(v, numbers.Real) and not isinstance(v, bool) and _finite(v)
-            for v in values)
+        try:
+            values, good = require_finite("", observation, (_BALLCHASE_SIZE,)).tolist(), True
+        except ValueError:
+            good = False
     if not good:
         raise ValueError(f"expected the 7 finite numbers of BallChase-v0's absolute observation "
                          f"(robot x, y, heading, ball x, y, vx, vy), got {observation!r}")
     return values
-
-
-def _finite(value: numbers.Real) -> bool:
-    try:
-        return math.isfinite(value)
-    except OverflowError:  # an integer beyond any float
-        return False
 
 
 class ReportFourStates:
