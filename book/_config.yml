@@ -41,7 +41,7 @@ html:
 
 sphinx:
   # book/_ext, relative to this file: chapters read in parallel, dead kernels reported, offline
-  # JavaScript, solution toggles, student downloads, an author-year bibliography
+  # JavaScript, solution toggles, student downloads, an author-year bibliography, GIFs as files
   local_extensions:
     parallel_reading: _ext
     execution: _ext
@@ -49,6 +49,7 @@ sphinx:
     solutions: _ext
     student_downloads: _ext
     citations: _ext
+    image_files: _ext
   config:
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]

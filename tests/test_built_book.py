@@ -7,6 +7,9 @@ executed copies in ``_build/jupyter_execute``, with their widget state); these c
 
 from __future__ import annotations
 
+import base64
+import hashlib
+import html
 import re
 import zipfile
 from pathlib import Path
@@ -60,10 +63,28 @@ def test_progress_bars_end_finished(executed):
 @pytest.mark.parametrize("chapter", _chapters(), ids=lambda c: c.split("/")[-1])
 def test_pages_stay_light(chapter):
     page = BUILD / "html" / f"{chapter}.html"
-    html = page.read_text()
-    images = set(re.findall(r'src="\.\./(_images/[^"]+)"', html))
-    weight = len(html.encode()) + sum((BUILD / "html" / image).stat().st_size for image in images)
+    text = page.read_text()
+    images = set(re.findall(r'src="\.\./(_images/[^"]+)"', text))
+    weight = len(text.encode()) + sum((BUILD / "html" / image).stat().st_size for image in images)
     assert weight < PAGE_LIMIT, f"{chapter}: {weight / 1e6:.1f} MB"
+
+
+def test_every_gif_is_a_file_on_its_page_with_the_alt_text_of_its_output(executed):
+    name, notebook = executed
+    shown = [re.fullmatch(r'<img src="data:image/gif;base64,([^"]+)" alt="([^"]+)" [^>]*>',
+                          "".join(output["data"]["text/html"]))
+             for cell in notebook.cells if cell.cell_type == "code"
+             for output in cell.outputs if "text/html" in output.get("data", {})
+             and "data:image/gif" in "".join(output["data"]["text/html"])]
+    assert all(shown), f"{name}: a GIF output that is not sbrlib.show_gif's <img>"
+    page = (BUILD / "html" / f"{name}.html").read_text()
+    assert "data:image/gif" not in page, f"{name}: a GIF inlined in the page"
+    on_page = {html.unescape(alt): digest for alt, digest in re.findall(
+        r'<img alt="([^"]+)" src="\.\./_images/([0-9a-f]{64})\.gif"', page)}
+    for gif in shown:
+        alt, digest = html.unescape(gif[2]), hashlib.sha256(base64.b64decode(gif[1])).hexdigest()
+        assert on_page.get(alt) == digest, f"{name}: GIF {alt!r} is not on the page as a file"
+    assert len(on_page) == len(shown)
 
 
 def test_downloads_are_the_student_edition():

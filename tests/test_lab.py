@@ -173,6 +173,11 @@ def test_run_all_reaches_the_end_of_an_untouched_robot_chapter(browser, workspac
     page = _workspace_page(browser, base, "03_pid_expert.ipynb")
     try:
         _check_untouched_run(_run_all(page, 240), unwritten=1)
+        gifs = page.evaluate("() => [...document.querySelectorAll("
+                             "'.jp-OutputArea-output img[src^=\"data:image/gif\"]')]"
+                             ".map(i => i.alt)")
+        assert len(gifs) == 3, gifs  # the falling robot, the expert, normal against harder
+        assert all(alt.strip() for alt in gifs), f"a GIF without alt text in JupyterLab: {gifs}"
     finally:
         page.close()
 

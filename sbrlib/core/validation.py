@@ -1,5 +1,5 @@
 """Input validation shared by the whole package: real numbers, real flags, counts, indices,
-seeds, choices, finite arrays and instances of a type.
+seeds, choices, finite arrays, instances of a type and alt text.
 
 Each function returns the value in its plain Python type or raises ``ValueError`` naming the
 parameter, what it accepts and what it was given (``TypeError`` only from
@@ -111,6 +111,15 @@ def require_index(name: str, value, size: int, what: str = "") -> int:
         raise ValueError(f"{name} must be an integer in [0, {size - 1}]{into}, got "
                          f"{_given(value)}")
     return int(index)
+
+
+def require_alt_text(value, what: str = "an image") -> str:
+    """``value`` as the alt text of ``what``: a string that is not blank, read by a screen reader
+    in place of the picture."""
+    if isinstance(value, str) and value.strip():
+        return value
+    raise ValueError(f"{what} needs alt text that says what it shows: pass alt='...', "
+                     f"got {_given(value)}")
 
 
 def _range(low: float, high: float, include_low: bool, include_high: bool) -> str:

@@ -18,7 +18,6 @@ value lists, so keep them short.
 
 from __future__ import annotations
 
-import base64
 import html
 import io
 import itertools
@@ -28,6 +27,9 @@ from typing import Any
 
 import ipywidgets as widgets
 
+from sbrlib.core.validation import require_alt_text
+from sbrlib.drawing.gif import image_html
+
 #: A chapter page should stay under ~3 MB; one control may take this much of it by default.
 DEFAULT_MAX_BYTES = 1_500_000
 
@@ -36,12 +38,6 @@ Alt = str | Callable[..., str] | None
 
 def _label(value: Any) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
-
-
-def _img(data: bytes, mime: str, alt: str) -> str:
-    encoded = base64.b64encode(data).decode("ascii")
-    return (f'<img src="data:{mime};base64,{encoded}" alt="{html.escape(alt, quote=True)}" '
-            'style="max-width:100%;height:auto">')
 
 
 def _figure_png(figure, dpi: float | None) -> bytes:
@@ -61,19 +57,15 @@ def to_html(item: Any, alt: str | None = None, *, dpi: float | None = None,
     Images need ``alt``: a figure without alt text is a figure a screen reader cannot describe.
     """
     if hasattr(item, "savefig"):  # a matplotlib Figure
-        if not alt:
-            raise ValueError("a figure needs alt text: pass alt='...' (or a function of the value)")
-        return _img(_figure_png(item, dpi), "image/png", alt)
+        return image_html(_figure_png(item, dpi), "image/png", require_alt_text(alt, "a figure"))
     if hasattr(item, "save") and hasattr(item, "mode"):  # a PIL image
-        if not alt:
-            raise ValueError("an image needs alt text: pass alt='...'")
+        alt = require_alt_text(alt)
         buffer = io.BytesIO()
         item.save(buffer, format="PNG")
-        return _img(buffer.getvalue(), "image/png", alt)
+        return image_html(buffer.getvalue(), "image/png", alt)
     if type(item).__name__ == "Image" and hasattr(item, "format") and hasattr(item, "data"):
-        if not alt:  # IPython.display.Image, e.g. sbrlib.show_gif's GIF
-            raise ValueError("an image needs alt text: pass alt='...'")
-        return _img(item.data, f"image/{item.format or 'png'}", alt)
+        # IPython.display.Image (sbrlib.show_gif's InlineGif brings its own alt text, below)
+        return image_html(item.data, f"image/{item.format or 'png'}", require_alt_text(alt))
     if hasattr(item, "set_uuid") and hasattr(item, "to_html"):  # a pandas Styler
         if uuid:
             item.set_uuid(uuid)  # unique per position and the same every run

@@ -2,20 +2,21 @@
 
 A frame is a uint8 RGB array (H, W, 3), drawn offscreen (Pillow) by a drawing module such as
 :mod:`sbrlib.drawing.robot`. Nothing opens a window: :func:`show_gif` returns an
-``IPython.display.Image`` that a notebook shows inline.
+:class:`InlineGif` that a notebook, and the book built from it, shows inline with its alt text
+(:func:`image_html`, the ``<img>`` that the precomputed sliders' images use too).
 """
 
 from __future__ import annotations
 
+import base64
+import html
 import io
-from typing import TYPE_CHECKING
 
 import imageio.v3 as iio
 import numpy as np
 from PIL import Image, ImageDraw
 
-if TYPE_CHECKING:
-    from IPython.display import Image as IPythonImage
+from sbrlib.core.validation import require_alt_text
 
 GIF_FPS = 25  # frames per second: a robot episode drawn every second 20 ms step plays in real time
 _GAP = (255, 255, 255)  # between side-by-side episodes
@@ -66,11 +67,47 @@ def _adaptive_palette(frames) -> Image.Image:
     return Image.fromarray(stack).quantize(colors=256, method=Image.Quantize.MEDIANCUT)
 
 
-def show_gif(frames, fps: float = GIF_FPS) -> IPythonImage:
-    """An inline-displayable looping GIF of the frames (the last expression of a notebook cell)."""
-    from IPython.display import Image as IPythonImage
+def image_html(data: bytes, mime: str, alt: str) -> str:
+    """An ``<img>`` of encoded image bytes (a GIF or PNG file's bytes, ``mime`` its type) as a
+    data URI, with ``alt`` escaped, that shrinks to fit its column and keeps its aspect."""
+    encoded = base64.b64encode(data).decode("ascii")
+    return (f'<img src="data:{mime};base64,{encoded}" alt="{html.escape(alt, quote=True)}" '
+            'style="max-width:100%;height:auto">')
 
-    return IPythonImage(data=gif_bytes(frames, fps), format="gif")
+
+class InlineGif:
+    """A GIF and the alt text that describes it, shown by Jupyter as ``<img src="data:..."
+    alt="...">``.
+
+    The HTML carries the alt text everywhere the output is shown: JupyterLab draws an
+    ``image/gif`` output without one, while an HTML output reaches JupyterLab, the book's pages
+    and the saved notebook alike.
+
+    Attributes:
+        data: the GIF's bytes.
+        alt: what the animation shows, for a reader who cannot see it.
+    """
+
+    def __init__(self, data: bytes, alt: str):
+        self.data, self.alt = data, require_alt_text(alt, "a GIF")
+
+    def _repr_html_(self) -> str:
+        return image_html(self.data, "image/gif", self.alt)
+
+    def __repr__(self) -> str:
+        return f"InlineGif({len(self.data)} bytes, alt={self.alt!r})"
+
+
+def show_gif(frames, alt: str, fps: float = GIF_FPS) -> InlineGif:
+    """A looping GIF of the frames, shown inline as the last expression of a notebook cell.
+
+    ``alt`` says what the animation shows (a screen reader reads it; a sighted reader never sees
+    it), for example "The robot rocks once and stands upright".
+
+    Raises:
+        ValueError: empty alt text, no frames, or fps outside (0, 100].
+    """
+    return InlineGif(gif_bytes(frames, fps), require_alt_text(alt, "a GIF"))
 
 
 def side_by_side(left_frames, right_frames, labels: tuple[str, str] | None = None,

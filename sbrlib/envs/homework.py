@@ -27,7 +27,8 @@ class HomeworkRobot:
 
     Set ``harder`` before ``reset()`` (it takes effect there). With ``rendering = True`` every
     second step is drawn into ``frames`` and, when the episode ends, the GIF is shown inline if this
-    runs in a notebook (outside one, use ``sbrlib.show_gif(SBR.frames)`` or ``gif_bytes``).
+    runs in a notebook, with alt text that says how the episode ended (outside one, use
+    ``sbrlib.show_gif(SBR.frames, alt=...)`` or ``gif_bytes``).
 
     Args:
         harder: the harder robot (see :mod:`sbrlib.worlds.robot`).
@@ -84,15 +85,22 @@ class HomeworkRobot:
         if rendering and is_recorded_step(self.robot.steps, done):
             self.frames.append(draw_frame(self.robot))
             if done:
-                _display_inline(self.frames)
+                _display_inline(self.frames, self._ending())
         return observation, done, self.robot.reward
+
+    def _ending(self) -> str:
+        """The alt text of the episode just ended: how it ended, and after how many steps."""
+        robot = "the harder robot" if self.robot.harder else "the robot"
+        if self.robot.fallen:
+            return f"An animation of {robot} falling over after {self.robot.steps} steps."
+        return f"An animation of {robot} balancing for all {self.robot.steps} steps."
 
 
 #: The homework sheet's name for the robot (its ``pole.py``); the same class.
 CartPole = HomeworkRobot
 
 
-def _display_inline(frames) -> None:
+def _display_inline(frames, alt: str) -> None:
     """Show the GIF in a running notebook or IPython; do nothing in a plain interpreter or where
     IPython is not installed (the frames stay in ``frames``)."""
     try:
@@ -101,4 +109,4 @@ def _display_inline(frames) -> None:
     except ImportError:
         return
     if get_ipython() is not None:
-        display(show_gif(frames))
+        display(show_gif(frames, alt))

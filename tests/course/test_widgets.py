@@ -5,6 +5,7 @@ import matplotlib
 
 matplotlib.use("agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 import pytest  # noqa: E402
 
@@ -73,3 +74,12 @@ def test_two_parameters_nest_stacks():
 def test_bad_input_is_refused_with_a_clear_error(params, kwargs, message):
     with pytest.raises(ValueError, match=message):
         precomputed_slider(lambda **point: "x" * 100, params, **kwargs)
+
+
+def test_a_gif_in_a_slider_keeps_its_own_alt_text():
+    from sbrlib.drawing.gif import show_gif
+
+    frames = [np.zeros((4, 4, 3), np.uint8), np.full((4, 4, 3), 255, np.uint8)]
+    shown = show_gif(frames, alt="a square turns white")
+    assert to_html(shown) == shown._repr_html_()
+    assert 'alt="a square turns white"' in to_html(shown) and "data:image/gif" in to_html(shown)

@@ -1,11 +1,14 @@
 """GIFs: lossless looping animations, exact palettes, two episodes side by side."""
 
+import base64
+import re
+
 import imageio.v3 as iio
+import IPython.core.formatters
 import numpy as np
 import pytest
-from IPython.display import Image as IPythonImage
 
-from sbrlib.drawing.gif import gif_bytes, show_gif, side_by_side
+from sbrlib.drawing.gif import InlineGif, gif_bytes, show_gif, side_by_side
 from sbrlib.drawing.robot import FRAME_HEIGHT, FRAME_WIDTH, draw_frame
 from sbrlib.worlds.robot import Robot
 
@@ -28,12 +31,29 @@ def test_gif_is_lossless_looping_and_timed():
     np.testing.assert_array_equal(back[..., :3], np.stack(frames))
     meta = iio.immeta(data)
     assert meta["loop"] == 0 and meta["duration"] == 40
-    shown = show_gif(frames)
-    assert isinstance(shown, IPythonImage) and shown.format == "gif"
     with pytest.raises(ValueError, match="at least one frame"):
         gif_bytes([])
     with pytest.raises(ValueError, match="fps"):
         gif_bytes(frames, fps=0)
+
+
+def test_a_shown_gif_is_html_that_carries_its_alt_text_and_the_gif_itself():
+    frames = [np.full((8, 8, 3), value, np.uint8) for value in (0, 255)]
+    shown = show_gif(frames, alt='The robot "falls" <fast> & far', fps=10)
+    assert isinstance(shown, InlineGif) and shown.data == gif_bytes(frames, fps=10)
+    page = shown._repr_html_()
+    match = re.fullmatch(r'<img src="data:image/gif;base64,([A-Za-z0-9+/=]+)" '
+                         r'alt="([^"]*)" style="max-width:100%;height:auto">', page)
+    assert match, page
+    assert base64.b64decode(match[1]) == shown.data
+    assert match[2] == "The robot &quot;falls&quot; &lt;fast&gt; &amp; far"
+    formatted, _ = IPython.core.formatters.DisplayFormatter().format(shown)
+    assert set(formatted) == {"text/html", "text/plain"}  # no image/gif without its alt text
+    for blank in ("", "   ", None, 3):
+        with pytest.raises(ValueError, match="a GIF needs alt text"):
+            show_gif(frames, alt=blank)
+    with pytest.raises(TypeError, match="alt"):
+        show_gif(frames)
 
 
 def test_side_by_side_holds_the_shorter_episode_at_its_end():

@@ -76,3 +76,22 @@ def test_rendering_without_ipython_keeps_the_frames_and_the_last_step(monkeypatc
     while not done:
         _, done, reward = sbr.step(0.0)
     assert reward == 0.0 and len(sbr.frames) > 1  # the last step returned, frames kept
+
+
+def test_the_gif_shown_at_the_end_says_how_the_episode_ended(monkeypatch):
+    from sbrlib.envs import homework
+    from sbrlib.policies.pid import Pid
+
+    shown = []
+    monkeypatch.setattr(homework, "_display_inline", lambda frames, alt: shown.append(alt))
+    sbr = CartPole(seed=1, rendering=True)
+    sbr.reset()
+    done = False
+    while not done:  # no motor: the robot falls
+        _, done, _ = sbr.step(0.0)
+    assert shown == [f"An animation of the robot falling over after {sbr.robot.steps} steps."]
+    sbr.harder, expert = True, Pid()
+    observation, done = sbr.reset(), False
+    while not done:  # the expert keeps it up until the episode's 800 steps
+        observation, done, _ = sbr.step(expert(observation))
+    assert shown[1] == "An animation of the harder robot balancing for all 800 steps."
