@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import http.server
+import json
 import os
 import re
 import threading
@@ -179,7 +180,18 @@ def _away_from_tooltips(page) -> None:
     page.evaluate("""() => { document.activeElement && document.activeElement.blur();
         document.querySelectorAll('[data-bs-toggle="tooltip"]')
             .forEach(e => window.bootstrap?.Tooltip.getInstance(e)?.hide()); }""")
-    page.wait_for_timeout(300)
+    page.wait_for_function("() => !document.querySelector('.tooltip')", timeout=3_000)
+
+
+def _sidebar_becomes(page, side: str, state, message: str) -> None:
+    """Wait until ``side``'s sidebar is in ``state`` (as SIDEBARS gives it), or fail."""
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_function(f"(state) => JSON.stringify(({SIDEBARS})()['{side}']) === state",
+                               arg=json.dumps(state), timeout=3_000)
+    except PlaywrightTimeout:
+        pytest.fail(message)
 
 
 def test_the_page_fits_every_screen_and_its_toggles_work(visit):
@@ -187,7 +199,7 @@ def test_the_page_fits_every_screen_and_its_toggles_work(visit):
     try:
         for width in WIDTHS:
             page.set_viewport_size({"width": width, "height": 900})
-            page.wait_for_timeout(250)
+            page.wait_for_timeout(250)  # the sidebars' transitions at the new width
             fit = page.evaluate(FIT)
             assert fit["scroll"] == fit["width"], \
                 f"at {width} px the page scrolls sideways ({fit['scroll']} px wide)"
@@ -202,16 +214,15 @@ def test_the_page_fits_every_screen_and_its_toggles_work(visit):
                 before = page.evaluate(SIDEBARS)[side]
                 _away_from_tooltips(page)
                 toggles.first.click()
-                page.wait_for_timeout(300)
-                assert page.evaluate(SIDEBARS)[side] != before, \
-                    f"at {width} px the {side} toggle changes nothing"
+                _sidebar_becomes(page, side, not before,
+                                 f"at {width} px the {side} toggle changes nothing")
                 if page.evaluate("!!document.querySelector('dialog[open]')"):
                     page.keyboard.press("Escape")
                 else:
                     _away_from_tooltips(page)
                     toggles.first.click()
-                page.wait_for_timeout(300)
-                assert page.evaluate(SIDEBARS)[side] == before
+                _sidebar_becomes(page, side, before,
+                                 f"at {width} px the {side} toggle does not close what it opened")
             assert page.locator(".search-button-field:visible").count() <= 1, \
                 f"at {width} px a second search field shows"
     finally:
