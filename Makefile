@@ -18,7 +18,7 @@ SANDBOX  ?= if-installed
 WORKSPACE ?= workspace
 
 .PHONY: setup book test unit site-check browser nbval student workspace lab lab-solutions \
-	models grade benchmarks clean
+	models grade benchmarks hub-test clean
 
 $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -51,11 +51,11 @@ unit: setup
 	$(VENV)/bin/ruff format --check --line-length 88 notebooks
 	SBRLIB_SANDBOX=$(SANDBOX) $(PY) -m pytest tests --ignore=tests/test_built_book.py \
 		--ignore=tests/course/test_student_edition.py --ignore=tests/test_browser.py \
-		--ignore=tests/test_lab.py
+		--ignore=tests/test_lab.py --ignore=tests/test_bundle.py --ignore=tests/hub
 
-## Checks of the built book (run after `make book`).
+## Checks of the built book (run after `make book`), its course bundle followed as a newcomer would.
 site-check: student
-	$(PY) -m pytest tests/test_built_book.py tests/course/test_student_edition.py
+	$(PY) -m pytest tests/test_built_book.py tests/course/test_student_edition.py tests/test_bundle.py
 	@if [ -x "$(CHROMIUM)" ]; then $(MAKE) --no-print-directory browser; \
 	elif [ "$(BROWSER)" = required ]; then echo "no browser at $(CHROMIUM)"; exit 1; \
 	else echo "no browser at $(CHROMIUM): skipping the browser tests (apt-get install chromium)"; fi
@@ -82,9 +82,8 @@ workspace: student
 	$(PY) -m sbrlib.course.workspace _build/student $(WORKSPACE)
 
 ## JupyterLab on the workspace, for students (with its settings: widget state saved in notebooks).
-lab: workspace
-	JUPYTERLAB_SETTINGS_DIR=$(abspath $(WORKSPACE))/.jupyter/lab/user-settings \
-		$(VENV)/bin/jupyter lab --notebook-dir=$(WORKSPACE)
+lab: student
+	$(PY) -m sbrlib.course.workspace _build/student $(WORKSPACE) --lab
 
 ## JupyterLab on the solution edition, notebooks/, for instructors and authors.
 lab-solutions: setup
@@ -94,9 +93,22 @@ lab-solutions: setup
 models: setup
 	$(PY) -m sbrlib.course.shipped
 
-## Print the measured figures (throughput, GIF cost, training time and success rates).
+## Print the measured figures (throughput, GIF cost, training time and success rates), and a
+## class of five on JupyterHub.
 benchmarks: setup
 	for script in benchmarks/*.py; do echo "== $$script"; $(PY) $$script || exit 1; done
+	$(MAKE) --no-print-directory hub-test
+
+## A class of five on JupyterHub (hub/jupyterhub_config.py) on 127.0.0.1, with JupyterHub from PyPI
+## and configurable-http-proxy from npm; makes five Unix accounts for the run, so needs root.
+## Prints the time to start five servers, Chapter 1 in five at once and alone, memory per student.
+HUB_PROXY := _build/hub-proxy
+hub-test: student
+	$(PY) -m pip install --quiet -r hub/requirements.txt
+	test -x $(HUB_PROXY)/node_modules/.bin/configurable-http-proxy || \
+		$(VENV)/bin/npm install --silent --prefix $(HUB_PROXY) configurable-http-proxy@4
+	PATH="$(abspath $(HUB_PROXY))/node_modules/.bin:$(abspath $(VENV))/bin:$$PATH" \
+		$(PY) -m pytest -s tests/hub
 
 ## Grade a class: every notebook in SUBMISSIONS (a folder per student, or files named by student)
 ## executed in a sandbox, results in grades.csv and grades_summary.csv. TIME_LIMIT: seconds a

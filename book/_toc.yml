@@ -2,6 +2,7 @@
 format: jb-book
 root: book/intro
 chapters:
+  - file: book/run
   - file: notebooks/01_discounted_rewards
   - file: notebooks/02_reward_design
   - file: notebooks/03_pid_expert

@@ -88,8 +88,9 @@ def test_every_gif_is_a_file_on_its_page_with_the_alt_text_of_its_output(execute
 
 
 def test_downloads_are_the_student_edition():
-    archive = zipfile.ZipFile(next((BUILD / "html").glob("*student-notebooks.zip")))
-    names = archive.namelist()
+    archive = zipfile.ZipFile(BUILD / "html" / "learning-to-balance.zip")
+    names = [name for name in archive.namelist() if name.endswith(".ipynb")]
+    assert all(name.startswith("learning-to-balance/edition/") for name in names)
     for chapter in _chapters():
         original = nbformat.read(ROOT / f"{chapter}.ipynb", as_version=4)
         for student in (nbformat.reads(archive.read(next(n for n in names if n.endswith(
@@ -118,3 +119,21 @@ def test_every_citation_links_to_its_entry_labelled_by_author_and_year():
             assert target in entries, f"{page.name}: a citation links to #{target}, no entry"
             cited += 1
     assert cited >= 10  # the chapters' {cite:t} and {cite:p} roles
+
+
+def test_every_page_links_to_run_it_yourself_which_offers_the_bundle():
+    pages = [BUILD / "html" / f"{entry}.html" for entry in
+             ["book/intro", *_chapters(), "book/glossary", "book/instructors", "book/references"]]
+    for page in pages:
+        menu = r'<a href="([^"]+)"[^>]*>(?:(?!</a>).)*Run it yourself'
+        links = re.findall(menu, page.read_text(), re.S)
+        assert links, f"{page.name}: no 'Run it yourself' in its download menu"
+        assert all((page.parent / link).resolve() == BUILD / "html" / "book" / "run.html"
+                   for link in links), f"{page.name}: {links}"
+    intro = (BUILD / "html" / "book" / "intro.html").read_text()
+    assert 'href="run.html"' in intro  # in its text too, not only in the menu
+    run = (BUILD / "html" / "book" / "run.html").read_text()
+    bundle, = set(re.findall(r'href="([^"]+\.zip)"', run))
+    assert (BUILD / "html" / "book" / bundle).resolve() == \
+        BUILD / "html" / "learning-to-balance.zip"
+    assert "pip install -r requirements.txt" in run and "--index-url" in run  # the README in full

@@ -14,7 +14,10 @@ manager saves widget state with the notebook, so a saved chapter shows its slide
 opened again. :func:`serve_lab` starts such a JupyterLab on 127.0.0.1 for a program to drive
 (the browser tests and ``benchmarks/lab_run_all.py``).
 
-Usage: ``python -m sbrlib.course.workspace _build/student workspace``
+Usage: ``python -m sbrlib.course.workspace EDITION WORKSPACE [--lab | --then COMMAND ...]``;
+with ``--lab`` it then opens JupyterLab on the workspace with those settings (``make lab`` and the
+course bundle's README do), with ``--then`` it runs any command with them (a JupyterHub starts
+each student's server so, ``hub/jupyterhub_config.py``).
 """
 
 from __future__ import annotations
@@ -127,14 +130,32 @@ def serve_lab(root: Path, settings: Path, scratch: Path,
     raise RuntimeError(f"JupyterLab did not answer at {url} within {wait:.0f} s")
 
 
-def main(argv: list[str] | None = None) -> None:
+def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("edition", type=Path, help="folder of the student edition")
     parser.add_argument("workspace", type=Path, help="the student's workspace folder")
+    start = parser.add_mutually_exclusive_group()
+    start.add_argument("--lab", action="store_true",
+                       help="then open JupyterLab on the workspace, with its settings")
+    start.add_argument("--then", nargs=argparse.REMAINDER, metavar="COMMAND",
+                       help="then run COMMAND (all that follows) with the workspace's settings, "
+                            "e.g. a JupyterHub's single-user server")
     args = parser.parse_args(argv)
     said = update_workspace(args.edition, args.workspace)
-    print("\n".join(said) if said else f"{args.workspace} is up to date")
+    print("\n".join(said) if said else f"{args.workspace} is up to date", flush=True)
+    command = ([sys.executable, "-m", "jupyterlab", f"--notebook-dir={args.workspace}"]
+               if args.lab else args.then)
+    if not command:
+        return 0
+    environment = os.environ | {
+        "JUPYTERLAB_SETTINGS_DIR": str((args.workspace / SETTINGS_DIR).resolve())}
+    if os.name == "posix":  # the command takes this process's place: its PID, its signals
+        os.execvpe(command[0], command, environment)
+    try:
+        return subprocess.run(command, env=environment).returncode
+    except KeyboardInterrupt:  # Ctrl+C stops JupyterLab, which says so itself
+        return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())

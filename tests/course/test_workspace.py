@@ -1,6 +1,8 @@
 """A student's workspace: copied once, never overwritten, updates delivered beside the work."""
 
 import json
+import subprocess
+import sys
 
 import nbformat
 from nbformat.v4 import new_markdown_cell, new_notebook
@@ -65,3 +67,24 @@ def test_a_rebuilt_edition_of_unchanged_chapters_delivers_nothing(tmp_path):
     assert len(update_workspace(tmp_path / "edition", tmp_path / "workspace")) == 3  # and settings
     write_student_edition(tmp_path / "course", tmp_path / "edition")  # make student, again
     assert update_workspace(tmp_path / "edition", tmp_path / "workspace") == []
+
+
+def test_then_runs_a_command_in_the_updated_workspace_with_its_settings(tmp_path):
+    edition = tmp_path / "edition"
+    edition.mkdir()
+    (edition / "01_a.ipynb").write_text("{}")
+    out = tmp_path / "seen.txt"
+    script = ("import os, pathlib, sys; pathlib.Path(sys.argv[1]).write_text("
+              "f'{os.getpid()}|' + os.environ['JUPYTERLAB_SETTINGS_DIR'] + '|' + "
+              "' '.join(sys.argv[2:]))")
+    wrapper = subprocess.Popen(
+        [sys.executable, "-m", "sbrlib.course.workspace", str(edition), str(tmp_path / "ws"),
+         "--then", sys.executable, "-c", script, str(out), "--port=8890", "--debug"],
+        stdout=subprocess.PIPE, text=True)
+    said, _ = wrapper.communicate(timeout=60)
+    assert wrapper.returncode == 0 and (tmp_path / "ws" / "01_a.ipynb").exists()
+    assert "added" in said
+    pid, settings, arguments = out.read_text().split("|")
+    assert int(pid) == wrapper.pid  # the command took the process's place: a hub's signals reach it
+    assert settings == str((tmp_path / "ws" / SETTINGS_DIR).resolve())
+    assert arguments == "--port=8890 --debug"  # what follows --then reaches the command

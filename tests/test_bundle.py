@@ -1,0 +1,120 @@
+"""The course bundle that the site offers (run after ``make book``), followed as a newcomer would:
+the ``sbrlib`` wheel installed alone in a fresh virtual environment, and the README's two
+commands run in an unzipped copy, then Chapter 1 executed in the environment they set up.
+
+Each builds a virtual environment from the package registries (pip's cache makes a second run
+faster): these are the site checks' slowest tests.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BUNDLE = ROOT / "_build" / "html" / "learning-to-balance.zip"
+CHAPTERS = sorted(path.name for path in (ROOT / "notebooks").glob("*.ipynb"))
+
+
+@pytest.fixture(scope="module")
+def unzipped(tmp_path_factory) -> Path:
+    if not BUNDLE.exists():
+        pytest.fail(f"{BUNDLE} is missing: run `make book` first")
+    folder = tmp_path_factory.mktemp("download")
+    with zipfile.ZipFile(BUNDLE) as archive:
+        archive.extractall(folder)
+    return folder / "learning-to-balance"
+
+
+def _run(command, **kwargs) -> subprocess.CompletedProcess:
+    result = subprocess.run(command, capture_output=True, text=True, **kwargs)
+    assert result.returncode == 0, \
+        f"{command} failed:\n{result.stdout[-3000:]}{result.stderr[-3000:]}"
+    return result
+
+
+def test_the_bundle_holds_the_edition_the_wheel_and_its_instructions(unzipped):
+    assert sorted(path.name for path in (unzipped / "edition").iterdir()) == CHAPTERS
+    for chapter in CHAPTERS:  # the student edition: no solution survives
+        cells = json.loads((unzipped / "edition" / chapter).read_text())["cells"]
+        assert not any("solution" in cell["metadata"].get("tags", []) and
+                       "NotImplementedError" not in "".join(cell["source"]) for cell in cells)
+    wheel, = unzipped.glob("sbrlib-*-py3-none-any.whl")
+    with zipfile.ZipFile(wheel) as archive:
+        names = set(archive.namelist())
+    shipped = {f"sbrlib/models/{path.name}" for path in (ROOT / "sbrlib" / "models").iterdir()}
+    assert shipped <= names and "sbrlib/test_install.py" in names
+    assert (unzipped / "requirements.txt").read_text().splitlines()[-2:] == [
+        f"./{wheel.name}[lab]", "torch==2.13.0"]
+    readme = (unzipped / "README.md").read_text()
+    assert "download.pytorch.org/whl/cpu" in readme and "Windows" in readme
+
+
+def test_the_wheel_installs_alone_and_plays_every_env_and_shipped_policy(unzipped, tmp_path):
+    wheel, = unzipped.glob("sbrlib-*.whl")
+    venv = tmp_path / "venv"
+    _run([sys.executable, "-m", "venv", str(venv)])
+    python = str(venv / "bin" / "python")
+    # the course's tested versions as constraints: torch 2.13.0 is the CPU wheel here
+    _run([python, "-m", "pip", "install", "--quiet", str(wheel), "-c",
+          str(ROOT / "requirements.txt")], timeout=900)
+    check = _run([python, "-m", "sbrlib.test_install"], timeout=300).stdout
+    assert check.rstrip().endswith("all good") and "MISSING\n" not in check.split("optional")[0]
+    assert 'optional [lab]: incomplete (jupyterlab: MISSING' in check  # alone: no extras
+    for line in ("env sbrlib/SelfBalancingRobot-v0", "env sbrlib/BallChase-v0",
+                 "policy imitation", "policy ballchase-network", "policy robot-dqn"):
+        assert line in check, check
+    every_module = ("import importlib, pkgutil, sbrlib; "
+                    "[importlib.import_module(m.name) for m in "
+                    "pkgutil.walk_packages(sbrlib.__path__, 'sbrlib.')]")
+    _run([python, "-c", every_module], timeout=300)
+
+
+def _bash_block(readme: str) -> list[str]:
+    """The lines of the README's first bash block: the two commands for Linux and macOS."""
+    return re.search(r"```bash\n(.*?)```", readme, re.S)[1].strip().splitlines()
+
+
+def test_the_readme_s_two_commands_open_jupyterlab_on_the_workspace_and_chapter_1_runs(
+        unzipped):
+    set_up, open_lab = _bash_block((unzipped / "README.md").read_text())
+    _run(["bash", "-c", set_up], cwd=unzipped, timeout=1200)
+    # BROWSER: the browser JupyterLab opens is `true`, which opens nothing
+    environment = os.environ | {"BROWSER": "true", "JUPYTER_RUNTIME_DIR": str(unzipped / ".run")}
+    lab = subprocess.Popen(["bash", "-c", open_lab], cwd=unzipped, env=environment,
+                           stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                           start_new_session=True)
+    try:
+        url = None
+        deadline = time.monotonic() + 120
+        while url is None and time.monotonic() < deadline:
+            line = lab.stdout.readline()
+            if not line and lab.poll() is not None:
+                break
+            found = re.search(r"(http://(?:localhost|127\.0\.0\.1):\d+/)lab\?token=(\w+)", line)
+            url = found and found.groups()
+        assert url, "JupyterLab did not say where it serves"
+        base, token = url
+        contents = json.load(urllib.request.urlopen(f"{base}api/contents?token={token}"))
+        assert sorted(item["name"] for item in contents["content"]
+                      if item["type"] == "notebook") == CHAPTERS
+        settings = unzipped / "workspace" / ".jupyter" / "lab" / "user-settings"
+        assert any(settings.rglob("*.jupyterlab-settings"))
+    finally:
+        os.killpg(lab.pid, signal.SIGTERM)
+        lab.wait(timeout=30)
+    chapter = unzipped / "workspace" / "01_discounted_rewards.ipynb"
+    # nbclient's command line, in the environment the README set up
+    run = _run([str(unzipped / ".venv" / "bin" / "jupyter"), "execute", str(chapter)],
+               cwd=chapter.parent, timeout=300)
+    assert "error" not in run.stdout.lower(), run.stdout
