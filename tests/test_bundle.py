@@ -15,11 +15,14 @@ import signal
 import subprocess
 import sys
 import time
+import urllib.error
 import urllib.request
 import zipfile
 from pathlib import Path
 
 import pytest
+
+from sbrlib.course.checks import STRICT_VARIABLE
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLE = ROOT / "_build" / "html" / "learning-to-balance.zip"
@@ -80,6 +83,23 @@ def test_the_wheel_installs_alone_and_plays_every_env_and_shipped_policy(unzippe
     _run([python, "-c", every_module], timeout=300)
 
 
+def _as_a_student() -> dict[str, str]:
+    """This environment without the tests' strict checks: a student's checks report."""
+    return {key: value for key, value in os.environ.items() if key != STRICT_VARIABLE}
+
+
+def _answer(url: str, server: subprocess.Popen, wait: float = 60) -> dict:
+    """The JSON that ``url`` answers once the server accepts connections."""
+    deadline = time.monotonic() + wait
+    while True:
+        try:
+            return json.load(urllib.request.urlopen(url, timeout=10))
+        except urllib.error.URLError as error:
+            assert server.poll() is None, "JupyterLab stopped"
+            assert time.monotonic() < deadline, f"no answer from {url}: {error}"
+            time.sleep(0.5)
+
+
 def _bash_block(readme: str) -> list[str]:
     """The lines of the README's first bash block: the two commands for Linux and macOS."""
     return re.search(r"```bash\n(.*?)```", readme, re.S)[1].strip().splitlines()
@@ -89,8 +109,13 @@ def test_the_readme_s_two_commands_open_jupyterlab_on_the_workspace_and_chapter_
         unzipped):
     set_up, open_lab = _bash_block((unzipped / "README.md").read_text())
     _run(["bash", "-c", set_up], cwd=unzipped, timeout=1200)
-    # BROWSER: the browser JupyterLab opens is `true`, which opens nothing
-    environment = os.environ | {"BROWSER": "true", "JUPYTER_RUNTIME_DIR": str(unzipped / ".run")}
+    # this machine, not the command: the browser JupyterLab opens is `true`, which opens
+    # nothing, and where the tests run as root, JupyterLab is told that root may run it
+    config = unzipped.parent / "jupyter-config"
+    config.mkdir()
+    (config / "jupyter_server_config.json").write_text('{"ServerApp": {"allow_root": true}}')
+    environment = _as_a_student() | {"BROWSER": "true", "JUPYTER_CONFIG_DIR": str(config),
+                                     "JUPYTER_RUNTIME_DIR": str(unzipped / ".run")}
     lab = subprocess.Popen(["bash", "-c", open_lab], cwd=unzipped, env=environment,
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                            start_new_session=True)
@@ -105,16 +130,17 @@ def test_the_readme_s_two_commands_open_jupyterlab_on_the_workspace_and_chapter_
             url = found and found.groups()
         assert url, "JupyterLab did not say where it serves"
         base, token = url
-        contents = json.load(urllib.request.urlopen(f"{base}api/contents?token={token}"))
+        contents = _answer(f"{base}api/contents?token={token}", lab)
         assert sorted(item["name"] for item in contents["content"]
                       if item["type"] == "notebook") == CHAPTERS
         settings = unzipped / "workspace" / ".jupyter" / "lab" / "user-settings"
         assert any(settings.rglob("*.jupyterlab-settings"))
     finally:
-        os.killpg(lab.pid, signal.SIGTERM)
-        lab.wait(timeout=30)
+        if lab.poll() is None:
+            os.killpg(lab.pid, signal.SIGTERM)
+            lab.wait(timeout=30)
     chapter = unzipped / "workspace" / "01_discounted_rewards.ipynb"
     # nbclient's command line, in the environment the README set up
     run = _run([str(unzipped / ".venv" / "bin" / "jupyter"), "execute", str(chapter)],
-               cwd=chapter.parent, timeout=300)
+               cwd=chapter.parent, env=_as_a_student(), timeout=300)
     assert "error" not in run.stdout.lower(), run.stdout
