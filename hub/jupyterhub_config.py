@@ -22,8 +22,8 @@ environment variables below, which the instructor sets before ``jupyterhub -f`` 
 
 Each student is a Unix account with a home of mode 0700, so no student reads another's files,
 through the hub (each server answers its own user only) or from a kernel (the kernel runs as its
-student). Submissions are the chapters in each home's ``learning-to-balance/``, which the
-grading command reads (``make grade``).
+student). Submissions are the chapters in each home's ``learning-to-balance/``: the grading
+command reads them there, a folder per student (``make grade SUBMISSIONS=/home``).
 """
 
 import os

@@ -19,9 +19,12 @@ def test_install_check_lists_every_declared_package_and_plays_every_env_and_poli
     listed = [line.split()[0] for line in result.stdout.splitlines()[2:]
               if not line.startswith(("optional", "env", "policy", "the expert", "all good"))]
     assert listed == [Requirement(line).name for line in PYPROJECT["project"]["dependencies"]]
-    extras = PYPROJECT["project"]["optional-dependencies"]
-    assert [f"optional [{extra}]: complete" for extra in extras] == \
-        [line for line in result.stdout.splitlines() if line.startswith("optional")]
+    optional = {line.split("]")[0].removeprefix("optional ["): line.split(": ", 1)[1]
+                for line in result.stdout.splitlines() if line.startswith("optional")}
+    assert list(optional) == list(PYPROJECT["project"]["optional-dependencies"])
+    # the course's tested set holds lab, book and test; sb3 is the benchmarks' own
+    assert [optional[extra] for extra in ("lab", "book", "test")] == ["complete"] * 3
+    assert optional["sb3"] == "complete" or optional["sb3"].endswith('pip install "sbrlib[sb3]"')
     assert result.stdout.count("\nenv sbrlib/") == 3 and result.stdout.count("\npolicy ") == 9
     assert result.stdout.rstrip().endswith("all good") and result.stderr == ""
 

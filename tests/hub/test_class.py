@@ -5,7 +5,8 @@ Five Unix accounts are made for the run (``sbr-student-1`` .. ``-5``, homes of m
 temporary folder), each logs in through the hub's login form and starts a server, which copies
 the student edition into the student's home; Chapter 1 of that copy then runs in all five servers
 at once through the Jupyter REST and kernel APIs, after one alone. No student reads or writes
-another's files, through the hub or from a kernel. Everything the test started (the hub, its
+another's files, through the hub or from a kernel, and the grading command finds every
+student's chapters in the homes. Everything the test started (the hub, its
 proxy, the students' servers and kernels) is stopped by PID, and the accounts deleted, also when
 a step fails. It prints what it measured: the time to start five servers, Chapter 1 in five at
 once against one alone, and the memory of a student's server and kernel.
@@ -35,6 +36,8 @@ import uuid
 from pathlib import Path
 
 import pytest
+
+from sbrlib.course.grading import COURSE, Chapter, find_submissions
 
 ROOT = Path(__file__).resolve().parents[2]
 EDITION = ROOT / "_build" / "student"
@@ -354,6 +357,14 @@ def test_a_class_of_five_logs_in_runs_chapter_1_at_once_and_keeps_to_its_own_fil
              "    except PermissionError:\n        pass\n")
     assert asyncio.run(_probe(alice, probe)) == []
     assert not Path(bob_home, "x.txt").exists() and not Path(bob_home, "note.txt").exists()
+
+    # the grading command finds every student's chapters where they are, a folder per student
+    homes = Path(accounts[alice.name].pw_dir).parent
+    chapters = {path.stem: Chapter.of(path) for path in sorted(COURSE.glob("*.ipynb"))}
+    found = find_submissions(homes, chapters)
+    assert sorted(found.by_chapter) == sorted((name, stem) for name in STUDENTS
+                                              for stem in chapters)
+    assert all(len(files) == 1 for files in found.by_chapter.values()) and not found.unnamed
 
     memory = {name: _memory_mb(account.pw_uid) for name, account in accounts.items()}
     server = sum(m.get("server", 0.0) for m in memory.values()) / len(memory)
