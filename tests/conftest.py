@@ -10,11 +10,15 @@ tests of what a student sees lift it.
 
 Property-based tests (hypothesis) run the ``ci`` profile: few examples, the same ones every run,
 no example database written. ``HYPOTHESIS_PROFILE=long`` (``benchmarks/bad_input.py``) runs many.
+
+``assert_same_steps`` compares two envs step by step: an observation wrapper against the env
+option it stands for.
 """
 
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from hypothesis import HealthCheck, settings
@@ -38,6 +42,22 @@ CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run"
 @pytest.fixture(autouse=True)
 def strict_checks(monkeypatch):
     monkeypatch.setenv(STRICT_VARIABLE, STRICT)
+
+
+@pytest.fixture
+def assert_same_steps():
+    """A check that two envs answer alike: for seeds 0, 1 and 2, the same reset observation,
+    then, for up to 200 steps of the actions 0, 1, ..., ``actions - 1`` in turn (until the
+    episode ends), the same observation, reward, termination and truncation."""
+    def check(first, second, actions: int) -> None:
+        for seed in range(3):
+            assert np.array_equal(first.reset(seed=seed)[0], second.reset(seed=seed)[0])
+            for step in range(200):
+                ours, theirs = first.step(step % actions), second.step(step % actions)
+                assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
+                if ours[2] or ours[3]:
+                    break
+    return check
 
 
 @pytest.fixture(scope="session")

@@ -265,16 +265,10 @@ def test_the_env_copies_mid_episode_and_steps_on_exactly_as_the_original(copy_of
             assert np.array_equal(env.reset()[0], twin.reset()[0])
 
 
-def test_the_relative_wrapper_sees_what_the_relative_observation_sees():
+def test_the_relative_wrapper_sees_what_the_relative_observation_sees(assert_same_steps):
     direct = make(moving_ball=True, observation="relative")
     wrapped = RelativeObservation(make(moving_ball=True))
     assert wrapped.observation_space == direct.observation_space
-    for seed in range(3):
-        assert np.array_equal(direct.reset(seed=seed)[0], wrapped.reset(seed=seed)[0])
-        for step in range(200):
-            ours, theirs = direct.step(step % 27), wrapped.step(step % 27)
-            assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
-            if ours[2] or ours[3]:
-                break
+    assert_same_steps(direct, wrapped, actions=27)
     with pytest.raises(ValueError, match="wraps a ball chase of the 'absolute' observation"):
         RelativeObservation(direct)

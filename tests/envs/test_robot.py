@@ -277,16 +277,10 @@ def test_an_env_copies_mid_episode_and_steps_on_exactly_as_the_original(env_id, 
             assert np.array_equal(env.reset()[0], twin.reset()[0])  # the generator came too
 
 
-def test_the_features_wrapper_sees_what_the_features_observation_sees():
+def test_the_features_wrapper_sees_what_the_features_observation_sees(assert_same_steps):
     direct = gymnasium.make(DISCRETE_ENV_ID, harder=True, observation="features")
     wrapped = FeaturesObservation(gymnasium.make(DISCRETE_ENV_ID, harder=True))
     assert wrapped.observation_space == direct.observation_space
-    for seed in range(3):
-        assert np.array_equal(direct.reset(seed=seed)[0], wrapped.reset(seed=seed)[0])
-        for step in range(200):
-            ours, theirs = direct.step(step % 23), wrapped.step(step % 23)
-            assert np.array_equal(ours[0], theirs[0]) and ours[1:4] == theirs[1:4]
-            if ours[2] or ours[3]:
-                break
+    assert_same_steps(direct, wrapped, actions=23)
     with pytest.raises(ValueError, match="wraps a robot env of the 'sensors' observation"):
         FeaturesObservation(direct)

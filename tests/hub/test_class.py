@@ -165,33 +165,37 @@ def _code_cells(student: Student) -> list[str]:
     return [cell["source"] for cell in model["content"]["cells"] if cell["cell_type"] == "code"]
 
 
-def _memory_mb(uid: int) -> dict[str, float]:
-    """Resident memory (MB) of the account's processes, by name: its server and its kernels."""
-    found: dict[str, float] = {}
-    for status in Path("/proc").glob("[0-9]*/status"):
+class _Process:
+    """One process as /proc tells it: its PID, its parent's, its owner, its resident memory (kB)
+    and its command line."""
+
+    def __init__(self, folder: Path):
+        fields = dict(line.split(":", 1) for line in (folder / "status").read_text().splitlines()
+                      if ":" in line)
+        self.pid, self.parent = int(folder.name), int(fields["PPid"])
+        self.uid = int(fields["Uid"].split()[0])
+        self.rss_kb = int(fields["VmRSS"].split()[0]) if "VmRSS" in fields else 0
+        self.command = (folder / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+
+
+def _processes() -> list[_Process]:
+    """Every process that is still there when it is read."""
+    found = []
+    for folder in Path("/proc").glob("[0-9]*"):
         try:
-            fields = dict(line.split(":", 1) for line in status.read_text().splitlines()
-                          if ":" in line)
-            command = (status.parent / "cmdline").read_bytes().replace(b"\0", b" ").decode()
-        except OSError:
+            found.append(_Process(folder))
+        except (OSError, KeyError):  # gone meanwhile
             continue
-        if int(fields["Uid"].split()[0]) != uid or "VmRSS" not in fields:
-            continue
-        kind = "kernel" if "ipykernel" in command else "server"
-        found[kind] = found.get(kind, 0.0) + int(fields["VmRSS"].split()[0]) / 1024
     return found
 
 
-def _processes() -> list[tuple[int, int, int]]:
-    """(pid, parent pid, uid) of every process."""
-    found = []
-    for status in Path("/proc").glob("[0-9]*/status"):
-        try:
-            fields = dict(line.split(":", 1) for line in status.read_text().splitlines()
-                          if ":" in line)
-        except OSError:
-            continue
-        found.append((int(status.parent.name), int(fields["PPid"]), int(fields["Uid"].split()[0])))
+def _memory_mb(uid: int) -> dict[str, float]:
+    """Resident memory (MB) of the account's processes, by kind: its server and its kernels."""
+    found: dict[str, float] = {}
+    for process in _processes():
+        if process.uid == uid:
+            kind = "kernel" if "ipykernel" in process.command else "server"
+            found[kind] = found.get(kind, 0.0) + process.rss_kb / 1024
     return found
 
 
@@ -207,12 +211,12 @@ def _with_descendants(roots: list[int]) -> list[int]:
     """``roots`` and every process started under them."""
     table, found = _processes(), list(roots)
     for pid in found:
-        found += [child for child, parent, _ in table if parent == pid and child not in found]
+        found += [p.pid for p in table if p.parent == pid and p.pid not in found]
     return found
 
 
 def _stop_accounts_processes(uid: int) -> None:
-    _kill(pid for pid, _, owner in _processes() if owner == uid)
+    _kill(process.pid for process in _processes() if process.uid == uid)
 
 
 @pytest.fixture
@@ -355,7 +359,7 @@ def test_a_class_of_five_logs_in_runs_chapter_1_at_once_and_keeps_to_its_own_fil
              f".iterdir()), lambda: pathlib.Path({bob_home!r}, 'x.txt').write_text('x')):\n"
              "    try:\n        attempt()\n        raise SystemExit('reached bob')\n"
              "    except PermissionError:\n        pass\n")
-    assert asyncio.run(_probe(alice, probe)) == []
+    assert asyncio.run(_run_notebook(alice, [probe])) == []
     assert not Path(bob_home, "x.txt").exists() and not Path(bob_home, "note.txt").exists()
 
     # the grading command finds every student's chapters where they are, a folder per student
@@ -380,7 +384,3 @@ def test_a_class_of_five_logs_in_runs_chapter_1_at_once_and_keeps_to_its_own_fil
           f"thirty running Chapter 1 at once on 8 cores take about "
           f"{alone * 30 / 8 * slowdown:.0f} s each ({slowdown:.2f} times the even share of "
           f"the cores measured here)")
-
-
-async def _probe(student: Student, code: str) -> list[str]:
-    return await _run_notebook(student, [code])
