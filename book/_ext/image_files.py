@@ -54,6 +54,8 @@ class ImageFiles(SphinxTransform):
         for raw in list(self.document.findall(nodes.raw)):
             if "html" not in raw.get("format", "").split():
                 continue
+            if "data:image/" not in raw.astext():  # a table, a widget: nothing to parse
+                continue
             attributes = _LoneImage(raw.astext()).attributes
             match = DATA_URI.fullmatch((attributes or {}).get("src", ""))
             if not match or not attributes.get("alt", "").strip():

@@ -107,7 +107,8 @@ def show_gif(frames, alt: str, fps: float = GIF_FPS) -> InlineGif:
     Raises:
         ValueError: empty alt text, no frames, or fps outside (0, 100].
     """
-    return InlineGif(gif_bytes(frames, fps), require_alt_text(alt, "a GIF"))
+    require_alt_text(alt, "a GIF")  # before the frames are encoded, not after
+    return InlineGif(gif_bytes(frames, fps), alt)
 
 
 def side_by_side(left_frames, right_frames, labels: tuple[str, str] | None = None,
