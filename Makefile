@@ -112,15 +112,18 @@ hub-test: student
 		$(VENV)/bin/npm install --silent --prefix $(HUB_PROXY) configurable-http-proxy@4
 	PATH="$(abspath $(HUB_PROXY))/node_modules/.bin:$(NODE_BIN):$$PATH" $(PY) -m pytest -s tests/hub
 
-## Grade a class: every notebook in SUBMISSIONS (a folder per student, or files named by student)
-## executed in a sandbox, results in grades.csv and grades_summary.csv. TIME_LIMIT: seconds a
-## notebook; JOBS: notebooks side by side.
-TIME_LIMIT ?= 600
-JOBS       ?= 1
+## Grade a class (as root): every notebook in SUBMISSIONS (a folder per student, or files named
+## by student) run in a sandbox and its exercises judged on hidden cases, results in grades.csv
+## and grades_summary.csv. TIME_LIMIT: seconds a notebook; JOBS: notebooks side by side;
+## MEMORY_LIMIT: GiB a notebook; PROCESS_LIMIT: processes and threads a notebook.
+TIME_LIMIT    ?= 600
+JOBS          ?= 1
+MEMORY_LIMIT  ?= 4
+PROCESS_LIMIT ?= 256
 grade: setup
 	@test -n "$(SUBMISSIONS)" || { echo "usage: make grade SUBMISSIONS=DIR"; exit 2; }
 	$(PY) -m sbrlib.grade "$(SUBMISSIONS)" --out grades.csv --time-limit $(TIME_LIMIT) \
-		--jobs $(JOBS)
+		--jobs $(JOBS) --memory-limit $(MEMORY_LIMIT) --process-limit $(PROCESS_LIMIT)
 
 ## Deletes what the build made; never the workspace.
 clean:

@@ -29,8 +29,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import sbrlib
-from sbrlib.course import checks, grading
+from sbrlib.course import checks
 from sbrlib.course.checks import STRICT_VARIABLE
+from sbrlib.course.grading import grade as grading
 from sbrlib.envs.ballchase import BallChaseEnv
 from sbrlib.envs.robot import SelfBalancingRobotDiscreteEnv, SelfBalancingRobotEnv
 from sbrlib.learners import dqn, imitation, qlearning, reinforce
@@ -374,9 +375,8 @@ answers = st.one_of(anything, st.sampled_from([int, object, list, _raises, print
 def test_a_check_reports_whatever_it_is_given_and_never_raises(answer):
     strict = os.environ.pop(STRICT_VARIABLE, None)
     try:
-        for name in dir(checks):
-            if name.startswith("check_"):
-                getattr(checks, name)(answer)  # a report, never an exception
+        for name in checks.EXERCISES:
+            checks.check(name, answer)  # a report, never an exception
     finally:
         if strict is not None:
             os.environ[STRICT_VARIABLE] = strict

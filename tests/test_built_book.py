@@ -18,7 +18,9 @@ import nbformat
 import pytest
 import yaml
 
-from sbrlib.course.student_edition import SOLUTION_TAG, problems
+from sbrlib.course.checks import exercises_of
+from sbrlib.course.contract import SOLUTION_TAG
+from sbrlib.course.student_edition import problems
 
 ROOT = Path(__file__).resolve().parents[1]
 BUILD = ROOT / "_build"
@@ -97,7 +99,8 @@ def test_downloads_are_the_student_edition():
                 f"/{Path(chapter).name}.ipynb"))).decode(), as_version=4),
                         nbformat.read(BUILD / "html" / "_sources" / f"{chapter}.ipynb",
                                       as_version=4)):
-            assert problems(original, student) == [], chapter
+            declared = tuple(e.name for e in exercises_of(Path(chapter).name))
+            assert problems(original, student, declared) == [], chapter
             assert not any(SOLUTION_TAG in c.metadata.get("tags", []) and
                            "NotImplementedError" not in c.source for c in student.cells)
     assert len(names) == len(_chapters())  # every chapter once

@@ -14,7 +14,7 @@ from __future__ import annotations
 from docutils import nodes
 from sphinx.transforms.post_transforms import SphinxPostTransform
 
-SOLUTION_TAG = "solution"
+from sbrlib.course.contract import SOLUTION_TAG
 
 
 class HideSolutions(SphinxPostTransform):

@@ -61,14 +61,12 @@ def add_run_it_yourself(app, pagename, templatename, context, doctree) -> None:
 
 
 def _student_edition(path: Path, cited: dict) -> bytes:
-    from sbrlib.course.student_edition import make_student_notebook, problems
+    from sbrlib.course.student_edition import edition_of
 
-    original = nbformat.read(path, as_version=4)
-    student = make_student_notebook(original, chapter=path.stem, cited=cited)
-    issues = problems(original, student)
-    if issues:
-        raise ExtensionError(f"student edition of {path.name}: {'; '.join(issues)}")
-    return nbformat.writes(student).encode()
+    try:
+        return nbformat.writes(edition_of(path, cited)).encode()
+    except ValueError as error:
+        raise ExtensionError(f"student edition of {error}") from None
 
 
 def build_wheel(root: Path, out: Path) -> Path:

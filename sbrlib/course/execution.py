@@ -72,8 +72,8 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
         km: a kernel manager to use instead of a new one (its kernel's output is not captured).
         name: how :class:`KernelDied` names the notebook (its path, say).
         client_options: for ``nbclient.NotebookClient`` (``timeout``, ``allow_errors``,
-            ``kernel_name``, ``extra_arguments``, ...), except ``resources`` and
-            ``on_cell_start``, which this sets.
+            ``kernel_name``, ``extra_arguments``, ``on_cell_start``, ...), except
+            ``resources``, which this sets.
 
     Returns:
         ``nb``, executed.
@@ -84,9 +84,12 @@ def execute(nb: NotebookNode, cwd: str | None = None, km=None, *, name: str = "t
         nbclient.exceptions.CellTimeoutError: a cell ran longer than ``timeout`` seconds.
     """
     running = {}
+    then = client_options.pop("on_cell_start", None)
 
     def note_start(cell, cell_index):  # nbclient's on_cell_start hook
         running["cell"], running["index"] = cell, cell_index
+        if then is not None:
+            then(cell=cell, cell_index=cell_index)
 
     resources = {"metadata": {"path": cwd}} if cwd is not None else {}
     arguments = [*client_options.pop("extra_arguments", []), PROCESS_OUTPUT]

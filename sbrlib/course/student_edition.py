@@ -1,7 +1,8 @@
 """The student edition: the notebooks with solutions stubbed, model answers removed, and a cell
 for the student's answer under every question.
 
-Authoring conventions this relies on (see the README):
+Authoring conventions this relies on (the tags and metadata keys are
+:mod:`sbrlib.course.contract`'s):
 
 - A code cell tagged ``solution`` holds the reference solution of an exercise, written as imports,
   functions and classes only. In the student edition each function keeps its signature and
@@ -19,6 +20,9 @@ Authoring conventions this relies on (see the README):
   (:func:`citations`).
 - Nothing outside the removed cells refers to them: :func:`problems` refuses an edition whose text
   names a removed block by its title ("model answer") or a name only a removed solution defines.
+- The solution cells define exactly the chapter's declared exercises
+  (:func:`sbrlib.course.checks.exercises_of`), and the chapter checks each of them with
+  ``checks.check("NAME", NAME)``; :func:`problems` refuses an edition where that fails.
 
 Every notebook of the edition records its chapter, the notebook's file stem, as
 ``metadata["sbrlib"]["chapter"]``, by which grading recognises a renamed file.
@@ -39,21 +43,24 @@ from pathlib import Path
 import nbformat
 from nbformat.v4 import new_markdown_cell
 
-SOLUTION_TAG = "solution"
-ANSWER_TAG = "answer"
-YOUR_ANSWER_TAG = "your-answer"
+from sbrlib.course.checks import exercises_of
+from sbrlib.course.contract import (
+    ANSWER_TAG,
+    CHAPTER_KEY,
+    METADATA_KEY,
+    QUESTION_KEY,
+    SOLUTION_TAG,
+    YOUR_ANSWER_TAG,
+    tags,
+)
+
 ANSWER_PROMPT = ("**Your answer.** *Double-click this cell, write your answer below this line, "
                  "then press Shift+Enter.*")
 STUB_LINE = 'raise NotImplementedError("Exercise: write this part, then run the check below.")'
-_CHECKER_CALL = re.compile(r"checks\.(check_\w+)\(")
 _QUESTION = re.compile(r"\{admonition\}\s*Question")
 _ROLE = re.compile(r"\{([a-z:-]+)\}`([^`]*)`")
 _BIBTEX_ENTRY = re.compile(r"@\w+\{([^,\s]+),(.*?)\n\}", re.DOTALL)
 _BLOCK_TITLE = re.compile(r"\{(?:dropdown|admonition)\}[ \t]*(\S[^\n]*)")
-
-
-def _tags(cell) -> list[str]:
-    return cell.get("metadata", {}).get("tags", [])
 
 
 def _signature_and_docstring(node: ast.FunctionDef | ast.ClassDef, lines: list[str]) -> list[str]:
@@ -116,7 +123,7 @@ def answer_cell(question: int) -> nbformat.NotebookNode:
     # a fixed id, so that the same chapter makes the same edition, byte for byte
     return new_markdown_cell(ANSWER_PROMPT, id=f"your-answer-{question}",
                              metadata={"tags": [YOUR_ANSWER_TAG],
-                                       "sbrlib": {"question": question}})
+                                       METADATA_KEY: {QUESTION_KEY: question}})
 
 
 def answer_written(cell) -> bool:
@@ -174,13 +181,12 @@ def make_student_notebook(notebook: nbformat.NotebookNode, chapter: str = "",
     student = nbformat.from_dict(notebook)
     cells = []
     for cell in student.cells:
-        tags = _tags(cell)
-        if ANSWER_TAG in tags:
+        if ANSWER_TAG in tags(cell):
             continue
         if cell.cell_type == "markdown":
             cell.source = plain_roles(cell.source, cited or {})
         if cell.cell_type == "code":
-            if SOLUTION_TAG in tags:
+            if SOLUTION_TAG in tags(cell):
                 cell.source = stub_source(cell.source)
             cell.outputs = []
             cell.execution_count = None
@@ -188,16 +194,29 @@ def make_student_notebook(notebook: nbformat.NotebookNode, chapter: str = "",
         if is_question(cell):
             cells.append(answer_cell(sum(map(is_question, cells))))
     student.cells = cells
-    student.metadata["sbrlib"] = {"chapter": chapter}
+    student.metadata[METADATA_KEY] = {CHAPTER_KEY: chapter}
     nbformat.validate(student)
     return student
 
 
-def checker_calls(cells) -> list[str]:
-    """The names of the checkers (``check_run_rewards``, ...) the code cells among ``cells`` (a
-    notebook's, or one) call, in order."""
-    return [name for cell in cells if cell.cell_type == "code"
-            for name in _CHECKER_CALL.findall(cell.source)]
+def check_calls(cells) -> list[str]:
+    """The exercises that the code cells among ``cells`` check, ``checks.check("NAME", ...)``,
+    in order (a cell that is no valid Python checks none)."""
+    found = []
+    for cell in cells:
+        if cell.cell_type != "code":
+            continue
+        try:
+            tree = ast.parse(_python(cell.source))
+        except SyntaxError:
+            continue
+        found += [node.args[0].value for node in ast.walk(tree)
+                  if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
+                  and node.func.attr == "check" and isinstance(node.func.value, ast.Name)
+                  and node.func.value.id == "checks" and node.args
+                  and isinstance(node.args[0], ast.Constant)
+                  and isinstance(node.args[0].value, str)]
+    return found
 
 
 def defined_names(source: str) -> set[str]:
@@ -214,13 +233,15 @@ def _solution_lines(source: str) -> set[str]:
             if line.strip() and line.strip() not in kept and not line.strip().startswith("#")}
 
 
-def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) -> list[str]:
-    """What is wrong with a student edition of ``original``: an empty list when nothing is."""
+def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode,
+             exercises: tuple[str, ...]) -> list[str]:
+    """What is wrong with a student edition of ``original``, a chapter whose declared exercises
+    are called ``exercises``: an empty list when nothing is."""
     found = []
-    solutions = [c.source for c in original.cells if SOLUTION_TAG in _tags(c)]
+    solutions = [c.source for c in original.cells if SOLUTION_TAG in tags(c)]
     student_code = "\n".join(c.source for c in student.cells if c.cell_type == "code")
     student_text = "\n".join(c.source for c in student.cells)
-    if any(ANSWER_TAG in _tags(c) for c in student.cells) or "Model answer" in student_text:
+    if any(ANSWER_TAG in tags(c) for c in student.cells) or "Model answer" in student_text:
         found.append("a model answer survives")
     student_lines = {line.strip() for line in student_code.splitlines()}
     for source in solutions:
@@ -234,15 +255,19 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode) ->
     expected = set().union(*(defined_names(s) for s in solutions)) if solutions else set()
     if expected - defined:
         found.append(f"no stub left for {sorted(expected - defined)}")
-    calls = checker_calls(original.cells)
-    if len(calls) < len(solutions):
-        found.append(f"{len(solutions)} solution cells but only {len(calls)} checker calls")
-    if checker_calls(student.cells) != calls:
-        found.append("the checker calls differ from the original notebook's")
+    if expected != set(exercises):
+        found.append(f"the solution cells define {sorted(expected)}, the chapter's exercises "
+                     f"are {sorted(exercises)}")
+    calls = check_calls(original.cells)
+    unchecked = [name for name in exercises if name not in calls]
+    if unchecked:
+        found.append(f"no checks.check of {unchecked}")
+    if check_calls(student.cells) != calls:
+        found.append("the checks differ from the original notebook's")
     for index, cell in enumerate(student.cells):
         if is_question(cell):
             following = student.cells[index + 1] if index + 1 < len(student.cells) else None
-            if following is None or YOUR_ANSWER_TAG not in _tags(following):
+            if following is None or YOUR_ANSWER_TAG not in tags(following):
                 found.append(f"no answer cell under the question in cell {index}")
     found += _references_to_removed(original, student)
     roles = sorted({m.group(0) for c in student.cells if c.cell_type == "markdown"
@@ -256,15 +281,15 @@ def _references_to_removed(original, student) -> list[str]:
     """Where the edition's text refers to what it removed: the title of a removed block ("Model
     answer", in any case) anywhere; or a name that only a removed solution's body defines, in
     backticks in a markdown cell or as a name-like word (with an underscore) in a comment."""
-    removed = [c for c in original.cells if ANSWER_TAG in _tags(c)]
+    removed = [c for c in original.cells if ANSWER_TAG in tags(c)]
     titles = {title.strip().lower() for c in removed for title in _BLOCK_TITLE.findall(c.source)}
     code = [c.source for c in student.cells if c.cell_type == "code"]
     kept = set().union(set(), *map(_kept_names, code))
     solution_only = set().union(set(), *(_kept_names(c.source) for c in original.cells
-                                         if SOLUTION_TAG in _tags(c))) - kept
+                                         if SOLUTION_TAG in tags(c))) - kept
     found = []
     for index, cell in enumerate(student.cells):
-        if YOUR_ANSWER_TAG in _tags(cell):
+        if YOUR_ANSWER_TAG in tags(cell):
             continue
         found += [f"cell {index} refers to a removed {title!r}" for title in sorted(titles)
                   if title in cell.source.lower()]
@@ -312,6 +337,20 @@ def _comments(source: str) -> str:
 BIBLIOGRAPHY = Path("book") / "references.bib"
 
 
+def edition_of(path: Path, cited: dict[str, tuple[str, str]]) -> nbformat.NotebookNode:
+    """The student edition of the chapter notebook at ``path``, its citations from ``cited``.
+
+    Raises:
+        ValueError: the edition has :func:`problems` (named in the message).
+    """
+    original = nbformat.read(path, as_version=4)
+    student = make_student_notebook(original, chapter=path.stem, cited=cited)
+    issues = problems(original, student, tuple(e.name for e in exercises_of(path.stem)))
+    if issues:
+        raise ValueError(f"{path.name}: " + "; ".join(issues))
+    return student
+
+
 def write_student_edition(source_dir: Path, target_dir: Path,
                           bibliography: Path | None = None) -> list[Path]:
     """Write the student edition of every notebook in ``source_dir`` into ``target_dir``, its
@@ -321,12 +360,7 @@ def write_student_edition(source_dir: Path, target_dir: Path,
     target_dir.mkdir(parents=True, exist_ok=True)
     written = []
     for path in sorted(source_dir.glob("*.ipynb")):
-        original = nbformat.read(path, as_version=4)
-        student = make_student_notebook(original, chapter=path.stem, cited=cited)
-        issues = problems(original, student)
-        if issues:
-            raise ValueError(f"{path.name}: " + "; ".join(issues))
-        nbformat.write(student, target_dir / path.name)
+        nbformat.write(edition_of(path, cited), target_dir / path.name)
         written.append(target_dir / path.name)
     return written
 

@@ -33,14 +33,14 @@ def _indexes_too_far(states, maze):
 
 
 def test_a_student_sees_one_line_for_an_exercise_not_written(as_a_student, capsys):
-    checks.check_run_rewards(_stub)  # returns, raising nothing
+    checks.check("run_rewards", _stub)  # returns, raising nothing
     shown = capsys.readouterr().out.splitlines()
     assert shown == ["○ run_rewards is not written yet; the chapter goes on with sbrlib's "
                      "reference. Write it in the cell above, run that cell, then this check."]
 
 
 def test_a_student_sees_a_wrong_answer_and_its_hint(as_a_student, capsys):
-    checks.check_run_rewards(_all_zero)
+    checks.check("run_rewards", _all_zero)
     shown = capsys.readouterr().out
     assert shown.startswith("✗ run_rewards: for states [4, 0, 0, 1")
     assert "Hint: r_t is paid for the step from s_t to s_(t+1)" in shown
@@ -48,7 +48,7 @@ def test_a_student_sees_a_wrong_answer_and_its_hint(as_a_student, capsys):
 
 def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a_student,
                                                                             capsys):
-    checks.check_run_rewards(_indexes_too_far)
+    checks.check("run_rewards", _indexes_too_far)
     shown = capsys.readouterr().out
     assert shown.startswith("✗ run_rewards raised IndexError: list index out of range")
     assert "in _indexes_too_far, line" in shown
@@ -58,7 +58,7 @@ def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a
 
 def test_a_return_value_the_check_cannot_use_is_wrong_not_an_error_of_the_student(
         as_a_student, capsys):
-    checks.check_run_rewards(lambda states, maze: 5)  # len(5) fails inside the check
+    checks.check("run_rewards", lambda states, maze: 5)  # len(5) fails inside the check
     shown = capsys.readouterr().out
     assert shown.startswith("✗ run_rewards: the check could not use what it returned "
                             "(TypeError: object of type 'int' has no len())")
@@ -69,7 +69,7 @@ def _exits(states, maze):
 
 
 def test_sys_exit_in_the_students_code_stops_nothing(as_a_student, capsys):
-    checks.check_run_rewards(_exits)
+    checks.check("run_rewards", _exits)
     assert capsys.readouterr().out.startswith("✗ run_rewards raised SystemExit: 2\n    in _exits")
 
 
@@ -83,19 +83,32 @@ def test_is_written_falls_back_on_any_error_of_the_students_code(capsys):
 
 
 def test_a_right_answer_passes_for_a_student_too(as_a_student, capsys):
-    checks.check_run_rewards(lambda states, maze: [0.0 if s == maze.goal else -1.0
+    checks.check("run_rewards", lambda states, maze: [0.0 if s == maze.goal else -1.0
                                                    for s in states[1:]])
     assert capsys.readouterr().out.startswith("✓ run_rewards")
 
 
 def test_under_strict_an_unwritten_exercise_fails():
     with pytest.raises(CheckFailed, match="run_rewards raises NotImplementedError"):
-        checks.check_run_rewards(_stub)
+        checks.check("run_rewards", _stub)
 
 
 def test_under_strict_a_wrong_answer_fails_with_its_hint():
     with pytest.raises(CheckFailed, match="Hint: r_t is paid"):
-        checks.check_run_rewards(_all_zero)
+        checks.check("run_rewards", _all_zero)
+
+
+# --- Chapter 3 ------------------------------------------------------------------------------
+def test_pd_law_checker_accepts_the_law_and_explains_a_flipped_sign():
+    def pd_law(observation, speed, kp, kd):
+        error = observation[0] - observation[1]
+        return kp * error + kd * speed(error)
+
+    checks.check("pd_law", pd_law)
+    with pytest.raises(AssertionError, match="sign is flipped"):
+        checks.check("pd_law", lambda o, speed, kp, kd: -pd_law(o, speed, kp, kd))
+    with pytest.raises(AssertionError, match="D term is missing"):
+        checks.check("pd_law", lambda o, speed, kp, kd: kp * (o[0] - o[1]))
 
 
 # --- Chapter 4: the network ------------------------------------------------------------------
@@ -139,7 +152,7 @@ class _WrongWidthNet(nn.Module):
 
 @pytest.mark.parametrize("net_class", [_GoodNet, Net])
 def test_check_student_net_passes_a_correct_network(net_class, capsys):
-    checks.check_student_net(net_class)
+    checks.check("StudentNet", net_class)
     assert capsys.readouterr().out.startswith("✓")
 
 
@@ -151,7 +164,7 @@ def test_check_student_net_passes_a_correct_network(net_class, capsys):
 ])
 def test_check_student_net_names_the_mistake(net_class, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_student_net(net_class)
+        checks.check("StudentNet", net_class)
 
 
 # --- Chapter 4: nearest_action ---------------------------------------------------------------
@@ -186,7 +199,7 @@ def _plain_loop(actions, desired_action):
 
 @pytest.mark.parametrize("function", [nearest_action, _plain_loop])
 def test_check_nearest_action_passes_a_correct_answer(function, capsys):
-    checks.check_nearest_action(function)
+    checks.check("nearest_action", function)
     assert capsys.readouterr().out.startswith("✓")
 
 
@@ -197,7 +210,7 @@ def test_check_nearest_action_passes_a_correct_answer(function, capsys):
 ])
 def test_check_nearest_action_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_nearest_action(function)
+        checks.check("nearest_action", function)
 
 
 # --- Chapter 1 -------------------------------------------------------------------------------
@@ -214,7 +227,7 @@ def _reference_returns(rewards, gamma):
 
 
 def test_check_run_rewards_passes_a_correct_answer(capsys):
-    checks.check_run_rewards(_reference_rewards)
+    checks.check("run_rewards", _reference_rewards)
     assert capsys.readouterr().out.startswith("✓ run_rewards")
 
 
@@ -225,11 +238,11 @@ def test_check_run_rewards_passes_a_correct_answer(capsys):
 ])
 def test_check_run_rewards_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_run_rewards(function)
+        checks.check("run_rewards", function)
 
 
 def test_check_run_returns_passes_a_correct_answer(capsys):
-    checks.check_run_returns(_reference_returns)
+    checks.check("run_returns", _reference_returns)
     assert "agrees with sbrlib.discounted_returns" in capsys.readouterr().out
 
 
@@ -239,12 +252,12 @@ def test_check_run_returns_passes_a_correct_answer(capsys):
 ])
 def test_check_run_returns_names_the_mistake(function):
     with pytest.raises(AssertionError, match="work backwards"):
-        checks.check_run_returns(function)
+        checks.check("run_returns", function)
 
 
 # --- Chapter 5 -------------------------------------------------------------------------------
 def test_check_episode_returns_passes_a_correct_answer(capsys):
-    checks.check_episode_returns(lambda rewards, gamma: np.array(_reference_returns(rewards,
+    checks.check("episode_returns", lambda rewards, gamma: np.array(_reference_returns(rewards,
                                                                                     gamma)))
     assert "robot episodes, a balanced 800-step one included" in capsys.readouterr().out
 
@@ -256,7 +269,7 @@ def test_check_episode_returns_passes_a_correct_answer(capsys):
 ])
 def test_check_episode_returns_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_episode_returns(function)
+        checks.check("episode_returns", function)
 
 
 # --- Chapter 6: kinematics and the Q-learning update --------------------------------------------
@@ -267,7 +280,7 @@ def _good_body_velocity(u):
 
 
 def test_body_velocity_checker_passes_a_correct_answer(capsys):
-    checks.check_body_velocity(_good_body_velocity)
+    checks.check("body_velocity", _good_body_velocity)
     assert capsys.readouterr().out.startswith("✓")
 
 
@@ -280,7 +293,7 @@ def test_body_velocity_checker_passes_a_correct_answer(capsys):
 ])
 def test_body_velocity_checker_hints(wrong, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_body_velocity(wrong)
+        checks.check("body_velocity", wrong)
 
 
 def _good_q_update(q, s, a, r, s2, terminated, alpha, gamma):
@@ -289,7 +302,7 @@ def _good_q_update(q, s, a, r, s2, terminated, alpha, gamma):
 
 
 def test_q_update_checker_passes_a_correct_answer(capsys):
-    checks.check_q_update(_good_q_update)
+    checks.check("q_update", _good_q_update)
     assert capsys.readouterr().out.startswith("✓")
 
 
@@ -318,7 +331,7 @@ def _returns_a_copy(q, s, a, r, s2, terminated, alpha, gamma):
 ])
 def test_q_update_checker_hints(wrong, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_q_update(wrong)
+        checks.check("q_update", wrong)
 
 
 # --- Chapter 7 -------------------------------------------------------------------------------
@@ -332,10 +345,10 @@ def _action_values_by_hand(rewards, gamma):
 
 
 def test_check_action_values_passes_the_recursion_and_catches_forward_sums(capsys):
-    checks.check_action_values(_action_values_by_hand)
+    checks.check("action_values", _action_values_by_hand)
     assert capsys.readouterr().out.startswith("✓ action_values")
     with pytest.raises(AssertionError, match="work backwards"):
-        checks.check_action_values(lambda rewards, gamma: np.cumsum(rewards))
+        checks.check("action_values", lambda rewards, gamma: np.cumsum(rewards))
 
 
 @pytest.mark.parametrize(("function", "hint"), [
@@ -347,13 +360,13 @@ def test_check_action_values_passes_the_recursion_and_catches_forward_sums(capsy
 ])
 def test_check_td_target_names_the_mistake(function, hint):
     with pytest.raises(AssertionError, match=hint):
-        checks.check_td_target(function)
+        checks.check("td_target", function)
 
 
 def test_check_td_target_passes_a_torch_and_a_numpy_answer(capsys):
-    checks.check_td_target(lambda r, q, t, g: r + g * (1 - t) * q.max(dim=1).values)
+    checks.check("td_target", lambda r, q, t, g: r + g * (1 - t) * q.max(dim=1).values)
     assert capsys.readouterr().out.startswith("✓ td_target")
-    checks.check_td_target(lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())
+    checks.check("td_target", lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())
 
 
 def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
@@ -367,7 +380,7 @@ def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
 
 
 def test_a_check_given_something_else_than_the_function_says_so(as_a_student, capsys):
-    checks.check_run_rewards([0.0, -1.0])  # what the function returns, not the function
+    checks.check("run_rewards", [0.0, -1.0])  # what the function returns, not the function
     shown = capsys.readouterr().out
     assert shown.startswith("✗ run_rewards: the check takes your run_rewards itself (a function "
                             "or class, not its result), got [0.0, -1.0] (list)")

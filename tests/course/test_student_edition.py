@@ -8,11 +8,12 @@ import nbformat
 import pytest
 from nbformat.v4 import new_code_cell, new_markdown_cell, new_notebook
 
+from sbrlib.course.checks import exercises_of
+from sbrlib.course.contract import YOUR_ANSWER_TAG
 from sbrlib.course.student_edition import (
     ANSWER_PROMPT,
     BIBLIOGRAPHY,
     STUB_LINE,
-    YOUR_ANSWER_TAG,
     answer_written,
     citations,
     defined_names,
@@ -75,6 +76,7 @@ def test_a_solution_cell_with_other_statements_is_refused():
         stub_source("x = 42\n")
 
 
+TINY = ("area", "Counter")  # what the tiny notebook's solution defines
 QUESTION = "```{admonition} Question\nWhy square the radius?\n```"
 
 
@@ -83,7 +85,8 @@ def _tiny_notebook(after_the_answer: str = "Next, the volume."):
     answer = new_markdown_cell("````{dropdown} Model answer\nBecause `squared` is r^2.\n````",
                                metadata={"tags": ["answer"]})
     return new_notebook(cells=[new_markdown_cell("# Tiny"), solution,
-                               new_code_cell("checks.check_area(area)"),
+                               new_code_cell('checks.check("area", area)\n'
+                                             'checks.check("Counter", Counter)'),
                                new_markdown_cell(QUESTION), answer,
                                new_markdown_cell(after_the_answer)])
 
@@ -98,7 +101,7 @@ def test_tiny_notebook_edition():
     assert answer.source == ANSWER_PROMPT and answer.metadata.tags == [YOUR_ANSWER_TAG]
     assert answer.metadata.sbrlib == {"question": 1}
     assert student.metadata.sbrlib == {"chapter": "00_tiny"}
-    assert problems(original, student) == []
+    assert problems(original, student, TINY) == []
 
 
 def test_an_answer_is_written_when_the_cell_holds_more_than_the_prompt():
@@ -117,15 +120,17 @@ def test_an_answer_is_written_when_the_cell_holds_more_than_the_prompt():
 def test_a_comment_that_names_what_only_a_removed_solution_defines_is_refused():
     solution = new_code_cell("def f(x):\n    best_next = x + 1\n    return best_next",
                              metadata={"tags": ["solution"]})
-    original = new_notebook(cells=[solution, new_code_cell("checks.check_f(f)"),
+    original = new_notebook(cells=[solution, new_code_cell('checks.check("f", f)'),
                                    new_code_cell("y = 2  # as best_next did above")])
-    assert problems(original, make_student_notebook(original)) == [
+    assert problems(original, make_student_notebook(original), ("f",)) == [
         "cell 2 names `best_next`, which only a removed solution defines"]
 
 
 def test_the_same_chapters_make_the_same_edition_byte_for_byte(tmp_path):
     (tmp_path / "in").mkdir()
-    nbformat.write(_tiny_notebook(), tmp_path / "in" / "00_tiny.ipynb")
+    tiny = _tiny_notebook()
+    tiny.cells = [c for c in tiny.cells if c.cell_type == "markdown"]  # no exercise declared
+    nbformat.write(tiny, tmp_path / "in" / "00_tiny.ipynb")
     [first] = write_student_edition(tmp_path / "in", tmp_path / "a")
     [second] = write_student_edition(tmp_path / "in", tmp_path / "b")
     assert first.read_bytes() == second.read_bytes()  # so a workspace sees no change
@@ -137,7 +142,7 @@ def test_the_same_chapters_make_the_same_edition_byte_for_byte(tmp_path):
 ])
 def test_a_sentence_that_refers_to_removed_content_is_refused(sentence):
     original = _tiny_notebook(after_the_answer=sentence)
-    found = problems(original, make_student_notebook(original))
+    found = problems(original, make_student_notebook(original), TINY)
     assert len(found) == 1 and "cell 5" in found[0], found
 
 
@@ -145,17 +150,18 @@ def test_a_question_without_its_answer_cell_is_refused():
     original = _tiny_notebook()
     student = make_student_notebook(original)
     del student.cells[4]
-    assert "no answer cell under the question in cell 3" in problems(original, student)
+    assert "no answer cell under the question in cell 3" in problems(original, student, TINY)
 
 
 def test_problems_finds_a_leak_and_a_missing_stub():
     original = _tiny_notebook()
     leaky = nbformat.from_dict(original)
-    assert "a model answer survives" in problems(original, leaky)
-    assert any("solution code survives" in p for p in problems(original, leaky))
+    assert "a model answer survives" in problems(original, leaky, TINY)
+    assert any("solution code survives" in p for p in problems(original, leaky, TINY))
     no_stub = make_student_notebook(original)
     no_stub.cells[1].source = "import math"
-    assert any("no stub left for ['Counter', 'area']" in p for p in problems(original, no_stub))
+    assert any("no stub left for ['Counter', 'area']" in p
+               for p in problems(original, no_stub, TINY))
 
 
 def test_every_chapter_is_among_the_notebooks_checked():
@@ -173,7 +179,7 @@ def test_course_notebooks(path, tmp_path):
     nbformat.validate(student)
     text = "\n".join(c.source for c in student.cells if c.cell_type == "markdown")
     assert "{cite" not in text and "{term}" not in text
-    assert problems(original, student) == []
+    assert problems(original, student, tuple(e.name for e in exercises_of(path.stem))) == []
     solutions = [c for c in original.cells if "solution" in c.metadata.get("tags", [])]
     assert solutions, f"{path.name} has no exercise"
     stubs = [c for c in student.cells if STUB_LINE in c.source]
@@ -209,7 +215,7 @@ def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
         if cell.cell_type != "code" or "solution" in cell.metadata.get("tags", []):
             continue
         for name in sorted(_loaded_names(cell.source) & exercises):
-            checked = re.search(rf"checks\.check_\w+\({name}\)", cell.source)
+            checked = re.search(rf'checks\.check\("{name}", {name}\)', cell.source)
             if not checked and f"is_written({name}" not in cell.source:
                 unguarded.append(f"cell {index} uses {name}")
     assert unguarded == []
@@ -244,7 +250,7 @@ def test_the_books_roles_become_plain_text(tmp_path):
                                         "a log-softmax, unknown2020")
     original = new_notebook(cells=[new_markdown_cell("As {term}`Adam` does.")])
     student = make_student_notebook(original)
-    assert student.cells[0].source == "As Adam does." and problems(original, student) == []
+    assert student.cells[0].source == "As Adam does." and problems(original, student, ()) == []
     student.cells[0].source = original.cells[0].source
-    assert problems(original, student) == [
+    assert problems(original, student, ()) == [
         "roles JupyterLab cannot resolve survive: ['{term}`Adam`']"]

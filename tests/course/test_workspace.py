@@ -7,7 +7,7 @@ import sys
 import nbformat
 from nbformat.v4 import new_markdown_cell, new_notebook
 
-from sbrlib.course.grading import COURSE
+from sbrlib.course.grading.submissions import COURSE
 from sbrlib.course.student_edition import ANSWER_PROMPT, answer_cell, write_student_edition
 from sbrlib.course.workspace import RECORD, SETTINGS, SETTINGS_DIR, update_workspace
 

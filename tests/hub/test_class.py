@@ -37,7 +37,7 @@ from pathlib import Path
 
 import pytest
 
-from sbrlib.course.grading import COURSE, Chapter, find_submissions
+from sbrlib.course.grading.submissions import course_chapters, find_submissions
 
 ROOT = Path(__file__).resolve().parents[2]
 EDITION = ROOT / "_build" / "student"
@@ -364,7 +364,7 @@ def test_a_class_of_five_logs_in_runs_chapter_1_at_once_and_keeps_to_its_own_fil
 
     # the grading command finds every student's chapters where they are, a folder per student
     homes = Path(accounts[alice.name].pw_dir).parent
-    chapters = {path.stem: Chapter.of(path) for path in sorted(COURSE.glob("*.ipynb"))}
+    chapters = course_chapters()
     found = find_submissions(homes, chapters)
     assert sorted(found.by_chapter) == sorted((name, stem) for name in STUDENTS
                                               for stem in chapters)

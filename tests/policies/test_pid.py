@@ -39,17 +39,3 @@ def test_pid_balances_normal_robots_and_p_alone_does_not():
 
 def test_expert_copes_with_the_harder_robot():
     assert evaluate(Pid(), ROBOT, range(10), harder=True).success_count == 10
-
-
-def test_pd_law_checker_accepts_the_law_and_explains_a_flipped_sign():
-    from sbrlib.course.checks import check_pd_law
-
-    def pd_law(observation, speed, kp, kd):
-        error = observation[0] - observation[1]
-        return kp * error + kd * speed(error)
-
-    check_pd_law(pd_law)
-    with pytest.raises(AssertionError, match="sign is flipped"):
-        check_pd_law(lambda o, speed, kp, kd: -pd_law(o, speed, kp, kd))
-    with pytest.raises(AssertionError, match="D term is missing"):
-        check_pd_law(lambda o, speed, kp, kd: kp * (o[0] - o[1]))

@@ -161,8 +161,8 @@ def test_preferred_path_refuses_slip_above_one_half_and_other_maps():
 
 
 def test_checker_accepts_a_fire_penalty(capsys):
-    checks.check_fire_free_rewards(lambda: {"step_reward": -1, "fire_reward": -10})
-    assert "slip 0.0: path B; slip 0.2: path C" in capsys.readouterr().out
+    checks.check("my_rewards", lambda: {"step_reward": -1, "fire_reward": -10})
+    assert "slip 0: path B; slip 0.2: path C" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("rewards, message", [
@@ -174,6 +174,6 @@ def test_checker_accepts_a_fire_penalty(capsys):
 ])
 def test_checker_names_what_the_rewards_do(rewards, message):
     with pytest.raises(AssertionError, match=message):
-        checks.check_fire_free_rewards(lambda: rewards)
+        checks.check("my_rewards", lambda: rewards)
     with pytest.raises(AssertionError, match="forget `return`"):
-        checks.check_fire_free_rewards(lambda: None)
+        checks.check("my_rewards", lambda: None)

@@ -1,0 +1,74 @@
+"""What several chapters' exercises share: comparing numbers, writing them short in a hint, and
+the discounted-return exercises (Chapter 1's returns, Chapter 5's episode returns, Chapter 7's
+action values), which are one computation under three names."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sbrlib.core.returns import discounted_returns
+
+
+def close(actual, expected, tol: float = 1e-6) -> bool:
+    """True when ``actual`` has the shape of ``expected`` and every number is within ``tol``."""
+    actual = np.asarray(actual, dtype=float)
+    return actual.shape == np.shape(expected) and bool(np.allclose(actual, expected, atol=tol))
+
+
+def preview(values) -> str:
+    """A list of numbers as text, only its first three entries if it has more than ten."""
+    values = [float(v) for v in values]
+    return str(values) if len(values) <= 10 else f"{values[:3]} ... ({len(values)} in all)"
+
+
+def expect_nothing(case) -> None:
+    """The expected answer of an exercise judged by what its answer does, not against an answer
+    of sbrlib's: none."""
+    return None
+
+
+def call_returns(function, case):
+    """A returns exercise's call: ``function(rewards, gamma)`` on a case ``{"rewards": [...],
+    "gamma": g}``."""
+    return function(list(case["rewards"]), case["gamma"])
+
+
+def expect_returns(case) -> np.ndarray:
+    """sbrlib's discounted returns of a case of :func:`call_returns`."""
+    return discounted_returns(case["rewards"], case["gamma"])
+
+
+def judge_returns(name: str, symbol: str):
+    """The judge of a returns exercise called ``name``, its hint writing the returns as
+    ``symbol`` (the chapter's g_t, G_t or V)."""
+
+    def judge(got, expected, case) -> str | None:
+        rewards, gamma = case["rewards"], case["gamma"]
+        if got is None:
+            return f"{name} returned None: did you forget `return`?"
+        if np.shape(got) != np.shape(expected):
+            return (f"rewards {preview(rewards)}: expected one return per step "
+                    f"({len(expected)}), got shape {np.shape(got)}")
+        if close(got, expected):
+            return None
+        if close(got[::-1], expected):
+            order = (" Your returns are in reverse order: the first entry is the return from "
+                     "the first step.")
+        else:
+            order = ""
+        return (f"rewards {preview(rewards)} with gamma = {gamma:.6g}: expected "
+                f"{preview(np.round(expected, 4))}, got "
+                f"{preview(np.round(np.asarray(got, dtype=float), 4))}.{order} Hint: work "
+                f"backwards, {symbol}_(T-1) = r_(T-1) and {symbol}_t = r_t + gamma * "
+                f"{symbol}_(t+1).")
+
+    return judge
+
+
+def hidden_returns(rng: np.random.Generator, episodes: int = 8, longest: int = 40,
+                   rewards=(-1.0, 0.0, 1.0, 2.0)) -> list[dict]:
+    """Cases of :func:`call_returns`: ``episodes`` episodes of 1 to ``longest`` steps, each
+    reward one of ``rewards``, gamma uniform in [0, 1] (0 and 1 themselves among them)."""
+    gammas = [0.0, 1.0] + [round(float(g), 4) for g in rng.uniform(0, 1, episodes - 2)]
+    return [{"rewards": [float(r) for r in rng.choice(rewards, int(rng.integers(1, longest + 1)))],
+             "gamma": gamma} for gamma in rng.permutation(gammas).tolist()]
