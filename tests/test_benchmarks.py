@@ -1,5 +1,6 @@
 """The benchmarks still import: each script's module level (its imports and constants) runs, not
-its main(), which takes minutes (stable-baselines3, which two of them use, is imported inside)."""
+its main(), which takes minutes (stable-baselines3, which two of them use, is imported inside).
+A script may import another (its folder is on the path, as when it is run)."""
 
 import importlib.util
 from pathlib import Path
@@ -10,7 +11,8 @@ BENCHMARKS = sorted((Path(__file__).resolve().parents[1] / "benchmarks").glob("*
 
 
 @pytest.mark.parametrize("script", BENCHMARKS, ids=lambda path: path.stem)
-def test_a_benchmark_imports(script):
+def test_a_benchmark_imports(script, monkeypatch):
+    monkeypatch.syspath_prepend(str(script.parent))
     spec = importlib.util.spec_from_file_location(f"benchmark_{script.stem}", script)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
