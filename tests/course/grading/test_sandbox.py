@@ -26,6 +26,8 @@ from sbrlib.course.grading.submissions import COURSE
 from .made import CHAPTER, ROOT, RUN_REWARDS, small, write
 
 LIMITS = Limits(memory_bytes=2**30, processes=64, tmp_bytes=64 * 2**20)
+#: how long the processes a notebook leaves behind sleep: numbers no other process sleeps for
+DAEMON, FORKED = "4321.0123", "31.41592"
 #: what ipykernel and the libraries set in a kernel's environment themselves
 KERNELS_OWN = ["CLICOLOR", "CLICOLOR_FORCE", "FORCE_COLOR", "GIT_PAGER", "JPY_PARENT_PID",
                "JPY_SESSION_NAME", "MPLBACKEND", "PAGER", "PWD", "PYDEVD_USE_FRAME_EVAL",
@@ -117,7 +119,7 @@ if held or os.getuid() == 0 or status['NoNewPrivs'].strip() != '1':
     raise AssertionError(f'ESCAPED: {held}, uid {os.getuid()}')""",
     "leave a process behind": """
 import subprocess
-subprocess.Popen(['sleep', '4321'], start_new_session=True)""",
+subprocess.Popen(['sleep', DAEMON], start_new_session=True)""",
 }
 
 
@@ -161,14 +163,15 @@ def attacked(sandbox):
                  "GRADER_PID": os.getpid(), "PYTHON": [str(f) for f in _course_folders()],
                  "GRADER_ENVIRONMENT": {name: value for name, value in os.environ.items()
                                         if name not in environment()},
-                 "KERNELS_OWN": KERNELS_OWN}
+                 "KERNELS_OWN": KERNELS_OWN, "DAEMON": DAEMON}
     define = "\n".join(f"{name} = {value!r}" for name, value in constants.items())
     write(small(define, *ESCAPES.values(), RUN_REWARDS), submissions / "escaper" /
           f"{CHAPTER}.ipynb")
     write(small("import numpy as np\nx = np.ones(2 * 2**30 // 8)", RUN_REWARDS),
           submissions / "hoarder" / f"{CHAPTER}.ipynb")
-    write(small("import subprocess\nps = [subprocess.Popen(['sleep', '30']) for _ in range(100)]",
-                RUN_REWARDS), submissions / "forker" / f"{CHAPTER}.ipynb")
+    forks = f"ps = [subprocess.Popen(['sleep', '{FORKED}']) for _ in range(100)]"
+    write(small("import subprocess\n" + forks, RUN_REWARDS),
+          submissions / "forker" / f"{CHAPTER}.ipynb")
     try:
         grades = grade_class(submissions, out, time_limit=60, jobs=3, limits=LIMITS)
     finally:
@@ -193,7 +196,7 @@ def test_every_way_out_is_refused_and_the_notebook_still_graded(attacked):
 
 
 def test_no_process_of_a_submission_outlives_its_grading(attacked):
-    assert _pids_of("sleep 4321") == [] and _pids_of("sleep 30") == []
+    assert _pids_of(f"sleep {DAEMON}") == [] and _pids_of(f"sleep {FORKED}") == []
 
 
 def test_a_notebook_that_takes_too_much_memory_is_stopped_and_named(attacked):
