@@ -86,7 +86,7 @@ TIME_LIMIT = 600.0  # seconds a notebook, by default
 NOT_RUN = "not run"
 NOT_HANDED_IN, NAMES_NO_CHAPTER = "not handed in", "names no chapter of the course"
 #: the longest text from a notebook a CSV cell holds, in characters
-CUT = 200
+CUT = 400
 #: the most a sandboxed run may write to grading, in bytes (its report is far smaller)
 MAX_REPORT = 16 * 2**20
 

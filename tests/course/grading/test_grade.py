@@ -197,7 +197,7 @@ def test_text_from_a_notebook_is_cut_to_a_readable_length(graded):
     assert long_texts["result 2"] == "wrong"
     assert long_texts["hint 2"].startswith("✗ run_returns raised ValueError: yyy")
     assert all(len(value) <= CUT for value in long_texts.values())
-    assert cut("a\nb  c " + "d" * 300) == "a b c " + "d" * (CUT - 7) + "…"
+    assert cut("a\nb  c " + "d" * CUT) == "a b c " + "d" * (CUT - 7) + "…"
 
 
 @pytest.mark.parametrize("name", ["displays_a_pass", "skips_its_check", "adds_a_line",
@@ -246,7 +246,7 @@ def test_hidden_cases_come_from_the_seed():
 
 def test_a_student_previews_the_verdicts_without_a_sandbox(tmp_path):
     path = write(_half_done(), tmp_path / f"{CHAPTER}.ipynb")
-    grade = preview(path)
+    grade = preview(path, seed=SEED)
     assert (grade.outcome, grade.result("run_rewards")[0]) == ("ran", "passed")
     result, hint = grade.result("run_returns")
     assert result == "wrong" and "work backwards" in hint

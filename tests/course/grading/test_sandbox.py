@@ -173,7 +173,7 @@ def attacked(sandbox):
     write(small("import subprocess\n" + forks, RUN_REWARDS),
           submissions / "forker" / f"{CHAPTER}.ipynb")
     try:
-        grades = grade_class(submissions, out, time_limit=60, jobs=3, limits=LIMITS)
+        grades = grade_class(submissions, out, time_limit=60, jobs=3, limits=LIMITS, seed=1)
     finally:
         del os.environ["GRADER_SECRET"]
         server.close()
