@@ -12,7 +12,7 @@ minutes.
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import ROBOT, Env
+from sbrlib.course.registry import ROBOT, RegisteredEnv
 from sbrlib.learners.imitation import Config, train
 
 EVAL_SEEDS = range(10_000, 10_010)  # far from the training seeds (0-7, and 1000+ for DAgger)
@@ -22,7 +22,7 @@ def main() -> None:
     torch.set_num_threads(1)
     for name, config in (("behaviour cloning", Config(dagger_iterations=0)),
                          ("DAgger", Config())):
-        policy, log = train(Env(ROBOT).make, config)
+        policy, log = train(RegisteredEnv(ROBOT).make, config)
         normal = evaluate(policy, ROBOT, EVAL_SEEDS).success_count
         harder = evaluate(policy, ROBOT, EVAL_SEEDS, harder=True).success_count
         print(f"{name:>17}: {log.seconds:5.1f} s training, {len(log.data):6d} expert-labelled "

@@ -19,9 +19,9 @@ import torch
 import sbrlib
 from sbrlib.core.episode import evaluate
 from sbrlib.course.registry import BALLCHASE, BALLCHASE_TEST, RECIPES
-from sbrlib.envs.ballchase import REPORT_TESTS, report_figures
+from sbrlib.envs.omni import REPORT_TESTS, report_figures
 from sbrlib.learners.qlearning import Config, train
-from sbrlib.policies.discretisers import ReportFortyFive, ReportFourStates
+from sbrlib.policies.discretisers import BallQuadrant, BallSideAndVelocity
 
 REPORT_EPISODES = 300  # epsilon reaches 0.01 after 228 of them
 
@@ -64,13 +64,13 @@ def main() -> None:
           "decay, alpha 0.1, gamma 0.99)")
     print(HEADER)
     runs = {
-        "Q1": [("Q1 as printed (deg - rad), shaped", ReportFourStates(as_printed=True), True),
-               ("Q1 as printed (deg - rad), unshaped", ReportFourStates(as_printed=True), False),
-               ("Q1 as described (bearing), shaped", ReportFourStates(), True),
-               ("Q1 as described (bearing), unshaped", ReportFourStates(), False)],
-        "Q2": [("Q2 45 states, shaped", ReportFortyFive(), True),
-               ("Q2 45 states, unshaped", ReportFortyFive(), False),
-               ("Q2 4 states (bearing), unshaped", ReportFourStates(), False)],
+        "Q1": [("Q1 as printed (deg - rad), shaped", BallQuadrant(as_printed=True), True),
+               ("Q1 as printed (deg - rad), unshaped", BallQuadrant(as_printed=True), False),
+               ("Q1 as described (bearing), shaped", BallQuadrant(), True),
+               ("Q1 as described (bearing), unshaped", BallQuadrant(), False)],
+        "Q2": [("Q2 45 states, shaped", BallSideAndVelocity(), True),
+               ("Q2 45 states, unshaped", BallSideAndVelocity(), False),
+               ("Q2 4 states (bearing), unshaped", BallQuadrant(), False)],
     }
     for question, variants in runs.items():
         print(row(f"the report, {question} (its own test loop)", REPORT_TESTS[question]))

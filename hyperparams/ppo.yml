@@ -6,7 +6,7 @@
 # The observations the learners need come from wrappers, not env_kwargs: rl_zoo3 2.9.2 builds its
 # evaluation env (EvalCallback, every 25,000 steps by default) with the env_wrapper of an entry
 # but without its env_kwargs. sbrlib.envs.robot.FeaturesObservation and
-# sbrlib.envs.ballchase.RelativeObservation give, number for number, what observation="features"
+# sbrlib.envs.omni.RelativeObservation give, number for number, what observation="features"
 # and observation="relative" give. Only the ball chase's moving_ball is a keyword argument, so
 # RL Zoo's evaluations of that entry see a fixed ball unless --eval-env-kwargs moving_ball:True.
 #
@@ -52,7 +52,7 @@ sbrlib/SelfBalancingRobotDiscrete-v0:
 sbrlib/BallChase-v0:
   env_kwargs:
     moving_ball: true
-  env_wrapper: sbrlib.envs.ballchase.RelativeObservation
+  env_wrapper: sbrlib.envs.omni.RelativeObservation
   n_envs: 8
   n_timesteps: 200000  # catches about all by 60k; the rest shortens the chase
   policy: MlpPolicy

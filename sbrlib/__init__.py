@@ -8,7 +8,8 @@ the ones the chapters meet, the homework's among them (``CartPole``, ``Pid``, ``
 imported on first use (``sbrlib.Net`` imports torch, ``sbrlib.GridWorld`` does
 not), so the grid-world chapters start without loading torch. Importing sbrlib registers its
 gymnasium environments (``gymnasium.make("sbrlib/SelfBalancingRobot-v0")``,
-``gymnasium.make("sbrlib/BallChase-v0")``).
+``gymnasium.make("sbrlib/BallChase-v0")``; :mod:`sbrlib.registration`), which loads gymnasium and
+nothing of the layers: importing a layer loads none above it.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ _HOMES = {
     "preferred_path": "sbrlib.worlds.reward_design",
     "SelfBalancingRobotEnv": "sbrlib.envs.robot",
     "SelfBalancingRobotDiscreteEnv": "sbrlib.envs.robot",
-    "draw_frame": "sbrlib.drawing.robot",
+    "draw_robot": "sbrlib.drawing.robot",
     "gif_bytes": "sbrlib.drawing.gif",
     "show_gif": "sbrlib.drawing.gif",
     "side_by_side": "sbrlib.drawing.gif",
@@ -48,7 +49,7 @@ _HOMES = {
     "batch_mean_returns": "sbrlib.learners.reinforce",
     "load_policy": "sbrlib.course.shipped",
     # Chapter 6: the omni robot chases a ball
-    "BallChaseEnv": "sbrlib.envs.ballchase",
+    "BallChaseEnv": "sbrlib.envs.omni",
     "OmniArena": "sbrlib.worlds.omni",
     "body_velocity": "sbrlib.worlds.omni",
     "run_env_episode": "sbrlib.core.episode",
@@ -58,8 +59,8 @@ _HOMES = {
     "steps_to_catch": "sbrlib.learners.steps_to_catch",
     # Chapter 7
     "QNet": "sbrlib.policies.networks",
-    "draw_cartpole": "sbrlib.drawing.cartpole",
-    "cartpole_frames": "sbrlib.drawing.cartpole",
+    "draw_cartpole_v1": "sbrlib.drawing.cartpole_v1",
+    "cartpole_v1_frames": "sbrlib.drawing.cartpole_v1",
 }
 
 __all__ = sorted(_HOMES)
@@ -78,12 +79,6 @@ def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_HOMES))
 
 
-def _register_envs() -> None:
-    from sbrlib.envs.ballchase import register as register_ballchase
-    from sbrlib.envs.robot import register
-
-    register()
-    register_ballchase()
-
+from sbrlib.registration import register as _register_envs  # noqa: E402 - loads gymnasium alone
 
 _register_envs()  # gymnasium.make("sbrlib/...") works after import sbrlib

@@ -89,7 +89,7 @@ def play_episodes() -> bool:
     from sbrlib.course.registry import RECIPES
     from sbrlib.course.shipped import load_policy
     from sbrlib.drawing.gif import gif_bytes
-    from sbrlib.drawing.robot import draw_frame
+    from sbrlib.drawing.robot import draw_robot
     from sbrlib.envs.homework import CartPole
     from sbrlib.policies.pid import Pid
 
@@ -105,10 +105,10 @@ def play_episodes() -> bool:
         print(f"policy {name}: one episode on {recipe.scored_on.env_id}, "
               f"{int(result.lengths[0])} steps, reward {float(result.total_rewards[0]):g}")
     robot, pid = CartPole(seed=0), Pid()
-    observation, frames = robot.reset(), [draw_frame(robot.robot)]
+    observation, frames = robot.reset(), [draw_robot(robot.robot)]
     for _ in range(100):
         observation, done, _ = robot.step(pid(observation))
-        frames.append(draw_frame(robot.robot))
+        frames.append(draw_robot(robot.robot))
         if done:
             print("the expert dropped the robot within 100 steps: the simulator is broken")
             return False

@@ -32,7 +32,7 @@ import sbrlib
 from sbrlib.course import checks
 from sbrlib.course.checks import STRICT_VARIABLE
 from sbrlib.course.grading import grade as grading
-from sbrlib.envs.ballchase import BallChaseEnv
+from sbrlib.envs.omni import BallChaseEnv
 from sbrlib.envs.robot import SelfBalancingRobotDiscreteEnv, SelfBalancingRobotEnv
 from sbrlib.learners import dqn, imitation, qlearning, reinforce
 from sbrlib.policies.networks import Net, QNet
@@ -289,7 +289,7 @@ def test_damaged_or_odd_q_tables_are_refused_with_a_value_error(data):
             q = data.draw(hnp.arrays(np.float64, hnp.array_shapes(max_dims=3, max_side=5),
                                      elements=st.floats(allow_nan=True, allow_infinity=True)))
             spec = data.draw(st.one_of(
-                st.just({"kind": "ReportFourStates"}), st.just({"kind": "Grid"}),
+                st.just({"kind": "BallQuadrant"}), st.just({"kind": "Grid"}),
                 st.dictionaries(st.sampled_from(["kind", "bearings", "as_printed"]), scalars
                                 .filter(lambda v: not isinstance(v, bytes | complex)),
                                 max_size=3), scalars.filter(lambda v: not isinstance(

@@ -1,7 +1,8 @@
 """The RL Zoo files in hyperparams/: one entry per registered env that each algorithm can learn,
 and every entry's env keyword arguments and wrappers build the env it names, with the spaces the
-algorithm needs. (``benchmarks/rl_zoo.py`` trains them; rl_zoo3 is not needed here: its
-``env_wrapper`` format is read the way ``rl_zoo3.utils.get_wrapper_class`` reads it.)"""
+algorithm needs; an entry that restates a recipe of the registry agrees with it. (``benchmarks/
+rl_zoo.py`` trains them; rl_zoo3 is not needed here: its ``env_wrapper`` format is read the way
+``rl_zoo3.utils.get_wrapper_class`` reads it.)"""
 
 import importlib
 from pathlib import Path
@@ -13,6 +14,7 @@ import yaml
 from gymnasium import spaces
 
 import sbrlib  # noqa: F401  (registers the envs)
+from sbrlib.course.registry import RECIPES
 
 HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
 SBRLIB_ENVS = sorted(env_id for env_id in gymnasium.registry if env_id.startswith("sbrlib/"))
@@ -58,3 +60,22 @@ def test_every_entry_builds_its_env_with_the_spaces_its_algorithm_needs(algo):
             assert isinstance(env.action_space, spaces.Discrete)
         for _ in range(5):
             env.step(env.action_space.sample())
+
+
+def test_the_robot_s_dqn_entry_is_the_robot_dqn_recipe_where_they_share_a_setting():
+    entry = entries("dqn")["sbrlib/SelfBalancingRobotDiscrete-v0"]
+    recipe = RECIPES["robot-dqn"]
+    config = recipe.config
+    shared = {"n_timesteps": config.total_timesteps, "learning_starts": config.learning_starts,
+              "batch_size": config.batch_size, "gamma": config.gamma,
+              "target_update_interval": config.target_network_frequency,
+              "train_freq": config.train_frequency, "gradient_steps": config.gradient_steps,
+              "exploration_fraction": config.exploration_fraction,
+              "exploration_final_eps": config.end_e,
+              "policy_kwargs": f"dict(net_arch={[config.hidden_size] * config.hidden_layers})"}
+    assert {name: entry[name] for name in shared} == shared
+    assert recipe.trained_on.kwargs == {"observation": "features"}
+    assert entry["env_wrapper"] == "sbrlib.envs.robot.FeaturesObservation"
+    # where the file says they differ: the step decays to 0, and the buffer holds the whole run
+    assert entry["learning_rate"] == f"lin_{config.lr:.1e}".replace("e-0", "e-")
+    assert entry["buffer_size"] == config.total_timesteps != config.buffer_size

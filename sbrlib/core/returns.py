@@ -6,7 +6,7 @@ import numbers
 
 import numpy as np
 
-from sbrlib.core.validation import require_number
+from sbrlib.core.validation import require_discount
 
 
 def discounted_returns(rewards, gamma: float) -> np.ndarray:
@@ -24,7 +24,7 @@ def discounted_returns(rewards, gamma: float) -> np.ndarray:
         ValueError: gamma is not a number in [0, 1]; rewards are not 1-D, hold something that is
             not a real number (None, a string, a bool) or a NaN or infinite reward.
     """
-    gamma = require_number("gamma", gamma, 0.0, 1.0)
+    gamma = require_discount(gamma)
     rewards = _reward_array(rewards)
     returns = np.empty_like(rewards)
     future = 0.0

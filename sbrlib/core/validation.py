@@ -1,5 +1,5 @@
 """Input validation shared by the whole package: real numbers, real flags, counts, indices,
-seeds, choices, finite arrays, instances of a type and alt text.
+seeds, discount factors, choices, finite arrays, instances of a type and alt text.
 
 Each function returns the value in its plain Python type or raises ``ValueError`` naming the
 parameter, what it accepts and what it was given (``TypeError`` only from
@@ -59,6 +59,12 @@ def require_count(name: str, value, least: int = 1) -> int:
 def require_seed(name: str, value) -> int | None:
     """``value`` as a seed: None (fresh entropy) or an int >= 0 (what numpy and gymnasium take)."""
     return None if value is None else require_count(name, value, least=0)
+
+
+def require_discount(value, name: str = "gamma") -> float:
+    """``value`` as a discount factor: a finite real number in [0, 1] (1: no discount, for
+    episodes that end)."""
+    return require_number(name, value, 0.0, 1.0)
 
 
 def require_choice(name: str, value, choices: tuple):

@@ -1,32 +1,39 @@
 """The registry: every shipped model's recipe and every held-out seed range, in one place.
 
-A :class:`Recipe` says how a shipped model is made and how it is judged: the env it trains on
-(an id and its keyword arguments), the learner (a module of :mod:`sbrlib.learners`) with its
-``Config`` (every hyperparameter, the training seeds and the budget) and the shipped model it
-starts from, if any; then the env and the held-out seeds it is scored on with
+A :class:`Recipe` says how a shipped model is made, read and judged: the env it trains on (an id
+and its keyword arguments), the learner (a module of :mod:`sbrlib.learners`) with its ``Config``
+(every hyperparameter, the training seeds and the budget) and the shipped model it starts from,
+if any; how its file becomes a policy (:meth:`Recipe.load`, the network's sizes those of the env
+it trained on); then the env and the held-out seeds it is scored on with
 :func:`sbrlib.core.episode.evaluate`, the figure (how many episodes succeeded, or the mean total
 reward) and the least value a retrained model must reach. :mod:`sbrlib.course.shipped` loads,
 retrains and scores the models from here.
 
-Seeds. Training starts at seed 100_000 (each learner's ``Config.seed``; imitation's cloning and
-DAgger episodes use 0 to 3_003), DQN validates on 200_000 and up, and Chapter 6's steps-to-catch
-data comes from ball-chase starts 200_000 and up. The held-out ranges below are disjoint from all
-of them: no recipe trains, selects or tunes on them.
+Seeds. Training, validation and imitation start where :mod:`sbrlib.core.seeds` says; the held-out
+ranges below are disjoint from all of them (a test checks it): no recipe trains, selects or tunes
+on them.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import gymnasium
 
-from sbrlib.envs.ballchase import ENV_ID as BALLCHASE
-from sbrlib.envs.robot import DISCRETE_ENV_ID as DISCRETE_ROBOT
-from sbrlib.envs.robot import ENV_ID as ROBOT
 from sbrlib.learners import dqn, imitation, qlearning, reinforce
+from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy
+from sbrlib.policies.networks import Net, QNet
+from sbrlib.policies.tables import TablePolicy
+from sbrlib.registration import BALL_CHASE_ID as BALLCHASE
+from sbrlib.registration import DISCRETE_ROBOT_ID as DISCRETE_ROBOT
+from sbrlib.registration import ROBOT_ID as ROBOT
+from sbrlib.worlds.omni import relative_view
 
-CARTPOLE = "CartPole-v1"
+CARTPOLE_V1 = "CartPole-v1"
+#: the shipped models' files
+MODELS = Path(__file__).resolve().parents[1] / "models"
 
 #: The robot's held-out episodes: five ranges of 50 seeds (250 in all).
 ROBOT_HELD_OUT = tuple(range(start, start + 50)
@@ -38,7 +45,7 @@ BALLCHASE_TEST = range(50)
 
 
 @dataclass(frozen=True)
-class Env:
+class RegisteredEnv:
     """A gymnasium env by its registered id and keyword arguments; :meth:`make` builds one."""
 
     env_id: str
@@ -46,6 +53,39 @@ class Env:
 
     def make(self) -> gymnasium.Env:
         return gymnasium.make(self.env_id, **self.kwargs)
+
+    def sizes(self) -> tuple[int, int]:
+        """(observation size, number of actions) of the env: what a network for it maps."""
+        env = self.make()
+        return env.observation_space.shape[0], env.action_space.n
+
+
+# --- how a shipped file becomes a policy, given the env the model trained on --------------------
+def robot_network(path: Path, trained_on: RegisteredEnv) -> NetworkPolicy:
+    """A robot policy over the sensor readings from a policy network's checkpoint (the network
+    maps the course's features to the motor commands; NetworkPolicy checks both)."""
+    return NetworkPolicy(Net.from_checkpoint(path))
+
+
+def q_table(path: Path, trained_on: RegisteredEnv) -> TablePolicy:
+    """A Q table's greedy policy."""
+    return TablePolicy.load(path)
+
+
+def greedy_network(path: Path, trained_on: RegisteredEnv) -> GreedyPolicy:
+    """The most probable action of a policy network of the env's sizes."""
+    return GreedyPolicy(Net.from_checkpoint(path, *trained_on.sizes()))
+
+
+def greedy_relative_network(path: Path, trained_on: RegisteredEnv) -> GreedyPolicy:
+    """:func:`greedy_network` of a ball-chase network that sees the ball from the robot, acting on
+    the env's default observation."""
+    return GreedyPolicy(Net.from_checkpoint(path, *trained_on.sizes()), view=relative_view)
+
+
+def greedy_q_network(path: Path, trained_on: RegisteredEnv) -> GreedyPolicy:
+    """The greedy policy of a Q-network of the env's sizes."""
+    return GreedyPolicy(QNet.from_checkpoint(path, *trained_on.sizes()))
 
 
 @dataclass(frozen=True)
@@ -59,15 +99,25 @@ class Recipe:
     name: str
     file: str  # in sbrlib/models/
     learner: str  # a module of sbrlib.learners
-    trained_on: Env
+    trained_on: RegisteredEnv
     config: object  # the learner's Config
-    scored_on: Env
+    scored_on: RegisteredEnv
     held_out: tuple[int, ...]
     figure: str
     minimum: float
     what: str
     starts_from: str | None = None  # the shipped model whose network training improves
     out_of: float | None = None  # for "mean_total_reward" (for "success_count": the seeds)
+    #: how the file becomes a policy on the env it is scored on: one of the functions above
+    loader: Callable[[Path, RegisteredEnv], object] = field(kw_only=True)
+
+    def load(self, path: Path | None = None):
+        """The policy of the file at ``path`` (default: the shipped one).
+
+        Raises:
+            ValueError: a damaged file, or a network of other sizes than the env's.
+        """
+        return self.loader(MODELS / self.file if path is None else path, self.trained_on)
 
     @property
     def best(self) -> float:
@@ -80,7 +130,7 @@ def _seeds(ranges) -> tuple[int, ...]:
 
 
 #: Chapter 5's training env: the harder robot, its 23 motor commands, the 4 features observed.
-HARDER_FEATURES = Env(DISCRETE_ROBOT, {"harder": True, "observation": "features"})
+HARDER_FEATURES = RegisteredEnv(DISCRETE_ROBOT, {"harder": True, "observation": "features"})
 #: Chapter 7's lecture run of REINFORCE, exactly as given (Geron's variant): 4 hidden units, 25
 #: iterations of 5 episodes, Adam with lr 0.002, Geron's normalised returns (the mean baseline,
 #: normalised) with gamma 0.95, no early stop. It does not solve CartPole-v1.
@@ -98,49 +148,58 @@ CARTPOLE_REINFORCE = reinforce.Config(
 CHASER_REINFORCE = reinforce.Config(
     lr=3e-3, success_streak=None, max_episodes=2400, hidden_size=64, hidden_layers=2)
 
+NORMAL, HARDER = RegisteredEnv(ROBOT), RegisteredEnv(ROBOT, {"harder": True})
+#: the discrete normal robot with the course's 4 features observed
+NORMAL_FEATURES = RegisteredEnv(DISCRETE_ROBOT, {"observation": "features"})
+FIXED_BALL = RegisteredEnv(BALLCHASE, {"moving_ball": False})
+MOVING_BALL = RegisteredEnv(BALLCHASE, {"moving_ball": True})
+#: the moving ball seen from the robot
+MOVING_BALL_RELATIVE = RegisteredEnv(BALLCHASE, {"moving_ball": True, "observation": "relative"})
+GYM_CARTPOLE = RegisteredEnv(CARTPOLE_V1)
+
 RECIPES = {recipe.name: recipe for recipe in (
-    Recipe("imitation", "imitation.pt", "imitation", Env(ROBOT), imitation.Config(),
-           Env(ROBOT), _seeds(ROBOT_HELD_OUT), "success_count", 245,
-           "held-out normal episodes balanced"),
+    Recipe("imitation", "imitation.pt", "imitation", NORMAL, imitation.Config(), NORMAL,
+           _seeds(ROBOT_HELD_OUT), "success_count", 245, "held-out normal episodes balanced",
+           loader=robot_network),
     # Chapter 4's behaviour cloning (DAgger without its rounds), for Chapter 5's comparison of
     # every policy of the course. A clone drifts, and how far depends on the training seeds by
     # tens of episodes, so it promises less than it scores.
-    Recipe("cloning", "cloning.pt", "imitation", Env(ROBOT),
-           imitation.Config(dagger_iterations=0), Env(ROBOT), _seeds(ROBOT_HELD_OUT),
-           "success_count", 150, "held-out normal episodes balanced"),
+    Recipe("cloning", "cloning.pt", "imitation", NORMAL, imitation.Config(dagger_iterations=0),
+           NORMAL, _seeds(ROBOT_HELD_OUT), "success_count", 150,
+           "held-out normal episodes balanced", loader=robot_network),
     # Chapter 5's REINFORCE run for a fixed budget instead of to the homework's streak: ten
     # successes in a row end a run at a lucky batch as often as at a good policy, while by this
     # budget the training length has levelled off (benchmarks/reinforce_training.py scores both).
     Recipe("improved", "improved.pt", "reinforce", HARDER_FEATURES,
-           reinforce.Config(success_streak=None, max_episodes=6000),
-           Env(ROBOT, {"harder": True}), _seeds(ROBOT_HELD_OUT), "success_count", 238,
-           "held-out harder episodes balanced", starts_from="imitation"),
-    Recipe("ballchase-fixed", "ballchase_fixed.npz", "qlearning",
-           Env(BALLCHASE, {"moving_ball": False}), qlearning.Config(),
-           Env(BALLCHASE, {"moving_ball": False}), tuple(BALLCHASE_TEST), "success_count", 48,
-           "test fixed balls caught"),
-    Recipe("ballchase-moving", "ballchase_moving.npz", "qlearning",
-           Env(BALLCHASE, {"moving_ball": True}), qlearning.Config(),
-           Env(BALLCHASE, {"moving_ball": True}), tuple(BALLCHASE_TEST), "success_count", 45,
-           "test moving balls caught"),
-    Recipe("ballchase-network", "ballchase_network.pt", "reinforce",
-           Env(BALLCHASE, {"moving_ball": True, "observation": "relative"}), CHASER_REINFORCE,
-           Env(BALLCHASE, {"moving_ball": True}), tuple(BALLCHASE_TEST), "success_count", 45,
-           "test moving balls caught"),
-    Recipe("cartpole-reinforce", "cartpole-reinforce.pt", "reinforce", Env(CARTPOLE),
-           CARTPOLE_REINFORCE, Env(CARTPOLE), tuple(CARTPOLE_HELD_OUT), "mean_total_reward",
-           475, "mean total reward, 100 held-out CartPole-v1 episodes", out_of=500),
-    Recipe("cartpole-dqn", "cartpole-dqn.pt", "dqn", Env(CARTPOLE), dqn.Config(),
-           Env(CARTPOLE), tuple(CARTPOLE_HELD_OUT), "mean_total_reward", 475,
-           "mean total reward, 100 held-out CartPole-v1 episodes", out_of=500),
+           reinforce.Config(success_streak=None, max_episodes=6000), HARDER,
+           _seeds(ROBOT_HELD_OUT), "success_count", 238, "held-out harder episodes balanced",
+           starts_from="imitation", loader=robot_network),
+    Recipe("ballchase-fixed", "ballchase_fixed.npz", "qlearning", FIXED_BALL, qlearning.Config(),
+           FIXED_BALL, tuple(BALLCHASE_TEST), "success_count", 48, "test fixed balls caught",
+           loader=q_table),
+    Recipe("ballchase-moving", "ballchase_moving.npz", "qlearning", MOVING_BALL,
+           qlearning.Config(), MOVING_BALL, tuple(BALLCHASE_TEST), "success_count", 45,
+           "test moving balls caught", loader=q_table),
+    Recipe("ballchase-network", "ballchase_network.pt", "reinforce", MOVING_BALL_RELATIVE,
+           CHASER_REINFORCE, MOVING_BALL, tuple(BALLCHASE_TEST), "success_count", 45,
+           "test moving balls caught", loader=greedy_relative_network),
+    Recipe("cartpole-reinforce", "cartpole-reinforce.pt", "reinforce", GYM_CARTPOLE,
+           CARTPOLE_REINFORCE, GYM_CARTPOLE, tuple(CARTPOLE_HELD_OUT), "mean_total_reward", 475,
+           "mean total reward, 100 held-out CartPole-v1 episodes", out_of=500,
+           loader=greedy_network),
+    Recipe("cartpole-dqn", "cartpole-dqn.pt", "dqn", GYM_CARTPOLE, dqn.Config(), GYM_CARTPOLE,
+           tuple(CARTPOLE_HELD_OUT), "mean_total_reward", 475,
+           "mean total reward, 100 held-out CartPole-v1 episodes", out_of=500,
+           loader=greedy_q_network),
     # The discrete normal robot with the course's 4 features observed, the CartPole settings
     # otherwise: 800-step episodes and 23 actions get a budget of up to 150,000 steps, a shorter
     # exploration (10%) and validations every 10,000 steps; training stops once 10 validation
     # episodes all balance (a total reward of 800).
-    Recipe("robot-dqn", "robot-dqn.pt", "dqn", Env(DISCRETE_ROBOT, {"observation": "features"}),
+    Recipe("robot-dqn", "robot-dqn.pt", "dqn", NORMAL_FEATURES,
            dqn.Config(total_timesteps=150_000, buffer_size=100_000, learning_starts=2_000,
                       exploration_fraction=0.1, stop_total_reward=800.0, eval_frequency=10_000,
                       eval_episodes=10),
-           Env(DISCRETE_ROBOT, {"observation": "features"}), _seeds(ROBOT_HELD_OUT),
-           "success_count", 225, "held-out normal episodes balanced (discrete env, features)"),
+           NORMAL_FEATURES, _seeds(ROBOT_HELD_OUT), "success_count", 225,
+           "held-out normal episodes balanced (discrete env, features)",
+           loader=greedy_q_network),
 )}

@@ -40,40 +40,9 @@ from pathlib import Path
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import RECIPES, Recipe
-from sbrlib.envs.actions import MOTOR_COMMANDS
-from sbrlib.envs.sensing import Features
-from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy
-from sbrlib.policies.networks import Net, QNet
+from sbrlib.course.registry import MODELS, RECIPES, Recipe
+from sbrlib.policies.networks import Net
 from sbrlib.policies.tables import TablePolicy
-from sbrlib.worlds.omni import relative_view
-
-MODELS = Path(__file__).parents[1] / "models"
-
-def _robot_network(path: Path) -> NetworkPolicy:
-    """A robot policy over the sensor readings from a policy network's checkpoint."""
-    return NetworkPolicy(Net.from_checkpoint(path))
-
-
-def _greedy_q_network(in_size: int, out_size: int):
-    """The greedy policy of a Q-network's checkpoint of these sizes."""
-    return lambda path: GreedyPolicy(QNet.from_checkpoint(path, in_size, out_size))
-
-
-#: How each shipped file becomes a policy on the env it is scored on (a file whose network has
-#: other sizes than that env's is refused).
-LOADERS = {
-    "imitation": _robot_network,
-    "cloning": _robot_network,
-    "improved": _robot_network,
-    "ballchase-fixed": TablePolicy.load,
-    "ballchase-moving": TablePolicy.load,
-    "ballchase-network": lambda path: GreedyPolicy(Net.from_checkpoint(path, 4, 27),
-                                                   view=relative_view),
-    "cartpole-reinforce": lambda path: GreedyPolicy(Net.from_checkpoint(path, 4, 2)),
-    "cartpole-dqn": _greedy_q_network(4, 2),
-    "robot-dqn": _greedy_q_network(Features.size, len(MOTOR_COMMANDS)),
-}
 
 
 def load_policy(name: str):
@@ -85,7 +54,7 @@ def load_policy(name: str):
     """
     if not isinstance(name, str) or name not in RECIPES:
         raise ValueError(f"unknown policy {name!r}; choose one of {sorted(RECIPES)}")
-    return LOADERS[name](MODELS / RECIPES[name].file)
+    return RECIPES[name].load()
 
 
 def score(recipe: Recipe, policy) -> float:
@@ -131,11 +100,11 @@ def main(argv: list[str] | None = None) -> int:
         for name in args.names:
             recipe = RECIPES[name]
             path = MODELS / recipe.file
-            shipped = score(recipe, LOADERS[name](path)) if path.is_file() else None
+            shipped = score(recipe, recipe.load(path)) if path.is_file() else None
             fresh = Path(scratch) / recipe.file
             print(f"== retraining {name}")
             retrain(recipe, fresh, starts=Path(scratch))
-            retrained = score(recipe, LOADERS[name](fresh))
+            retrained = score(recipe, recipe.load(fresh))
             target = (args.out or MODELS) / recipe.file
             target.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy(fresh, target)

@@ -25,7 +25,7 @@ _WHEEL, _BODY, _BALL, _TEXT = (40, 40, 40), (45, 95, 170), (220, 40, 40), (0, 0,
 _HEADING = (210, 210, 210)
 
 
-def draw_frame(arena: OmniArena, caption: str | None = None) -> np.ndarray:
+def draw_arena(arena: OmniArena, caption: str | None = None) -> np.ndarray:
     """The arena's current state seen from above, uint8 array (FRAME_SIZE, FRAME_SIZE, 3).
 
     ``caption`` replaces the default top-left text ``step N``.

@@ -44,7 +44,7 @@ def chassis_to_pixels(robot: Robot, u: float, v: float) -> tuple[float, float]:
     return FRAME_WIDTH / 2 + x * PIXELS_PER_METRE, FLOOR_Y - y * PIXELS_PER_METRE
 
 
-def draw_frame(robot: Robot, caption: str | None = None) -> np.ndarray:
+def draw_robot(robot: Robot, caption: str | None = None) -> np.ndarray:
     """The robot's current state as an RGB image, uint8 array (FRAME_HEIGHT, FRAME_WIDTH, 3).
 
     ``caption`` replaces the default top-left text ``step N``.

@@ -17,7 +17,7 @@ import numpy as np
 
 from sbrlib.core.validation import require_flag, require_seed
 from sbrlib.drawing.gif import show_gif
-from sbrlib.drawing.robot import draw_frame, is_recorded_step
+from sbrlib.drawing.robot import draw_robot, is_recorded_step
 from sbrlib.worlds.robot import Robot
 
 
@@ -63,7 +63,7 @@ class HomeworkRobot:
             self._rng = np.random.default_rng(seed)
         self.robot.harder = harder
         observation = self.robot.reset(self._rng)
-        self.frames = [draw_frame(self.robot)] if rendering else []
+        self.frames = [draw_robot(self.robot)] if rendering else []
         return observation
 
     def step(self, action) -> tuple[np.ndarray, bool, float]:
@@ -83,7 +83,7 @@ class HomeworkRobot:
         observation, _ = self.robot.step(action)
         done = self.robot.done
         if rendering and is_recorded_step(self.robot.steps, done):
-            self.frames.append(draw_frame(self.robot))
+            self.frames.append(draw_robot(self.robot))
             if done:
                 _display_inline(self.frames, self._ending())
         return observation, done, self.robot.reward

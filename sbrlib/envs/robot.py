@@ -66,14 +66,12 @@ import numpy as np
 from gymnasium import spaces
 
 from sbrlib.core.validation import require_choice, require_flag, require_index
-from sbrlib.drawing.robot import draw_frame
+from sbrlib.drawing.robot import draw_robot
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.boundary import checked_reset
 from sbrlib.envs.sensing import Features
 from sbrlib.worlds.robot import PARAMS, Robot, reward
 
-ENV_ID = "sbrlib/SelfBalancingRobot-v0"
-DISCRETE_ENV_ID = "sbrlib/SelfBalancingRobotDiscrete-v0"
 OBSERVATIONS = ("sensors", "features")
 _COMMANDS = tuple(MOTOR_COMMANDS.tolist())  # as Python floats, read at a fifth of the cost
 #: The robot of the env: gymnasium's time limit ends its episodes, not the robot's own 800 steps
@@ -145,7 +143,7 @@ class SelfBalancingRobotEnv(gymnasium.Env):
             return None
         if not self.robot.started:
             raise RuntimeError("call reset() before render()")
-        return draw_frame(self.robot)
+        return draw_robot(self.robot)
 
 
 class SelfBalancingRobotDiscreteEnv(SelfBalancingRobotEnv):
@@ -197,13 +195,3 @@ class FeaturesObservation(gymnasium.ObservationWrapper):
 
     def observation(self, observation) -> np.ndarray:
         return self.features(observation)
-
-
-def register() -> None:
-    """Register both ids with gymnasium (``import sbrlib`` does it, once)."""
-    for env_id, entry_point in (
-            (ENV_ID, "sbrlib.envs.robot:SelfBalancingRobotEnv"),
-            (DISCRETE_ENV_ID, "sbrlib.envs.robot:SelfBalancingRobotDiscreteEnv")):
-        if env_id not in gymnasium.registry:
-            gymnasium.register(id=env_id, entry_point=entry_point,
-                               max_episode_steps=PARAMS.episode_steps)

@@ -17,7 +17,7 @@ import numpy as np
 
 from sbrlib.core.episode import Episode, reset_policy
 from sbrlib.core.validation import require_flag
-from sbrlib.drawing.robot import draw_frame, is_recorded_step
+from sbrlib.drawing.robot import draw_robot, is_recorded_step
 from sbrlib.worlds.robot import PARAMS, Robot
 
 
@@ -58,7 +58,7 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
     observation = robot.reset(np.random.default_rng(seed))
     observations, actions, rewards = [observation], [], []
     tilts, positions = [robot.tilt], [robot.x]
-    frames = [draw_frame(robot)] if render else []
+    frames = [draw_robot(robot)] if render else []
     while not robot.done:
         action = policy(observation)
         observation, _ = robot.step(action)  # validates the action first
@@ -68,7 +68,7 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
         tilts.append(robot.tilt)
         positions.append(robot.x)
         if render and is_recorded_step(robot.steps, robot.done):
-            frames.append(draw_frame(robot))
+            frames.append(draw_robot(robot))
     return RobotEpisode(observations=np.array(observations), actions=np.array(actions),
                         rewards=np.array(rewards), terminated=robot.fallen,
                         success=not robot.fallen,

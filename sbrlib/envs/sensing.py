@@ -39,9 +39,7 @@ def read_observation(observation) -> tuple[float, float, float]:
             values = require_finite("the observation", observation, (3,)).tolist()
         except ValueError:
             values = None
-    top = PARAMS.sensor_range_cm
-    if values is None or not (0.0 <= values[0] <= top and 0.0 <= values[1] <= top
-                              and abs(values[2]) < _MAX_ENCODER):
+    if values is None or not _possible(*values):
         raise ValueError(f"the observation must be {_READINGS}, got {observation!r}")
     return tuple(values)
 
@@ -51,6 +49,27 @@ _READINGS = (f"3 finite numbers (left_sensor, right_sensor in [0, {PARAMS.sensor
              "cm, motor_encoder deg)")
 
 
+def _possible(left, right, encoder):
+    """Whether finite readings are ones the robot can give: each sensor within its range, the
+    encoder within +-:data:`_MAX_ENCODER`. Floats give a bool, arrays one a reading."""
+    top = PARAMS.sensor_range_cm
+    return ((0.0 <= left) & (left <= top) & (0.0 <= right) & (right <= top)
+            & (abs(encoder) < _MAX_ENCODER))
+
+
+def _tilt(left, right, integral, dt: float):
+    """One control step's tilt error (cm) and running integral (cm s, this step's error
+    included), from the sensor readings and the integral so far: floats or arrays, the same
+    float64 operations either way."""
+    error = left - right
+    return error, integral + error * dt
+
+
+def _rate(value, previous, dt: float):
+    """(value - previous) / dt: floats or arrays, the same float64 operations either way."""
+    return (value - previous) / dt
+
+
 def _readings(observations) -> np.ndarray | None:
     """Observations (k, 3) as floats, or None unless each row is what :func:`read_observation`
     accepts."""
@@ -58,10 +77,7 @@ def _readings(observations) -> np.ndarray | None:
         readings = require_finite("the observations", observations, (None, 3))
     except ValueError:
         return None
-    sensors = readings[:, :2]
-    inside = ((sensors >= 0.0) & (sensors <= PARAMS.sensor_range_cm)).all() and \
-        (np.abs(readings[:, 2]) < _MAX_ENCODER).all()
-    return readings if inside else None
+    return readings if _possible(*readings.T).all() else None
 
 
 class RateOfChange:
@@ -85,7 +101,7 @@ class RateOfChange:
     def __call__(self, value: float) -> float:
         """(value - previous value) / dt; 0.0 on the first call after a reset."""
         value = float(value)
-        rate = 0.0 if self.previous is None else (value - self.previous) / self.dt
+        rate = 0.0 if self.previous is None else _rate(value, self.previous, self.dt)
         self.previous = value
         return rate
 
@@ -125,8 +141,7 @@ class TiltSignals:
     def of_readings(self, left: float, right: float, encoder: float
                     ) -> tuple[float, float, float, float]:
         """The four signals after an observation given as its three finite floats."""
-        error = left - right
-        self.integral += error * self.rate.dt
+        error, self.integral = _tilt(left, right, self.integral, self.rate.dt)
         return error, self.integral, self.rate(error), encoder
 
 
@@ -194,10 +209,9 @@ class BatchFeatures:
             more = max(episodes.max() + 1, 2 * known) - known
             self.integral = np.concatenate([self.integral, np.zeros(more)])
             self.previous = np.concatenate([self.previous, np.full(more, np.nan)])
-        error = readings[:, 0] - readings[:, 1]
-        integral = self.integral[episodes] + error * self.dt
+        error, integral = _tilt(readings[:, 0], readings[:, 1], self.integral[episodes], self.dt)
         previous = self.previous[episodes]
-        rate = np.where(np.isnan(previous), 0.0, (error - previous) / self.dt)
+        rate = np.where(np.isnan(previous), 0.0, _rate(error, previous, self.dt))
         self.integral[episodes], self.previous[episodes] = integral, error
         signals = np.stack([error, integral, rate, readings[:, 2]], axis=1)
         return (signals / FEATURE_SCALES).astype(np.float32)

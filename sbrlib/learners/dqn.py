@@ -32,16 +32,14 @@ validation mean so far is the result, and training stops early once that mean re
 ``stop_total_reward``. The validations are part of the training's time.
 
 Why these hyperparameters (:class:`Config`'s defaults, the shipped ``cartpole-dqn``): they are RL
-Zoo's tuned values for DQN on CartPole-v1 (rl-zoo3 hyperparams/dqn.yml: Adam 2.3e-3, batch 64, gamma
-0.99, 1000 random steps first, a training round of 128 gradient steps every 256 environment steps,
-epsilon 1 -> 0.04 over the first 16% of 50,000 steps), with two changes. The Q-network is 64 x 64
-instead of 256 x 256: 17 times fewer weights make each gradient step cheaper. The target network is
-refreshed once per training round (every 256 steps), which is what the zoo's refresh every 10
-environment steps amounts to when the gradient steps come in rounds of 128 every 256 steps. Training
-in rounds, against a target that stays put for 128 gradient steps, is close to fitting Q by
-regression round by round, which is steadier than one gradient step per environment step (CleanRL's
-cadence). ``benchmarks/dqn_cartpole.py`` measures the result on three training seeds. The replay
-buffer holds the whole run.
+Zoo's tuned values for DQN on CartPole-v1 (rl-zoo3's hyperparams/dqn.yml), with three changes, each
+said where its field is: a narrower Q-network, whose fewer weights make each gradient step
+cheaper; the target network refreshed once per training round, which is what the zoo's refresh
+every 10 environment steps amounts to when the gradient steps come in rounds; and a replay buffer
+that holds the whole run. Training in rounds, against a target that stays put for a round's
+gradient steps, is close to fitting Q by regression round by round, which is steadier than one
+gradient step per environment step (CleanRL's cadence). ``benchmarks/dqn_cartpole.py`` measures
+the result on three training seeds.
 
 Seeding: ``seed`` seeds the generator behind exploration and minibatches and the training env's
 first reset (later resets continue the env's own generator); ``init_seed`` the Q-network's first
@@ -62,9 +60,16 @@ import torch
 import torch.nn.functional as F
 from tqdm.auto import tqdm
 
+from sbrlib.core import seeds
 from sbrlib.core.episode import run_episodes, success
 from sbrlib.core.progress import finish_early
-from sbrlib.core.validation import require_count, require_flag, require_instance, require_number
+from sbrlib.core.validation import (
+    require_count,
+    require_discount,
+    require_flag,
+    require_instance,
+    require_number,
+)
 from sbrlib.learners.log import TrainingLog as BaseLog
 from sbrlib.learners.spaces import checked_env
 from sbrlib.policies.network_policies import GreedyPolicy
@@ -80,13 +85,15 @@ class Config:
         ValueError: a setting outside its range (the message names it).
     """
 
-    seed: int = 100_000  # the training env's first reset and the learner's draws
-    init_seed: int = 100_000  # the Q-network's first weights
+    seed: int = seeds.TRAINING.start  # the training env's first reset and the learner's draws
+    init_seed: int = seeds.TRAINING.start  # the Q-network's first weights
     total_timesteps: int = 50_000  # environment steps at most (RL Zoo's budget for CartPole-v1)
     lr: float = 2.3e-3  # Adam
-    buffer_size: int = 50_000  # transitions the replay buffer holds (the oldest go first)
+    buffer_size: int = 50_000  # transitions the replay buffer holds (the oldest go first): the
+    # whole run (RL Zoo's 100,000)
     gamma: float = 0.99  # discount factor
-    target_network_frequency: int = 256  # steps between copies of the Q-network to the target
+    target_network_frequency: int = 256  # steps between copies of the Q-network to the target:
+    # once a training round (RL Zoo's 10 steps)
     batch_size: int = 64  # transitions per gradient step
     start_e: float = 1.0  # exploration: epsilon at step 0 ...
     end_e: float = 0.04  # ... falling linearly to this ...
@@ -94,12 +101,12 @@ class Config:
     learning_starts: int = 1_000  # random steps before the first gradient step
     train_frequency: int = 256  # environment steps between training rounds ...
     gradient_steps: int = 128  # ... of this many gradient steps each
-    hidden_size: int = 64  # QNet: width of each hidden layer
+    hidden_size: int = 64  # QNet: width of each hidden layer (RL Zoo's 256)
     hidden_layers: int = 2  # QNet: number of hidden layers
     max_grad_norm: float = 10.0  # gradient clipping
     eval_frequency: int = 2_500  # steps between validations of the greedy policy
     eval_episodes: int = 10  # validation episodes each time
-    validation_seed: int = 200_000  # validation episode k uses seed validation_seed + k
+    validation_seed: int = seeds.VALIDATION.start  # validation episode k: validation_seed + k
     stop_total_reward: float | None = 500.0  # stop at this validation mean (None: never)
     target_network: bool = True  # False (an ablation): the targets come from the Q-network itself
 
@@ -111,7 +118,7 @@ class Config:
         for name in ("seed", "init_seed", "learning_starts", "validation_seed"):
             require_count(name, getattr(self, name), least=0)
         require_number("lr", self.lr, 0.0, include_low=False)
-        require_number("gamma", self.gamma, 0.0, 1.0)
+        require_discount(self.gamma)
         require_number("start_e", self.start_e, 0.0, 1.0)
         require_number("end_e", self.end_e, 0.0, self.start_e)
         require_number("exploration_fraction", self.exploration_fraction, 0.0, 1.0,

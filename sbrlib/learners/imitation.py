@@ -34,6 +34,7 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from sbrlib.core import seeds
 from sbrlib.core.episode import reset_policy, success
 from sbrlib.core.progress import finish_early
 from sbrlib.core.validation import require_count, require_flag, require_instance, require_number
@@ -53,7 +54,7 @@ class Config:
         ValueError: a setting outside its range (the message names it).
     """
 
-    seed: int = 0  # cloning episode i is seeded seed + i, DAgger round k's seed + 1000 k + i
+    seed: int = seeds.IMITATION.start  # cloning episode i: seed + i; round k's: seed + 1000 k + i
     init_seed: int = 0  # a new network's first weights
     hidden_size: int = 32  # a new network's width ...
     hidden_layers: int = 2  # ... and hidden layers

@@ -29,8 +29,15 @@ from dataclasses import dataclass, field
 import numpy as np
 from tqdm.auto import tqdm
 
+from sbrlib.core import seeds
 from sbrlib.core.episode import success
-from sbrlib.core.validation import require_count, require_flag, require_instance, require_number
+from sbrlib.core.validation import (
+    require_count,
+    require_discount,
+    require_flag,
+    require_instance,
+    require_number,
+)
 from sbrlib.learners.log import TrainingLog as BaseLog
 from sbrlib.learners.spaces import checked_env
 from sbrlib.policies.discretisers import BearingDistance
@@ -52,7 +59,7 @@ class Config:
 
     discretiser: object = BearingDistance(bearings=12, distance_edges=(0.5,))  # obs -> state
     episodes: int = 600  # training episodes (epsilon is 0.01 from episode 228 on)
-    seed: int = 100_000  # episode i resets the env with seed + i; the exploration draws too
+    seed: int = seeds.TRAINING.start  # episode i resets with seed + i; the exploration draws too
     lr: float = 0.1  # alpha, the step towards the target
     gamma: float = 0.99  # looks ~100 steps (10 s) ahead
     epsilon_start: float = 1.0
@@ -67,7 +74,7 @@ class Config:
         require_count("episodes", self.episodes)
         require_count("seed", self.seed, least=0)
         require_number("lr (alpha)", self.lr, 0.0, 1.0, include_low=False)
-        require_number("gamma", self.gamma, 0.0, 1.0)
+        require_discount(self.gamma)
         for name in ("epsilon_start", "epsilon_decay", "epsilon_min"):
             require_number(name, getattr(self, name), 0.0, 1.0)
 

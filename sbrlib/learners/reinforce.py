@@ -35,11 +35,13 @@ import numpy as np
 import torch
 from tqdm.auto import tqdm
 
+from sbrlib.core import seeds
 from sbrlib.core.episode import Episode, run_episodes
 from sbrlib.core.progress import finish_early
 from sbrlib.core.returns import discounted_returns
 from sbrlib.core.validation import (
     require_count,
+    require_discount,
     require_finite,
     require_flag,
     require_instance,
@@ -61,7 +63,7 @@ class Config:
         ValueError: a setting outside its range (the message names it).
     """
 
-    seed: int = 100_000  # training episode i is seeded seed + i; the action sampling too
+    seed: int = seeds.TRAINING.start  # training episode i: seed + i; the action sampling too
     gamma: float = 0.98  # the return looks ~1 / (1 - gamma) = 50 steps (1 s) ahead
     lr: float = 6e-4  # Adam's step size, alpha
     temperature: float = 1.0  # sampling temperature of the softmax policy
@@ -78,7 +80,7 @@ class Config:
 
     def __post_init__(self):
         require_count("seed", self.seed, least=0)
-        require_number("gamma", self.gamma, 0.0, 1.0, include_high=False)
+        require_discount(self.gamma)
         require_number("lr", self.lr, 0.0, include_low=False)
         require_number("temperature", self.temperature, 0.0, include_low=False)
         for name in ("batch_episodes", "max_episodes", "hidden_size", "hidden_layers"):
@@ -120,7 +122,7 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
         optimizer: over ``net``'s parameters; its learning rate is alpha.
         episodes: an :class:`~sbrlib.core.episode.Episode` or a list of them: observations
             (T+1, in_size) of which the first T are the inputs, action indices (T,), rewards (T,).
-        gamma: the discount factor, in [0, 1).
+        gamma: the discount factor, in [0, 1].
         baseline: ``"batch_mean"``, ``"mean"``, None or a 1-D array at least as long as the
             longest episode (see the module docstring).
         normalise: divide the advantages by their standard deviation (if it is not 0).
@@ -134,7 +136,7 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
         TypeError: a network that is not a :class:`~sbrlib.policies.networks.Net`, an optimizer
             that is not a torch optimizer, or an episode that is not an
             :class:`~sbrlib.core.episode.Episode`.
-        ValueError: no steps, gamma outside [0, 1), a flag that is not True or False, a
+        ValueError: no steps, gamma outside [0, 1], a flag that is not True or False, a
             temperature or max_grad_norm that is not a positive number, mismatched lengths,
             observations of another size than the network's input, an action index outside the
             network's range, NaN or infinite observations or rewards, an unknown or too short
@@ -143,7 +145,7 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
     require_instance("net", net, Net)
     require_instance("optimizer", optimizer, torch.optim.Optimizer)
     episodes = [episodes] if isinstance(episodes, Episode) else list(episodes)
-    gamma = require_number("gamma", gamma, 0.0, 1.0, include_high=False)
+    gamma = require_discount(gamma)
     normalise = require_flag("normalise", normalise)
     temperature = require_number("temperature", temperature, 0.0, include_low=False)
     if max_grad_norm is not None:

@@ -27,12 +27,13 @@ import torch
 from torch import nn
 from tqdm.auto import tqdm
 
+from sbrlib.core import seeds
 from sbrlib.core.episode import run_env_episode
 from sbrlib.core.validation import require_count, require_flag, require_number
-from sbrlib.envs.ballchase import ENV_ID
 from sbrlib.policies.networks import seeded_weights
+from sbrlib.registration import BALL_CHASE_ID as ENV_ID
 
-SEED = 200_000  # start i is env.reset(seed=SEED + i)
+SEED = seeds.VALIDATION.start  # start i is env.reset(seed=SEED + i)
 ROWS = 5000
 TEST_SHARE = 0.2
 HIDDEN = (128, 64)  # the report's

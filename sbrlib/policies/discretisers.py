@@ -8,10 +8,10 @@ discretiser it was learned with. The ball-chase ones read the env's default ("ab
 ``(robot x, y, heading, ball x, y, vx, vy)`` of ``sbrlib/BallChase-v0``; :class:`Grid` cuts any
 bounded box (e.g. gymnasium's CartPole-v1) into cells.
 
-- :class:`ReportFourStates`: the report's Q1 states, where the ball lies seen from the heading:
+- :class:`BallQuadrant`: the report's Q1 states, where the ball lies seen from the heading:
   0 in front, 1 behind, 2 to the left, 3 to the right (90 degree sectors); ``as_printed=True``
   computes the angle as the report's code prints it (degrees minus radians).
-- :class:`ReportFortyFive`: the report's Q2 states, 5 position bins x 3 x 3 ball-velocity bins.
+- :class:`BallSideAndVelocity`: the report's Q2 states, 5 position bins x 3 x 3 ball-velocity bins.
 - :class:`BearingDistance`: the ball's bearing in the robot's frame in equal sectors, times
   distance bins; for the moving ball optionally times bins of the ball's velocity across the line
   of sight (which way it is slipping past).
@@ -49,7 +49,7 @@ def _unpack(observation) -> list[float]:
     return values
 
 
-class ReportFourStates:
+class BallQuadrant:
     """The report's Q1 states: the bearing of the ball, ``atan2(dy, dx) - heading``, in four
     90 degree sectors: 0 in front (within 45 degrees of the heading), 1 behind, 2 to the left,
     3 to the right. The sector edges are not in the report's excerpt (it stops after the angle)
@@ -85,10 +85,10 @@ class ReportFourStates:
         return 1
 
     def spec(self) -> dict:
-        return {"kind": "ReportFourStates", "as_printed": self.as_printed}
+        return {"kind": "BallQuadrant", "as_printed": self.as_printed}
 
 
-class ReportFortyFive:
+class BallSideAndVelocity:
     """The report's Q2 states, its code transcribed: ``position * 9 + vx_bin * 3 + vy_bin``.
 
     Position, from the ball's coordinates in the robot's frame (x_rel forward, y_rel to the left,
@@ -117,7 +117,7 @@ class ReportFortyFive:
         return position * 9 + _report_velocity_bin(vx) * 3 + _report_velocity_bin(vy)
 
     def spec(self) -> dict:
-        return {"kind": "ReportFortyFive", "robot_radius": self.robot_radius}
+        return {"kind": "BallSideAndVelocity", "robot_radius": self.robot_radius}
 
 
 def _report_velocity_bin(v: float) -> int:
@@ -203,7 +203,7 @@ def _increasing(name: str, edges) -> tuple[float, ...]:
     return edges
 
 
-DISCRETISERS = {cls.__name__: cls for cls in (ReportFourStates, ReportFortyFive, BearingDistance,
+DISCRETISERS = {cls.__name__: cls for cls in (BallQuadrant, BallSideAndVelocity, BearingDistance,
                                               Grid)}
 
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sbrlib.core.episode import Episode
-from sbrlib.core.validation import require_index, require_number
+from sbrlib.core.validation import require_discount, require_index, require_number
 
 ACTION_NAMES = {1: "Up", 2: "Right", 3: "Down", 4: "Left"}
 ACTION_ARROWS = {1: "↑", 2: "→", 3: "↓", 4: "←"}
@@ -218,7 +218,7 @@ class GridWorld:
             ValueError: gamma outside [0, 1]; gamma = 1 with a positive step or fire reward; or
                 no convergence (with gamma = 1 every open state must be able to reach the goal).
         """
-        gamma = require_number("gamma", gamma, 0.0, 1.0)
+        gamma = require_discount(gamma)
         loop_rewards = {"step_reward": self.step_reward}
         if "F" in self.cells:
             loop_rewards["fire_reward"] = self.fire_reward

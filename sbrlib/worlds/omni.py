@@ -32,7 +32,7 @@ Observation, :meth:`OmniArena.observation`, 7 floats:
     5, 6  ball velocity vx, vy            m/s    [-0.7, 0.7] (0 for a fixed ball)
     ====  ==============================  =====  ============================
 
-Rewards (what :mod:`sbrlib.envs.ballchase` pays; the numbers are here): +10 on the step that catches
+Rewards (what :mod:`sbrlib.envs.omni` pays; the numbers are here): +10 on the step that catches
 the ball, -0.01 on every other step. The report's shaping, an option there, is documented there.
 
 Start state: the robot's centre uniform in the square 25 cm or more inside the walls
@@ -77,6 +77,7 @@ import numpy as np
 import pymunk
 
 from sbrlib.core.validation import require_flag, require_instance, require_number
+from sbrlib.registration import OMNI_STEPS
 from sbrlib.worlds.chipmunk import CopiedByReplay, lib, pointer
 
 
@@ -105,10 +106,10 @@ class OmniParams:
     min_start_distance: float = 0.5  # m between the robot's and the ball's start centres
     control_dt: float = 0.1  # s, one control step (10 Hz, the report's dt)
     substeps: int = 2  # physics steps per control step
-    episode_steps: int = 1000  # control steps (the report's cap)
+    episode_steps: int = OMNI_STEPS  # control steps (the report's cap)
     catch_reward: float = 10.0
     step_reward: float = -0.01  # every step that does not catch the ball
-    approach_reward: float = 0.1  # the report's shaping bonus (sbrlib.envs.ballchase, shaping=True)
+    approach_reward: float = 0.1  # the report's shaping bonus (sbrlib.envs.omni, shaping=True)
 
     @property
     def half(self) -> float:

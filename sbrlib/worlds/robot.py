@@ -54,6 +54,7 @@ import numpy as np
 import pymunk
 
 from sbrlib.core.validation import require_flag, require_instance, require_number
+from sbrlib.registration import ROBOT_STEPS
 
 # steps and resets call chipmunk directly, through borrowed pointers (sbrlib.worlds.chipmunk says
 # why)
@@ -88,7 +89,7 @@ class RobotParams:
     max_motor_speed: float = 70.0  # motor units: actions are clamped to [-70, 70]
     control_dt: float = 0.02  # s, one control step (50 Hz)
     substeps: int = 4  # physics steps per control step
-    episode_steps: int = 800  # control steps
+    episode_steps: int = ROBOT_STEPS  # control steps
     max_tilt_deg: float = 30.0  # beyond this the robot has fallen
     initial_tilt_deg: float = 5.0  # reset draws the tilt from [-5, 5] degrees
     sensor_range_cm: float = 50.0  # readings are clipped to [0, 50] cm

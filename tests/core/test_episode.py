@@ -7,8 +7,8 @@ import pytest
 
 import sbrlib  # noqa: F401  (registers the envs)
 from sbrlib.core.episode import Episode, evaluate, run_env_episode, run_episodes, success
-from sbrlib.envs.robot import DISCRETE_ENV_ID
 from sbrlib.envs.robot_episode import run_episode
+from sbrlib.registration import DISCRETE_ROBOT_ID as DISCRETE_ENV_ID
 
 
 def test_an_episode_of_three_steps():
@@ -234,8 +234,7 @@ def test_a_sampling_network_policy_is_scored_one_episode_after_another():
     """Side by side its draws would come in another order: it plays the episodes alone."""
     import torch
 
-    from sbrlib.course.registry import ROBOT
-    from sbrlib.course.shipped import MODELS
+    from sbrlib.course.registry import MODELS, ROBOT
     from sbrlib.policies.network_policies import NetworkPolicy
     from sbrlib.policies.networks import Net
 

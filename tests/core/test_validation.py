@@ -8,6 +8,7 @@ import pytest
 from sbrlib.core.validation import (
     require_choice,
     require_count,
+    require_discount,
     require_finite,
     require_flag,
     require_index,
@@ -64,6 +65,15 @@ def test_seeds_are_none_or_counts_from_zero():
     for bad in (-1, 1.0, "1", True):
         with pytest.raises(ValueError, match="seed must be an integer >= 0"):
             require_seed("seed", bad)
+
+
+def test_a_discount_factor_is_a_real_number_from_0_to_1_both_included():
+    assert [require_discount(g) for g in (0, 0.5, 1, np.float32(0.25))] == [0.0, 0.5, 1.0, 0.25]
+    for bad in (-0.01, 1.0001, math.nan, math.inf, True, "0.9", None):
+        with pytest.raises(ValueError, match=r"gamma must be .*\[0, 1\]"):
+            require_discount(bad)
+    with pytest.raises(ValueError, match="discount must"):
+        require_discount(2.0, "discount")
 
 
 def test_choices_are_matched_by_value_and_type():

@@ -7,14 +7,13 @@ import pytest
 import sbrlib
 from sbrlib.core.episode import evaluate
 from sbrlib.course import shipped
-from sbrlib.course.registry import RECIPES
-from sbrlib.course.shipped import LOADERS, MODELS, load_policy
+from sbrlib.course.registry import MODELS, RECIPES
+from sbrlib.course.shipped import load_policy
 from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.tables import TablePolicy
 
 
 def test_every_recipe_has_its_file_a_loader_and_a_promise_it_can_keep():
-    assert set(LOADERS) == set(RECIPES)
     for name, recipe in RECIPES.items():
         assert (MODELS / recipe.file).is_file(), f"{name}: {recipe.file} is missing; make models"
         assert callable(load_policy(name))
@@ -31,15 +30,16 @@ def test_unknown_policy_name():
 
 
 def test_a_damaged_shipped_file_is_refused_and_named(tmp_path, monkeypatch):
-    import sbrlib.course.shipped as shipped
+    from sbrlib.course import registry
 
     for name in ("robot-dqn", "ballchase-fixed"):
-        source = shipped.MODELS / RECIPES[name].file
+        source = MODELS / RECIPES[name].file
         (tmp_path / source.name).write_bytes(source.read_bytes()[: source.stat().st_size // 3])
-    monkeypatch.setattr(shipped, "MODELS", tmp_path)
+    monkeypatch.setattr(registry, "MODELS", tmp_path)
     for name in ("robot-dqn", "ballchase-fixed"):
         with pytest.raises(ValueError, match=f"{RECIPES[name].file}: cannot read this"):
             load_policy(name)
+
 
 @pytest.mark.parametrize("name", sorted(RECIPES))
 def test_each_shipped_policy_succeeds_on_the_first_three_seeds_it_is_scored_on(name):

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from sbrlib.drawing.gif import InlineGif, gif_bytes, show_gif, side_by_side
-from sbrlib.drawing.robot import FRAME_HEIGHT, FRAME_WIDTH, draw_frame
+from sbrlib.drawing.robot import FRAME_HEIGHT, FRAME_WIDTH, draw_robot
 from sbrlib.worlds.robot import Robot
 
 
@@ -21,10 +21,10 @@ def robot_at(tilt):
 
 def test_gif_is_lossless_looping_and_timed():
     robot = robot_at(0.1)
-    frames = [draw_frame(robot)]
+    frames = [draw_robot(robot)]
     for _ in range(3):
         robot.step(0.0)
-        frames.append(draw_frame(robot))
+        frames.append(draw_robot(robot))
     data = gif_bytes(frames, fps=25)
     assert data[:6] == b"GIF89a"
     back = iio.imread(data, index=None)

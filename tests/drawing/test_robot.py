@@ -11,7 +11,7 @@ from sbrlib.drawing.robot import (
     FRAME_WIDTH,
     PIXELS_PER_METRE,
     chassis_to_pixels,
-    draw_frame,
+    draw_robot,
     is_recorded_step,
 )
 from sbrlib.worlds.robot import Robot
@@ -26,7 +26,7 @@ def robot_at(tilt):
 
 
 def test_frame_shape_and_level_robot_geometry():
-    frame = draw_frame(robot_at(0.0))
+    frame = draw_robot(robot_at(0.0))
     assert frame.shape == (FRAME_HEIGHT, FRAME_WIDTH, 3) and frame.dtype == np.uint8
     # level: rays hang straight down at +-15 cm from the centre, from 7 + 4 = 11 cm to the floor
     red = np.all(frame == RAY, axis=2)
@@ -40,7 +40,7 @@ def test_frame_shape_and_level_robot_geometry():
 
 
 def test_leaning_right_lowers_the_right_end():
-    frame = draw_frame(robot_at(0.3))
+    frame = draw_robot(robot_at(0.3))
     blue = np.all(frame == (45, 95, 170), axis=2)
     rows, cols = np.nonzero(blue)
     right = rows[cols > FRAME_WIDTH / 2 + 80].mean()

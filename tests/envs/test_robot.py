@@ -11,10 +11,12 @@ from gymnasium.utils.env_checker import check_env
 import sbrlib  # noqa: F401  (registers the env)
 from sbrlib.core.episode import run_env_episode
 from sbrlib.envs.actions import MOTOR_COMMANDS
-from sbrlib.envs.robot import DISCRETE_ENV_ID, ENV_ID, FeaturesObservation, SelfBalancingRobotEnv
+from sbrlib.envs.robot import FeaturesObservation, SelfBalancingRobotEnv
 from sbrlib.envs.robot_episode import run_episode
 from sbrlib.envs.sensing import Features
 from sbrlib.policies.pid import Pid
+from sbrlib.registration import DISCRETE_ROBOT_ID as DISCRETE_ENV_ID
+from sbrlib.registration import ROBOT_ID as ENV_ID
 
 
 # Two advisories are by design: the homework's action range is [-70, 70], and an encoder counts

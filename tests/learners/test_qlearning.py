@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sbrlib.learners.qlearning import Config, epsilon_greedy, epsilon_schedule, q_update, train
-from sbrlib.policies.discretisers import Grid, ReportFourStates
+from sbrlib.policies.discretisers import BallQuadrant, Grid
 from sbrlib.policies.tables import TablePolicy
 
 
@@ -87,13 +87,13 @@ def test_training_is_reproducible_bit_for_bit():
     def chase():
         return gymnasium.make("sbrlib/BallChase-v0")
 
-    first, first_log = train(chase, Config(ReportFourStates(), episodes=8, seed=5),
+    first, first_log = train(chase, Config(BallQuadrant(), episodes=8, seed=5),
                              progress=False)
-    second, second_log = train(chase, Config(ReportFourStates(), episodes=8, seed=5),
+    second, second_log = train(chase, Config(BallQuadrant(), episodes=8, seed=5),
                                progress=False)
     np.testing.assert_array_equal(first.q, second.q)
     assert first_log.lengths == second_log.lengths
-    third, _ = train(chase, Config(ReportFourStates(), episodes=8, seed=6), progress=False)
+    third, _ = train(chase, Config(BallQuadrant(), episodes=8, seed=6), progress=False)
     assert not np.array_equal(first.q, third.q)
 
 

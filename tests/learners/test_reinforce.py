@@ -10,7 +10,7 @@ import torch
 
 from sbrlib import MOTOR_COMMANDS, Net, discounted_returns, run_episode
 from sbrlib.core.episode import Episode, run_episodes
-from sbrlib.course.shipped import MODELS
+from sbrlib.course.registry import MODELS
 from sbrlib.learners.reinforce import (
     Config,
     batch_mean_returns,
@@ -120,11 +120,11 @@ def test_two_episode_batch_matches_hand_update():
     assert log_pi(net, STATES[0], 1) < down_before
 
 
-@pytest.mark.parametrize("gamma", [-0.1, 1.0, 1.5, float("nan")])
+@pytest.mark.parametrize("gamma", [-0.1, 1.5, float("nan")])
 def test_gamma_out_of_range_raises(gamma):
     net = make_net()
     episode = episode_of(STATES[:1], np.array([0]), np.array([1.0]), fell=False)
-    with pytest.raises(ValueError, match=r"\[0, 1\)"):
+    with pytest.raises(ValueError, match=r"gamma must be a finite number in \[0, 1\]"):
         sgd_step(net, episode, gamma)
 
 
@@ -279,7 +279,7 @@ def test_train_without_a_streak_runs_the_whole_budget():
 
 @pytest.mark.parametrize("setting, message", [
     ({"batch_episodes": 0}, "batch_episodes"), ({"success_streak": 0}, "success_streak"),
-    ({"gamma": 1.0}, "gamma"), ({"lr": 0.0}, "lr"), ({"baseline": "median"}, "baseline"),
+    ({"gamma": 1.01}, "gamma"), ({"lr": 0.0}, "lr"), ({"baseline": "median"}, "baseline"),
     ({"temperature": 0.0}, "temperature"), ({"greedy": 1}, "greedy"),
     ({"max_grad_norm": -1.0}, "max_grad_norm"), ({"seed": -1}, "seed"),
 ])

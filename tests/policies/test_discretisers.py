@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from sbrlib.policies.discretisers import (
+    BallQuadrant,
+    BallSideAndVelocity,
     BearingDistance,
     Grid,
-    ReportFortyFive,
-    ReportFourStates,
     from_spec,
 )
 
@@ -25,18 +25,18 @@ def obs(robot=(0.0, 0.0, 0.0), ball=(1.0, 0.0), velocity=(0.0, 0.0)):
     ((0.0, 1.0), math.pi / 2, 0), ((1.0, 0.0), math.pi / 2, 3), ((-1.0, 0.1), -3.0, 0),
 ])
 def test_report_four_states_by_hand(ball, heading, state):
-    assert ReportFourStates()(obs((0.0, 0.0, heading), ball)) == state
+    assert BallQuadrant()(obs((0.0, 0.0, heading), ball)) == state
 
 
 def test_report_four_states_as_printed_subtracts_radians_from_degrees():
     # facing the ball straight ahead at (0, 1): the bearing is 0, but 90 deg - 1.57 "deg" = 88.4
     # reads "left"; facing away (heading -pi/2), 90 + 1.57 = 91.6 still reads "left"
-    printed = ReportFourStates(as_printed=True)
+    printed = BallQuadrant(as_printed=True)
     assert printed(obs((0.0, 0.0, math.pi / 2), (0.0, 1.0))) == 2
     assert printed(obs((0.0, 0.0, -math.pi / 2), (0.0, 1.0))) == 2
-    assert ReportFourStates()(obs((0.0, 0.0, -math.pi / 2), (0.0, 1.0))) == 1
+    assert BallQuadrant()(obs((0.0, 0.0, -math.pi / 2), (0.0, 1.0))) == 1
     with pytest.raises(ValueError, match="as_printed must be True or False"):
-        ReportFourStates(as_printed="no")
+        BallQuadrant(as_printed="no")
 
 
 @pytest.mark.parametrize("ball, velocity, state", [
@@ -47,12 +47,12 @@ def test_report_four_states_as_printed_subtracts_radians_from_degrees():
     ((1.0, 0.0), (0.0, 0.6), 4 * 9 + 1 * 3 + 0),  # straight ahead is "y_rel <= 0, x_rel >= 0"
 ])
 def test_report_forty_five_by_hand(ball, velocity, state):
-    assert ReportFortyFive()(obs((0.0, 0.0, 0.0), ball, velocity)) == state
+    assert BallSideAndVelocity()(obs((0.0, 0.0, 0.0), ball, velocity)) == state
 
 
 def test_report_forty_five_positions_turn_with_the_robot_velocities_do_not():
     # facing +y, a ball 1 m ahead lies at x_rel = 1, y_rel = 0: position 4 as above
-    turned = ReportFortyFive()(obs((0.0, 0.0, math.pi / 2), (0.0, 1.0), (0.0, 0.6)))
+    turned = BallSideAndVelocity()(obs((0.0, 0.0, math.pi / 2), (0.0, 1.0), (0.0, 0.6)))
     assert turned == 4 * 9 + 1 * 3 + 0
 
 
@@ -81,7 +81,7 @@ def test_bearing_distance_crossing_velocity():
 
 def test_every_state_index_is_in_range():
     rng = np.random.default_rng(0)
-    for d in (ReportFourStates(), ReportFourStates(True), ReportFortyFive(), BearingDistance(),
+    for d in (BallQuadrant(), BallQuadrant(True), BallSideAndVelocity(), BearingDistance(),
               BearingDistance(crossing_edges=(0.0,))):
         states = {d(np.concatenate([rng.uniform(-2, 2, 2), rng.uniform(-math.pi, math.pi, 1),
                                     rng.uniform(-2, 2, 2), rng.uniform(-0.7, 0.7, 2)]))
@@ -105,7 +105,7 @@ def test_grid_for_cartpole_by_hand():
 
 
 def test_specs_round_trip():
-    for d in (ReportFourStates(True), ReportFortyFive(), BearingDistance(6, (0.5,), (-0.1, 0.1)),
+    for d in (BallQuadrant(True), BallSideAndVelocity(), BearingDistance(6, (0.5,), (-0.1, 0.1)),
               Grid((0, 0), (1, 2), (2, 3))):
         again = from_spec(d.spec())
         assert type(again) is type(d) and again.spec() == d.spec()
@@ -119,4 +119,4 @@ def test_bad_discretiser_settings_and_observations():
     with pytest.raises(ValueError, match="increasing"):
         BearingDistance(distance_edges=(1.0, 0.5))
     with pytest.raises(ValueError, match="7 finite numbers"):
-        ReportFourStates()([0.0, 0.0, 0.0])
+        BallQuadrant()([0.0, 0.0, 0.0])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sbrlib.policies.discretisers import ReportFourStates
+from sbrlib.policies.discretisers import BallQuadrant
 from sbrlib.policies.tables import TablePolicy
 
 
@@ -13,7 +13,7 @@ def obs(ball):
 
 
 def test_table_policy_is_greedy_first_on_ties_and_round_trips(tmp_path):
-    d = ReportFourStates()
+    d = BallQuadrant()
     q = np.zeros((4, 27))
     q[0, 11] = 1.0
     q[2, [5, 7]] = 2.0
@@ -32,7 +32,7 @@ def test_table_policy_is_greedy_first_on_ties_and_round_trips(tmp_path):
 
 
 def test_a_table_of_nan_or_a_damaged_file_is_refused(tmp_path):
-    d = ReportFourStates()
+    d = BallQuadrant()
     q = np.zeros((4, 27))
     q[1, 3] = np.nan  # argmax of a NaN row is action 0 whatever the table says
     with pytest.raises(ValueError, match="the Q table must be finite"):
@@ -46,15 +46,15 @@ def test_a_table_of_nan_or_a_damaged_file_is_refused(tmp_path):
         path.write_bytes(damaged)
         with pytest.raises(ValueError, match="cannot read this Q table"):
             TablePolicy.load(path)
-    np.savez(path, q=q, spec='{"kind": "ReportFourStates"}')
+    np.savez(path, q=q, spec='{"kind": "BallQuadrant"}')
     with pytest.raises(ValueError, match="must be finite"):
         TablePolicy.load(path)
-    np.savez(path, q=np.zeros((4, 27)), spec='{"kind": "ReportFourStates", "sides": 5}')
+    np.savez(path, q=np.zeros((4, 27)), spec='{"kind": "BallQuadrant", "sides": 5}')
     with pytest.raises(ValueError, match="cannot be made from"):
         TablePolicy.load(path)
 
 
 def test_a_nan_observation_is_refused():
-    policy = TablePolicy(np.zeros((4, 27)), ReportFourStates())
+    policy = TablePolicy(np.zeros((4, 27)), BallQuadrant())
     with pytest.raises(ValueError, match="7 finite numbers"):
         policy(np.array([0.0, 0.0, np.nan, 1.0, 0.0, 0.0, 0.0]))

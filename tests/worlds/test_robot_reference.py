@@ -16,9 +16,9 @@ import pymunk
 import pytest
 
 import sbrlib  # noqa: F401  (registers the env)
-from sbrlib.envs.robot import ENV_ID
 from sbrlib.envs.robot_episode import run_episode
 from sbrlib.policies.pid import Pid
+from sbrlib.registration import ROBOT_ID as ENV_ID
 from sbrlib.worlds.robot import PARAMS, Robot, motor_command
 
 

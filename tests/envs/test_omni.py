@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
 
-from sbrlib.envs.ballchase import ENV_ID, BallChaseEnv, RelativeObservation, relative_view
+from sbrlib.envs.omni import BallChaseEnv, RelativeObservation, relative_view
+from sbrlib.registration import BALL_CHASE_ID as ENV_ID
 from sbrlib.worlds.omni import ACTIONS
 
 FORWARD, BACK, STILL, SPIN = 11, 15, 13, 26
@@ -205,7 +206,7 @@ def test_the_position_observation_is_the_robots_x_y_only():
 
 def test_report_figures_of_two_hand_made_episodes():
     from sbrlib.core.episode import Evaluation
-    from sbrlib.envs.ballchase import REPORT_TESTS, report_figures
+    from sbrlib.envs.omni import REPORT_TESTS, report_figures
 
     # a catch with rewards 1 and 2, a miss with -1: totals 3 and -1, mean 1, population std 2;
     # one catch; 1.5 steps on average

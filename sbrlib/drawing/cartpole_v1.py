@@ -1,18 +1,18 @@
 """Pictures of gymnasium's CartPole-v1 drawn offscreen with Pillow, for inline GIFs.
 
 gymnasium draws CartPole with pygame (``render_mode="rgb_array"`` needs it installed); the state
-alone says everything a picture shows, so :func:`draw_cartpole` draws it from the 4 numbers
+alone says everything a picture shows, so :func:`draw_cartpole_v1` draws it from the 4 numbers
 ``(cart x m, cart velocity, pole angle rad, pole angular velocity)``, which are also CartPole's
 observation. A frame is ``(CARTPOLE_HEIGHT, CARTPOLE_WIDTH, 3)`` uint8 RGB in a handful of
 colours (:func:`sbrlib.drawing.gif.gif_bytes` encodes it losslessly): the track from -2.4 to 2.4 m
 with its ends marked, the cart, the pole (1 m long, red), its angle limit (12 degrees) as two faint
-lines, and a caption. :func:`cartpole_frames` draws a recorded episode
+lines, and a caption. :func:`cartpole_v1_frames` draws a recorded episode
 (:func:`sbrlib.core.episode.run_env_episode`) at the steps the course's GIFs show
 (:func:`sbrlib.drawing.robot.is_recorded_step`: every second step, 25 frames per second of
 CartPole's 50 steps per second).
 
     episode = run_env_episode(policy, gymnasium.make("CartPole-v1"), seed=0)
-    sbrlib.show_gif(cartpole_frames(episode))
+    sbrlib.show_gif(cartpole_v1_frames(episode))
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ _CART, _WHEEL, _POLE, _LIMIT, _TEXT = (45, 95, 170), (40, 40, 40), (220, 40, 40)
     (210, 210, 210), (0, 0, 0)
 
 
-def draw_cartpole(state, caption: str | None = None) -> np.ndarray:
+def draw_cartpole_v1(state, caption: str | None = None) -> np.ndarray:
     """CartPole's state ``(x, x_dot, theta, theta_dot)`` as an RGB frame, uint8 array
     (CARTPOLE_HEIGHT, CARTPOLE_WIDTH, 3); ``caption`` is written at the top left.
 
@@ -83,11 +83,11 @@ def draw_cartpole(state, caption: str | None = None) -> np.ndarray:
     return np.asarray(image)
 
 
-def cartpole_frames(episode) -> list[np.ndarray]:
+def cartpole_v1_frames(episode) -> list[np.ndarray]:
     """The frames of a recorded CartPole-v1 episode (an :class:`~sbrlib.core.episode.Episode` whose
     observations are CartPole's states): its start, every second step and its last, each
     captioned with its step number."""
     steps = len(episode.observations) - 1
-    return [draw_cartpole(observation, f"step {t}")
+    return [draw_cartpole_v1(observation, f"step {t}")
             for t, observation in enumerate(episode.observations)
             if is_recorded_step(t, t == steps)]

@@ -84,11 +84,10 @@ import numpy as np
 from gymnasium import spaces
 
 from sbrlib.core.validation import require_choice, require_flag, require_index, require_instance
-from sbrlib.drawing.omni import draw_frame
+from sbrlib.drawing.omni import draw_arena
 from sbrlib.envs.boundary import checked_reset
 from sbrlib.worlds.omni import ACTIONS, PARAMS, OmniArena, OmniParams, relative_view
 
-ENV_ID = "sbrlib/BallChase-v0"
 OBSERVATIONS = ("absolute", "relative", "position")
 RESET_OPTIONS = ("robot_pose", "ball_position", "ball_velocity")
 
@@ -203,7 +202,7 @@ class BallChaseEnv(gymnasium.Env):
             return None
         if not self.arena.started:
             raise RuntimeError("call reset() before render()")
-        return draw_frame(self.arena)
+        return draw_arena(self.arena)
 
 
 class RelativeObservation(gymnasium.ObservationWrapper):
@@ -253,10 +252,3 @@ def report_figures(evaluation) -> dict[str, float]:
     return {"mean": totals.mean(), "std": totals.std(), "max": totals.max(),
             "worst": totals.min(), "caught of 50": evaluation.success_count,
             "mean steps": float(evaluation.lengths.mean())}
-
-
-def register() -> None:
-    """Register ``ENV_ID`` with gymnasium (done once by ``import sbrlib``)."""
-    if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point="sbrlib.envs.ballchase:BallChaseEnv",
-                           max_episode_steps=PARAMS.episode_steps)
