@@ -7,6 +7,8 @@ PY     := $(VENV)/bin/python
 READY  := $(VENV)/.ready
 ASSETS := book/_static/offline/MANIFEST.json
 BOOK   := $(PY) book/build.py . --toc book/_toc.yml --config book/_config.yml
+# pytest on every core, a test file a process (a file's fixtures are made once)
+PYTEST := $(PY) -m pytest -n auto --dist loadfile
 # The browser tests run where Debian's chromium is installed (.ci/run installs it and sets
 # BROWSER=required, so that a missing browser fails instead of skipping).
 CHROMIUM ?= /usr/bin/chromium
@@ -49,20 +51,21 @@ unit: setup
 	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext book/build.py
 	$(VENV)/bin/ruff check --line-length 88 notebooks
 	$(VENV)/bin/ruff format --check --line-length 88 notebooks
-	SBRLIB_SANDBOX=$(SANDBOX) $(PY) -m pytest tests --ignore=tests/test_built_book.py \
-		--ignore=tests/course/test_student_edition.py --ignore=tests/test_browser.py \
-		--ignore=tests/test_lab.py --ignore=tests/test_bundle.py --ignore=tests/hub
+	SBRLIB_SANDBOX=$(SANDBOX) $(PYTEST) -m "not site and not browser and not hub"
 
-## Checks of the built book (run after `make book`), its course bundle followed as a newcomer would.
+## Checks of the built book (run after `make book`): the executed notebooks, the pages, the course
+## bundle followed as a newcomer would, and, where Chromium is, the site and the student edition
+## in the browser; side by side, a test file a core.
 site-check: student
-	$(PY) -m pytest tests/test_built_book.py tests/course/test_student_edition.py tests/test_bundle.py
-	@if [ -x "$(CHROMIUM)" ]; then $(MAKE) --no-print-directory browser; \
+	@if [ -x "$(CHROMIUM)" ]; then marks="site or browser"; \
 	elif [ "$(BROWSER)" = required ]; then echo "no browser at $(CHROMIUM)"; exit 1; \
-	else echo "no browser at $(CHROMIUM): skipping the browser tests (apt-get install chromium)"; fi
+	else marks=site; echo "no browser at $(CHROMIUM): skipping the browser tests" \
+		"(apt-get install chromium)"; fi; \
+	$(PYTEST) -m "$$marks"
 
 ## The built site offline and the student edition in JupyterLab, in headless Chromium.
 browser: setup
-	$(PY) -m pytest tests/test_browser.py tests/test_lab.py
+	$(PYTEST) -m browser
 
 ## Each notebook under nbval, on its own (the book build is the test run's execution); as in the
 ## book, a check that does not pass fails its cell.
@@ -110,7 +113,7 @@ hub-test: student
 	$(PY) -m pip install --quiet -r hub/requirements.txt
 	test -x $(HUB_PROXY)/node_modules/.bin/configurable-http-proxy || \
 		$(VENV)/bin/npm install --silent --prefix $(HUB_PROXY) configurable-http-proxy@4
-	PATH="$(abspath $(HUB_PROXY))/node_modules/.bin:$(NODE_BIN):$$PATH" $(PY) -m pytest -s tests/hub
+	PATH="$(abspath $(HUB_PROXY))/node_modules/.bin:$(NODE_BIN):$$PATH" $(PY) -m pytest -s -m hub tests/hub
 
 ## Grade a class (as root): every notebook in SUBMISSIONS (a folder per student, or files named
 ## by student) run in a sandbox and its exercises judged on hidden cases, results in grades.csv

@@ -19,6 +19,8 @@ from pathlib import Path
 import pytest
 import yaml
 
+pytestmark = pytest.mark.browser
+
 ROOT = Path(__file__).resolve().parents[1]
 SITE = Path(os.environ.get("SBR_SITE", ROOT / "_build" / "html"))
 RAW_TEX = re.compile(r"\\\(|\\\[|\$\$|\\(gamma|frac|sum|le|text)\b")

@@ -22,6 +22,8 @@ from sbrlib.course.checks import exercises_of
 from sbrlib.course.contract import SOLUTION_TAG
 from sbrlib.course.student_edition import problems
 
+pytestmark = pytest.mark.site
+
 ROOT = Path(__file__).resolve().parents[1]
 BUILD = ROOT / "_build"
 PAGE_LIMIT = 3_000_000  # bytes: HTML with its embedded widget state, plus the images it shows

@@ -24,6 +24,8 @@ import pytest
 
 from sbrlib.course.checks import STRICT_VARIABLE
 
+pytestmark = pytest.mark.site
+
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLE = ROOT / "_build" / "html" / "learning-to-balance.zip"
 CHAPTERS = sorted(path.name for path in (ROOT / "notebooks").glob("*.ipynb"))

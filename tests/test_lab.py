@@ -22,6 +22,8 @@ import pytest
 from sbrlib.course.student_edition import STUB_LINE
 from sbrlib.course.workspace import SETTINGS_DIR, serve_lab, update_workspace
 
+pytestmark = pytest.mark.browser
+
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTER = "05_policy_improvement.ipynb"
 # JupyterLab renders only the cells in view unless windowing is off; no news, no update checks

@@ -44,7 +44,8 @@ EDITION = ROOT / "_build" / "student"
 CHAPTER = "01_discounted_rewards.ipynb"
 STUDENTS = [f"sbr-student-{number}" for number in range(1, 6)]
 
-pytestmark = pytest.mark.skipif(os.geteuid() != 0, reason="makes Unix accounts: needs root")
+pytestmark = [pytest.mark.hub,
+              pytest.mark.skipif(os.geteuid() != 0, reason="makes Unix accounts: needs root")]
 
 
 def _free_port() -> int:
