@@ -30,8 +30,8 @@ $(READY): requirements.txt pyproject.toml
 	touch $(READY)
 
 ## MathJax and the widget manager, served from the site itself (pinned, integrity-checked).
-$(ASSETS): $(READY) book/_ext/offline_assets.py
-	$(PY) book/_ext/offline_assets.py
+$(ASSETS): $(READY) book/assets.py
+	$(PY) book/assets.py
 
 setup: $(READY) $(ASSETS)
 
@@ -48,7 +48,7 @@ test: setup
 	$(MAKE) --no-print-directory site-check
 
 unit: setup
-	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext book/build.py
+	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext book/build.py book/assets.py
 	$(VENV)/bin/ruff check --line-length 88 notebooks
 	$(VENV)/bin/ruff format --check --line-length 88 notebooks
 	SBRLIB_SANDBOX=$(SANDBOX) $(PYTEST) -m "not site and not browser and not hub"
@@ -75,18 +75,18 @@ nbval: setup
 ## The student edition: solution cells become stubs, model answers are removed.
 student: _build/student/.made
 
-_build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/course/student_edition.py
-	$(PY) -m sbrlib.course.student_edition notebooks _build/student
+_build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/course/instructor/student_edition.py
+	$(PY) -m sbrlib.course.instructor.student_edition notebooks _build/student
 	touch $@
 
 ## The student's workspace: the student edition copied into $(WORKSPACE) the first time; a file
 ## there is never replaced, and a chapter that changed arrives beside it as "NAME (updated).ipynb".
 workspace: student
-	$(PY) -m sbrlib.course.workspace _build/student $(WORKSPACE)
+	$(PY) -m sbrlib.course.instructor.workspace _build/student $(WORKSPACE)
 
 ## JupyterLab on the workspace, for students (with its settings: widget state saved in notebooks).
 lab: student
-	$(PY) -m sbrlib.course.workspace _build/student $(WORKSPACE) --lab
+	$(PY) -m sbrlib.course.instructor.workspace _build/student $(WORKSPACE) --lab
 
 ## JupyterLab on the solution edition, notebooks/, for instructors and authors.
 lab-solutions: setup
@@ -94,7 +94,7 @@ lab-solutions: setup
 
 ## Retrain the shipped models in sbrlib/models/ (seeded) and check each reaches its figure.
 models: setup
-	$(PY) -m sbrlib.course.shipped
+	$(PY) -m sbrlib.course.maintainer.shipped
 
 ## Print the measured figures (throughput, GIF cost, training time and success rates), and a
 ## class of five on JupyterHub.

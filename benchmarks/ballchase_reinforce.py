@@ -1,6 +1,7 @@
 """What must a policy see? REINFORCE (sbrlib.learners.reinforce, the course's one) on the ball
-chase with Chapter 6's recipe (sbrlib.course.registry.CHASER_REINFORCE), greedy catches on the 50
-test seeds (registry.BALLCHASE_TEST), which no training used (training seeds are 100_000 and up).
+chase with Chapter 6's recipe (sbrlib.course.maintainer.registry.CHASER_REINFORCE), greedy catches
+on the 50 test seeds (registry.BALLCHASE_TEST), which no training used (training seeds are 100_000
+and up).
 
 - The notebook's comparison: the fixed ball, 480 training episodes cut off at 200 steps, the
   report's input (observation="position", the robot's x, y) against the ball seen from the robot
@@ -22,7 +23,7 @@ import torch
 
 import sbrlib
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import BALLCHASE, BALLCHASE_TEST, CHASER_REINFORCE
+from sbrlib.course.maintainer.registry import BALLCHASE, BALLCHASE_TEST, CHASER_REINFORCE
 from sbrlib.learners.reinforce import train
 
 NOTEBOOK_BUDGET, NOTEBOOK_CAP = 480, 200

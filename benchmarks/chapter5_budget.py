@@ -18,8 +18,8 @@ import sys
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import HARDER_FEATURES, ROBOT, ROBOT_HELD_OUT
-from sbrlib.course.shipped import MODELS, load_policy
+from sbrlib.course.maintainer.registry import HARDER_FEATURES, MODELS, ROBOT, ROBOT_HELD_OUT
+from sbrlib.course.student.models import load_policy
 from sbrlib.learners.reinforce import Config, train
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.networks import Net

@@ -1,7 +1,7 @@
 """Every chapter alone: each notebook of notebooks/ executed from top to bottom in a fresh kernel
-by nbclient (sbrlib.course.execution.execute, as the book build runs them), one after another in
-a temporary folder, nothing else running. Prints each chapter's seconds beside the course's aim
-of a minute a chapter (AIM), and its slowest cells.
+by nbclient (sbrlib.course.maintainer.execution.execute, as the book build runs them), one after
+another in a temporary folder, nothing else running. Prints each chapter's seconds beside the
+course's aim of a minute a chapter (AIM), and its slowest cells.
 
 With ``--student`` it runs the untouched student edition instead, as a student's Run All does:
 checks report instead of raising (no ``SBRLIB_CHECKS``), a failing cell does not stop the rest,
@@ -19,9 +19,10 @@ from pathlib import Path
 
 import nbformat
 
-from sbrlib.course.checks import NOT_WRITTEN, STRICT_VARIABLE, shown_result
-from sbrlib.course.execution import execute
-from sbrlib.course.student_edition import make_student_notebook
+from sbrlib.course.instructor.student_edition import make_student_notebook
+from sbrlib.course.maintainer.chapters import chapter_notebooks
+from sbrlib.course.maintainer.execution import execute
+from sbrlib.course.student.checks import NOT_WRITTEN, STRICT_VARIABLE, shown_result
 
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 AIM = 60.0  # seconds a chapter
@@ -65,8 +66,7 @@ def main() -> None:
     parser.add_argument("--student", action="store_true", help="the untouched student edition")
     parser.add_argument("notebooks", nargs="*", help="file names in notebooks/ (default: all)")
     args = parser.parse_args()
-    paths = ([NOTEBOOKS / name for name in args.notebooks]
-             or sorted(NOTEBOOKS.glob("*.ipynb")))
+    paths = [NOTEBOOKS / name for name in args.notebooks] or chapter_notebooks()
     if args.student:
         os.environ.pop(STRICT_VARIABLE, None)
     over = []

@@ -14,8 +14,8 @@ For each training seed it trains, in turn:
 
 Wall times and this process's CPU times (telling on a machine shared with other jobs) include the
 validations (and, for SB3, saving and loading the best model). Then each network plays the 100
-held-out CartPole-v1 episodes of ``sbrlib.course.registry.CARTPOLE_HELD_OUT``, never used in
-training or selection (aim: a mean of at least 475 within 50,000 steps, in no more wall time than
+held-out CartPole-v1 episodes of ``sbrlib.course.maintainer.registry.CARTPOLE_HELD_OUT``, never used
+in training or selection (aim: a mean of at least 475 within 50,000 steps, in no more wall time than
 SB3).
 
     .venv/bin/python benchmarks/dqn_cartpole.py [SEED INDEX ...]   (default: 0 1 2)
@@ -32,8 +32,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from sbrlib.course.registry import CARTPOLE_HELD_OUT, RECIPES
-from sbrlib.course.shipped import score
+from sbrlib.course.maintainer.registry import CARTPOLE_HELD_OUT, RECIPES
+from sbrlib.course.maintainer.shipped import score
 from sbrlib.learners.dqn import train
 
 RECIPE = RECIPES["cartpole-dqn"]  # its env, Config and the figure it is judged by

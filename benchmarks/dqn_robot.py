@@ -1,8 +1,9 @@
-"""The course's DQN with the recipe of the shipped ``robot-dqn`` (``sbrlib.course.registry``) on
-``sbrlib/SelfBalancingRobotDiscrete-v0`` with ``observation="features"``: for each training seed,
-the steps and the wall and CPU seconds to train (validations included), and how many of the 250
-held-out normal episodes (``registry.ROBOT_HELD_OUT``, never used in training or selection) the
-greedy network balances, next to the shipped ``robot-dqn`` (aim: at least 90%, 225/250).
+"""The course's DQN with the recipe of the shipped ``robot-dqn``
+(``sbrlib.course.maintainer.registry``) on ``sbrlib/SelfBalancingRobotDiscrete-v0`` with
+``observation="features"``: for each training seed, the steps and the wall and CPU seconds to train
+(validations included), and how many of the 250 held-out normal episodes
+(``registry.ROBOT_HELD_OUT``, never used in training or selection) the greedy network balances, next
+to the shipped ``robot-dqn`` (aim: at least 90%, 225/250).
 
     .venv/bin/python benchmarks/dqn_robot.py [SEED INDEX ...]   (default: 0 1 2)
 
@@ -15,8 +16,9 @@ import time
 
 import torch
 
-from sbrlib.course.registry import RECIPES
-from sbrlib.course.shipped import load_policy, score
+from sbrlib.course.maintainer.registry import RECIPES
+from sbrlib.course.maintainer.shipped import score
+from sbrlib.course.student.models import load_policy
 from sbrlib.learners.dqn import train
 
 RECIPE = RECIPES["robot-dqn"]

@@ -1,10 +1,10 @@
 """Scoring a network policy against scoring the PID expert: steps per second of sbrlib.evaluate on
-the 250 held-out episodes (sbrlib.course.registry.ROBOT_HELD_OUT) of the normal and the harder
-robot, for the shipped imitation and improved networks played side by side (one forward pass a
-step for 50 episodes, NetworkPolicy.batch) and one by one (the same policy without its batch
-method), and for the PID expert, which plays one by one, all in the same run. Prints the rates,
-each network's ratio to the PID expert (aim: at least 0.7x side by side) and how many seeds the
-two ways of playing disagree on (aim: none).
+the 250 held-out episodes (sbrlib.course.maintainer.registry.ROBOT_HELD_OUT) of the normal and the
+harder robot, for the shipped imitation and improved networks played side by side (one forward pass
+a step for 50 episodes, NetworkPolicy.batch) and one by one (the same policy without its batch
+method), and for the PID expert, which plays one by one, all in the same run. Prints the rates, each
+network's ratio to the PID expert (aim: at least 0.7x side by side) and how many seeds the two ways
+of playing disagree on (aim: none).
 """
 
 import time
@@ -12,8 +12,8 @@ import time
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import ROBOT, ROBOT_HELD_OUT
-from sbrlib.course.shipped import load_policy
+from sbrlib.course.maintainer.registry import ROBOT, ROBOT_HELD_OUT
+from sbrlib.course.student.models import load_policy
 from sbrlib.policies.pid import Pid
 
 SEEDS = [seed for seeds in ROBOT_HELD_OUT for seed in seeds]

@@ -12,13 +12,14 @@ import os
 
 from env_throughput import steps_per_second
 
-from sbrlib.course.checks import exercises_of
-from sbrlib.course.checks.exercise import verdict
-from sbrlib.course.grading.grade import hidden_cases, run_sandboxed
-from sbrlib.course.grading.probe import probe_seconds, probe_source
-from sbrlib.course.grading.sandbox import GIB, Limits, require_sandbox
-from sbrlib.course.grading.submissions import COURSE, read_notebook
-from sbrlib.course.student_edition import make_student_notebook
+from sbrlib.course.instructor.grading.grade import hidden_cases, run_sandboxed
+from sbrlib.course.instructor.grading.probe import probe_seconds, probe_source
+from sbrlib.course.instructor.grading.sandbox import GIB, Limits, require_sandbox
+from sbrlib.course.instructor.grading.submissions import read_notebook
+from sbrlib.course.instructor.student_edition import make_student_notebook
+from sbrlib.course.maintainer.chapters import chapter_notebooks
+from sbrlib.course.student.checks import exercises_of
+from sbrlib.course.student.checks.exercise import verdict
 
 TIME_LIMIT = 600.0
 SEED = 2026
@@ -35,8 +36,7 @@ def main() -> None:
     require_sandbox(limits)
     print(f"CartPole-v1: {steps_per_second('CartPole-v1'):,.0f} steps/s")
     print(f"limits: {limits.memory}, {limits.processes} tasks")
-    paths = sorted(COURSE.glob("*.ipynb"))
-    for path in paths:
+    for path in chapter_notebooks():
         if args.chapters and path.stem not in args.chapters:
             continue
         solution, _ = read_notebook(path)

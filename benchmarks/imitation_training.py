@@ -12,7 +12,7 @@ minutes.
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import ROBOT, RegisteredEnv
+from sbrlib.course.maintainer.registry import ROBOT, RegisteredEnv
 from sbrlib.learners.imitation import Config, train
 
 EVAL_SEEDS = range(10_000, 10_010)  # far from the training seeds (0-7, and 1000+ for DAgger)

@@ -1,10 +1,9 @@
 """Run All in JupyterLab, as a student meets each chapter: the untouched student edition copied
-into a new workspace (``sbrlib.course.workspace``), JupyterLab started on it with the workspace's
-settings, as ``make lab`` does, and each chapter opened in headless Chromium (Debian's
-``/usr/bin/chromium``, driven by playwright) and run with Run All. Prints, per chapter, the
-seconds from Run All until every code cell has run and the kernel is idle, the cells that show an
-error and the checks that said "not written yet"; each chapter's kernel is shut down before the
-next opens.
+into a new workspace (``sbrlib.course.instructor.workspace``), JupyterLab started on it with the
+workspace's settings, as ``make lab`` does, and each chapter opened in headless Chromium (Debian's
+``/usr/bin/chromium``, driven by playwright) and run with Run All. Prints, per chapter, the seconds
+from Run All until every code cell has run and the kernel is idle, the cells that show an error and
+the checks that said "not written yet"; each chapter's kernel is shut down before the next opens.
 
     .venv/bin/python benchmarks/lab_run_all.py [NOTEBOOK ...]   (default: every chapter)
 """
@@ -15,9 +14,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from sbrlib.course.checks import NOT_WRITTEN, shown_result
-from sbrlib.course.student_edition import write_student_edition
-from sbrlib.course.workspace import SETTINGS_DIR, serve_lab, update_workspace
+from sbrlib.course.instructor.student_edition import write_student_edition
+from sbrlib.course.instructor.workspace import SETTINGS_DIR, serve_lab, update_workspace
+from sbrlib.course.maintainer.chapters import chapter_notebooks
+from sbrlib.course.student.checks import NOT_WRITTEN, shown_result
 
 ROOT = Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
@@ -58,7 +58,7 @@ def run_all(browser, base: str, notebook: str) -> tuple[float, int, int]:
 def main() -> None:
     from playwright.sync_api import sync_playwright
 
-    names = sys.argv[1:] or sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
+    names = sys.argv[1:] or [path.name for path in chapter_notebooks()]
     with tempfile.TemporaryDirectory() as scratch:
         scratch = Path(scratch)
         write_student_edition(ROOT / "notebooks", scratch / "edition")

@@ -18,7 +18,7 @@ import torch
 
 import sbrlib
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import BALLCHASE, BALLCHASE_TEST, RECIPES
+from sbrlib.course.maintainer.registry import BALLCHASE, BALLCHASE_TEST, RECIPES
 from sbrlib.envs.omni import REPORT_TESTS, report_figures
 from sbrlib.learners.qlearning import Config, train
 from sbrlib.policies.discretisers import BallQuadrant, BallSideAndVelocity
@@ -44,7 +44,7 @@ HEADER = (f"{'':<44} {'mean':>9} {'std':>8} {'caught':>8} {'max':>8} {'worst':>9
 
 def main() -> None:
     torch.set_num_threads(1)
-    print("== The shipped tables (python -m sbrlib.course.shipped ballchase-fixed "
+    print("== The shipped tables (python -m sbrlib.course.maintainer.shipped ballchase-fixed "
           "ballchase-moving), retrained and tested")
     print(HEADER)
     for name in ("ballchase-fixed", "ballchase-moving"):

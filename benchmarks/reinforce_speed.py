@@ -1,10 +1,11 @@
 """REINFORCE on the harder robot to the shipped figure, now and before the episodes were played in
-lockstep with a batched policy: the shipped recipe (sbrlib.course.registry.RECIPES["improved"],
-6000 episodes from the shipped imitation network) retrained by ``python -m sbrlib.course.shipped
-improved`` on this checkout and on an earlier commit (default BEFORE, checked out into a temporary
-git worktree, which it removes at the end), one after the other in the same run. Prints each
-one's training seconds and the figure it reached on the 250 held-out harder episodes, whether the
-two trained networks are the same bit for bit, and the ratio of the times (aim: at most 0.5).
+lockstep with a batched policy: the shipped recipe
+(sbrlib.course.maintainer.registry.RECIPES["improved"], 6000 episodes from the shipped imitation
+network) retrained by ``python -m sbrlib.course.maintainer.shipped improved`` on this checkout and
+on an earlier commit (default BEFORE, checked out into a temporary git worktree, which it removes at
+the end), one after the other in the same run. Prints each one's training seconds and the figure it
+reached on the 250 held-out harder episodes, whether the two trained networks are the same bit for
+bit, and the ratio of the times (aim: at most 0.5).
 
     .venv/bin/python benchmarks/reinforce_speed.py [COMMIT]
 """
@@ -25,7 +26,7 @@ TRAINED = re.compile(r"improved: .* in (\d+) s")
 def retrain(checkout: Path, out: Path) -> tuple[float, str]:
     """Retrain "improved" with the sbrlib of ``checkout`` into ``out``; (seconds, score line)."""
     result = subprocess.run(
-        [sys.executable, "-m", "sbrlib.course.shipped", "improved", "--out", str(out)],
+        [sys.executable, "-m", "sbrlib.course.maintainer.shipped", "improved", "--out", str(out)],
         cwd=checkout, env={"PYTHONPATH": str(checkout), "PATH": "/usr/bin:/bin"},
         capture_output=True, text=True, check=True)
     seconds = float(TRAINED.search(result.stdout).group(1))

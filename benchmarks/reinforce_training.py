@@ -1,8 +1,8 @@
 """REINFORCE on the harder robot, from the shipped imitation network, under two stopping rules:
 the homework's (stop after Config().success_streak balanced episodes in a row, Chapter 5's run)
-and the shipped network's fixed budget (sbrlib.course.registry.RECIPES["improved"]). For each
-training seed it prints the seconds and episodes each rule takes and the success of the result on
-the 250 held-out harder and normal episodes (registry.ROBOT_HELD_OUT, greedy; never used for
+and the shipped network's fixed budget (sbrlib.course.maintainer.registry.RECIPES["improved"]). For
+each training seed it prints the seconds and episodes each rule takes and the success of the result
+on the 250 held-out harder and normal episodes (registry.ROBOT_HELD_OUT, greedy; never used for
 training), next to the imitation network, the shipped improved network and the PID expert.
 
     .venv/bin/python benchmarks/reinforce_training.py [SEED ...]   (default: three seeds)
@@ -14,8 +14,14 @@ import sys
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import HARDER_FEATURES, RECIPES, ROBOT, ROBOT_HELD_OUT
-from sbrlib.course.shipped import MODELS, load_policy
+from sbrlib.course.maintainer.registry import (
+    HARDER_FEATURES,
+    MODELS,
+    RECIPES,
+    ROBOT,
+    ROBOT_HELD_OUT,
+)
+from sbrlib.course.student.models import load_policy
 from sbrlib.learners.reinforce import Config, train
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.networks import Net

@@ -8,9 +8,9 @@ dependency, with stable-baselines3), exactly as an SB3 user would run it:
 (one process at a time, one torch thread, ``--vec-env dummy``), then the model RL Zoo saved is
 loaded and plays 50 held-out episodes with deterministic actions, scored by
 ``sbrlib.core.episode.evaluate``: the robot's first 50 held-out normal episodes
-(``sbrlib.course.registry.ROBOT_HELD_OUT[0]``), the ball chase's seeds 900_000 to 900_049 (RL
-Zoo's training envs start from seeds S, S + 1, ... and go on from there). The policy sees what the
-trained model saw: the env is rebuilt with the entry's ``env_kwargs`` and its ``env_wrapper``
+(``sbrlib.course.maintainer.registry.ROBOT_HELD_OUT[0]``), the ball chase's seeds 900_000 to 900_049
+(RL Zoo's training envs start from seeds S, S + 1, ... and go on from there). The policy sees what
+the trained model saw: the env is rebuilt with the entry's ``env_kwargs`` and its ``env_wrapper``
 (through RL Zoo's own ``get_wrapper_class``), and the observation goes through the saved
 ``VecNormalize`` statistics if the entry uses ``normalize``.
 
@@ -41,7 +41,7 @@ import gymnasium
 
 import sbrlib  # noqa: F401  (registers the envs)
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import BALLCHASE, ROBOT_HELD_OUT
+from sbrlib.course.maintainer.registry import BALLCHASE, ROBOT_HELD_OUT
 
 ROOT = Path(__file__).resolve().parent.parent
 ALGOS = ("ppo", "dqn")

@@ -2,9 +2,10 @@
 benchmarks/requirements.txt) on ``sbrlib/SelfBalancingRobot-v0`` with ``observation="features"``
 (the course's 4 features) and the action rescaled to [-1, 1] by gymnasium's ``RescaleAction``.
 Trains for 299,008 steps (73 rollouts of 8 x 512) per training seed, then counts the balanced
-episodes out of the first 50 held-out normal episodes (``sbrlib.course.registry.ROBOT_HELD_OUT[0]``,
-deterministic actions, scored by ``sbrlib.core.episode.evaluate``; training used other seeds) and
-prints the steps, the wall and CPU seconds and the count (aim: at least 45/50 within 300k steps).
+episodes out of the first 50 held-out normal episodes
+(``sbrlib.course.maintainer.registry.ROBOT_HELD_OUT[0]``, deterministic actions, scored by
+``sbrlib.core.episode.evaluate``; training used other seeds) and prints the steps, the wall and CPU
+seconds and the count (aim: at least 45/50 within 300k steps).
 
     .venv/bin/python benchmarks/sb3_ppo_robot.py [TRAINING SEED ...]   (default: 1 2 3)
 """
@@ -16,7 +17,7 @@ import gymnasium
 import torch
 
 from sbrlib.core.episode import evaluate
-from sbrlib.course.registry import ROBOT, ROBOT_HELD_OUT
+from sbrlib.course.maintainer.registry import ROBOT, ROBOT_HELD_OUT
 from sbrlib.worlds.robot import PARAMS
 
 TOTAL_TIMESTEPS = 73 * 8 * 512  # 299,008: whole rollouts of 8 x 512 steps, within 300k

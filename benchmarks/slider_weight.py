@@ -1,9 +1,9 @@
 """What a precomputed slider adds to a page: embedded widget state per position.
 
-Every position of an ``sbrlib.course.widgets.precomputed_slider`` is stored in the page's widget
-state: a matplotlib PNG as base64 in an ``<img>`` (a third bigger than the PNG), tables as HTML,
-plus three small widget models. Prints the PNG size of a chapter-sized figure (6 x 3.2 in) at two
-resolutions and the state's JSON size per position, for the rule "a chapter page under ~3 MB".
+Every position of an ``sbrlib.course.student.widgets.precomputed_slider`` is stored in the page's
+widget state: a matplotlib PNG as base64 in an ``<img>`` (a third bigger than the PNG), tables as
+HTML, plus three small widget models. Prints the PNG size of a chapter-sized figure (6 x 3.2 in) at
+two resolutions and the state's JSON size per position, for the rule "a chapter page under ~3 MB".
 """
 
 import io
@@ -17,7 +17,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
-from sbrlib.course.widgets import precomputed_slider  # noqa: E402
+from sbrlib.course.student.widgets import precomputed_slider  # noqa: E402
 
 GAMMAS = np.linspace(0, 1, 101)
 

@@ -10,7 +10,7 @@ environment variables below, which the instructor sets before ``jupyterhub -f`` 
   environment from a Python outside any home (Debian's ``/usr/bin/python3``, say), not pyenv's.
 - ``COURSE_EDITION``: the student edition (``make student`` writes it to ``_build/student``),
   readable by every account. A student's server starts with
-  ``python -m sbrlib.course.workspace EDITION ~/learning-to-balance --then ...``: the first
+  ``python -m sbrlib.course.instructor.workspace EDITION ~/learning-to-balance --then ...``: the first
   login copies every chapter into the student's home; later starts copy only a chapter that
   changed, beside the student's own as ``NAME (updated).ipynb``, never over it. To hand out an
   updated chapter, rebuild the edition; each student receives it at their server's next start.
@@ -48,7 +48,7 @@ c.Authenticator.allow_all = True  # every account of the machine that logs in is
 
 # A server of their own, as their own account, in their home, on their copy of the edition
 c.JupyterHub.spawner_class = "localprocess"
-c.Spawner.cmd = [python, "-m", "sbrlib.course.workspace", edition, "learning-to-balance",
+c.Spawner.cmd = [python, "-m", "sbrlib.course.instructor.workspace", edition, "learning-to-balance",
                  "--then", python, "-m", "jupyterhub.singleuser"]
 c.Spawner.notebook_dir = "~/learning-to-balance"
 c.Spawner.default_url = "/lab"

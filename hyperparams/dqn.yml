@@ -13,7 +13,7 @@
 # benchmarks/rl_zoo.py trains every entry and scores it on held-out seeds.
 
 # The robot with the course's 23 motor commands: the course's own DQN recipe "robot-dqn"
-# (sbrlib.course.registry, sbrlib.learners.dqn.Config), itself RL Zoo's CartPole-v1 settings with
+# (sbrlib.course.maintainer.registry, sbrlib.learners.dqn.Config), itself RL Zoo's CartPole-v1 settings with
 # a longer budget and a shorter exploration for 800-step episodes and 23 actions, without its
 # early stop (RL Zoo trains all n_timesteps).
 sbrlib/SelfBalancingRobotDiscrete-v0:

@@ -18,7 +18,7 @@ import importlib
 
 #: Where each public name lives; ``from sbrlib import X`` imports that module on first use.
 _HOMES = {
-    "checks": "sbrlib.course.checks",
+    "checks": "sbrlib.course.student.checks",
     "CartPole": "sbrlib.envs.homework",  # the homework's name for HomeworkRobot
     "HomeworkRobot": "sbrlib.envs.homework",
     "Episode": "sbrlib.core.episode",
@@ -47,7 +47,7 @@ _HOMES = {
     "improve_policy": "sbrlib.learners.reinforce",
     "reinforce_step": "sbrlib.learners.reinforce",
     "batch_mean_returns": "sbrlib.learners.reinforce",
-    "load_policy": "sbrlib.course.shipped",
+    "load_policy": "sbrlib.course.student.models",
     # Chapter 6: the omni robot chases a ball
     "BallChaseEnv": "sbrlib.envs.omni",
     "OmniArena": "sbrlib.worlds.omni",

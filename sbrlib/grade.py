@@ -1,8 +1,8 @@
 """``python -m sbrlib.grade SUBMISSIONS --out grades.csv``: grade a class; ``python -m
 sbrlib.grade --self NOTEBOOK``: preview one notebook's verdicts (see
-:mod:`sbrlib.course.grading.grade`)."""
+:mod:`sbrlib.course.instructor.grading.grade`)."""
 
-from sbrlib.course.grading.grade import main
+from sbrlib.course.instructor.grading.grade import main
 
 if __name__ == "__main__":
     main()

@@ -86,8 +86,8 @@ def play_episodes() -> bool:
 
     import sbrlib  # noqa: F401 (registers the envs)
     from sbrlib.core.episode import evaluate
-    from sbrlib.course.registry import RECIPES
-    from sbrlib.course.shipped import load_policy
+    from sbrlib.course.maintainer.registry import RECIPES
+    from sbrlib.course.student.models import load_policy
     from sbrlib.drawing.gif import gif_bytes
     from sbrlib.drawing.robot import draw_robot
     from sbrlib.envs.homework import CartPole

@@ -23,7 +23,7 @@ import pytest
 import torch
 from hypothesis import HealthCheck, settings
 
-from sbrlib.course.checks import STRICT, STRICT_VARIABLE
+from sbrlib.course.student.checks import STRICT, STRICT_VARIABLE
 
 torch.set_num_threads(1)
 

@@ -29,9 +29,9 @@ from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
 import sbrlib
-from sbrlib.course import checks
-from sbrlib.course.checks import STRICT_VARIABLE
-from sbrlib.course.grading import grade as grading
+from sbrlib.course.instructor.grading import grade as grading
+from sbrlib.course.student import checks
+from sbrlib.course.student.checks import STRICT_VARIABLE
 from sbrlib.envs.omni import BallChaseEnv
 from sbrlib.envs.robot import SelfBalancingRobotDiscreteEnv, SelfBalancingRobotEnv
 from sbrlib.learners import dqn, imitation, qlearning, reinforce

@@ -56,8 +56,9 @@ def test_a_failing_cell_fails_the_strict_build(tmp_path):
 def test_a_check_that_does_not_pass_fails_the_strict_build(tmp_path):
     # where a student's Run All would show the ✗ and go on
     wrong = "def run_returns(rewards, gamma):\n    return list(rewards)"
-    result = _build(tmp_path, _notebook(tmp_path, "wrong", "from sbrlib.course import checks",
-                                        wrong, 'checks.check("run_returns", run_returns)'))
+    result = _build(tmp_path, _notebook(tmp_path, "wrong",
+                                        "from sbrlib.course.student import checks", wrong,
+                                        'checks.check("run_returns", run_returns)'))
     assert result.returncode != 0
     assert "CheckFailed" in result.output and "Hint: work backwards" in result.output
 

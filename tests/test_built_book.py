@@ -16,11 +16,11 @@ from pathlib import Path
 
 import nbformat
 import pytest
-import yaml
 
-from sbrlib.course.checks import exercises_of
 from sbrlib.course.contract import SOLUTION_TAG
-from sbrlib.course.student_edition import problems
+from sbrlib.course.instructor.student_edition import problems
+from sbrlib.course.maintainer.chapters import chapter_notebooks
+from sbrlib.course.student.checks import exercises_of
 
 pytestmark = pytest.mark.site
 
@@ -30,8 +30,8 @@ PAGE_LIMIT = 3_000_000  # bytes: HTML with its embedded widget state, plus the i
 
 
 def _chapters() -> list[str]:
-    toc = yaml.safe_load((ROOT / "book" / "_toc.yml").read_text())
-    return [entry["file"] for entry in toc["chapters"] if entry["file"].startswith("notebooks/")]
+    """The chapters as the book names them: "notebooks/01_discounted_rewards", ..."""
+    return [f"notebooks/{path.stem}" for path in chapter_notebooks()]
 
 
 @pytest.fixture(params=_chapters(), ids=lambda c: c.split("/")[-1])

@@ -22,13 +22,14 @@ from pathlib import Path
 
 import pytest
 
-from sbrlib.course.checks import STRICT_VARIABLE
+from sbrlib.course.maintainer.chapters import chapter_notebooks
+from sbrlib.course.student.checks import STRICT_VARIABLE
 
 pytestmark = pytest.mark.site
 
 ROOT = Path(__file__).resolve().parents[1]
 BUNDLE = ROOT / "_build" / "html" / "learning-to-balance.zip"
-CHAPTERS = sorted(path.name for path in (ROOT / "notebooks").glob("*.ipynb"))
+CHAPTERS = sorted(path.name for path in chapter_notebooks())
 
 
 @pytest.fixture(scope="module")

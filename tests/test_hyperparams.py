@@ -14,7 +14,7 @@ import yaml
 from gymnasium import spaces
 
 import sbrlib  # noqa: F401  (registers the envs)
-from sbrlib.course.registry import RECIPES
+from sbrlib.course.maintainer.registry import RECIPES
 
 HYPERPARAMS = Path(__file__).resolve().parents[1] / "hyperparams"
 SBRLIB_ENVS = sorted(env_id for env_id in gymnasium.registry if env_id.startswith("sbrlib/"))

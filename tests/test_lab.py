@@ -3,9 +3,9 @@
 Two JupyterLabs on 127.0.0.1. One over the repository: a Question renders as an admonition (MyST,
 by jupyterlab-myst), the student edition (``_build/student``, made by ``make student``) holds no
 model answer, and the solution edition's model answers are collapsed dropdowns. One over a fresh
-workspace, as ``make lab`` starts it (``sbrlib.course.workspace``, its settings): Run All on the
-untouched Chapter 1 and on a robot chapter gives every code cell an execution count and no error
-output, and shows the "not written yet" lines; a model answer typed into an exercise turns its
+workspace, as ``make lab`` starts it (``sbrlib.course.instructor.workspace``, its settings): Run All
+on the untouched Chapter 1 and on a robot chapter gives every code cell an execution count and no
+error output, and shows the "not written yet" lines; a model answer typed into an exercise turns its
 check to ✓; a saved chapter, opened again with no kernel, shows its slider. Needs Debian's
 ``/usr/bin/chromium`` and the ``playwright`` package (which downloads no browser).
 """
@@ -19,8 +19,8 @@ from pathlib import Path
 
 import pytest
 
-from sbrlib.course.student_edition import STUB_LINE
-from sbrlib.course.workspace import SETTINGS_DIR, serve_lab, update_workspace
+from sbrlib.course.instructor.student_edition import STUB_LINE
+from sbrlib.course.instructor.workspace import SETTINGS_DIR, serve_lab, update_workspace
 
 pytestmark = pytest.mark.browser
 

@@ -1,6 +1,6 @@
-"""The book executes its notebooks through :func:`sbrlib.course.execution.execute`, so that a kernel
-that dies fails the build with a report: the code cell it was running, how the process ended and
-the kernel's last output, in a warning on the chapter (whose path the warning names).
+"""The book executes its notebooks through :func:`sbrlib.course.maintainer.execution.execute`, so
+that a kernel that dies fails the build with a report: the code cell it was running, how the process
+ended and the kernel's last output, in a warning on the chapter (whose path the warning names).
 
 myst-nb runs each notebook with jupyter-cache's ``single_nb_execution`` (in the execution modes
 ``force``, which the book uses, ``auto`` and ``cache``; not ``inline``), which calls
@@ -19,8 +19,8 @@ import os
 
 import jupyter_cache.executors.utils
 
-from sbrlib.course import checks
-from sbrlib.course.execution import execute
+from sbrlib.course.maintainer.execution import execute
+from sbrlib.course.student import checks
 
 
 def setup(app):

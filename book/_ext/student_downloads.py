@@ -2,9 +2,9 @@
 
 sphinx-book-theme's download button (".ipynb") links to ``_sources/<page>.ipynb``, the copy of the
 source notebook Sphinx makes: the solution edition. When the build has finished this extension
-overwrites each of those copies with the student edition (``sbrlib.course.student_edition``:
-solution cells stubbed, model answers removed, outputs cleared), refusing to finish if an edition
-still holds a solution.
+overwrites each of those copies with the student edition
+(``sbrlib.course.instructor.student_edition``: solution cells stubbed, model answers removed,
+outputs cleared), refusing to finish if an edition still holds a solution.
 
 It then writes the course bundle, :data:`BUNDLE_NAME` at the site's root, one folder
 ``learning-to-balance/`` holding:
@@ -61,7 +61,7 @@ def add_run_it_yourself(app, pagename, templatename, context, doctree) -> None:
 
 
 def _student_edition(path: Path, cited: dict) -> bytes:
-    from sbrlib.course.student_edition import edition_of
+    from sbrlib.course.instructor.student_edition import edition_of
 
     try:
         return nbformat.writes(edition_of(path, cited)).encode()
@@ -99,7 +99,7 @@ def _requirements(root: Path, wheel: Path) -> str:
 def write_student_downloads(app, exception) -> None:
     if exception is not None or app.builder.format != "html":
         return
-    from sbrlib.course.student_edition import citations
+    from sbrlib.course.instructor.student_edition import citations
 
     root, outdir = Path(app.srcdir), Path(app.outdir)
     cited = {}

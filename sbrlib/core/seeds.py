@@ -8,8 +8,8 @@ on an episode it is scored on.
 - :data:`IMITATION`: imitation learning's expert and DAgger episodes, ``start + 1000 k + i`` in
   round ``k``.
 
-The held-out ranges are the registry's (:mod:`sbrlib.course.registry`); a test keeps them out of
-these three.
+The held-out ranges are the registry's (:mod:`sbrlib.course.maintainer.registry`); a test keeps them
+out of these three.
 """
 
 TRAINING = range(100_000, 200_000)

@@ -26,8 +26,8 @@ linearly from ``start_e`` to ``end_e`` over the first ``exploration_fraction`` o
 
 Checkpoint selection: every ``eval_frequency`` steps (once learning has started) the greedy policy
 plays ``eval_episodes`` validation episodes with the seeds ``validation_seed + k``, used neither
-for training nor for the held-out tests (:mod:`sbrlib.course.registry`); they run side by side
-(:func:`sbrlib.core.episode.run_episodes`, one forward pass a step). The network with the best
+for training nor for the held-out tests (:mod:`sbrlib.course.maintainer.registry`); they run side by
+side (:func:`sbrlib.core.episode.run_episodes`, one forward pass a step). The network with the best
 validation mean so far is the result, and training stops early once that mean reaches
 ``stop_total_reward``. The validations are part of the training's time.
 
@@ -46,8 +46,8 @@ first reset (later resets continue the env's own generator); ``init_seed`` the Q
 weights. Same seeds, same machine: the same network, bit for bit.
 
 The recipes of the shipped ``cartpole-dqn`` and ``robot-dqn`` are in
-:mod:`sbrlib.course.registry`; ``benchmarks/dqn_cartpole.py`` and ``benchmarks/dqn_robot.py``
-measure them.
+:mod:`sbrlib.course.maintainer.registry`; ``benchmarks/dqn_cartpole.py`` and
+``benchmarks/dqn_robot.py`` measure them.
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ smoothed loss cannot fall below the target's entropy (0.34 for 0.05 over 23 comm
 ``train(make_env, config)`` is the learner: DAgger's rounds on the expert's episodes, with
 ``dagger_iterations=0`` plain behaviour cloning. Every hyperparameter is a field of
 :class:`Config`, whose defaults are the shipped network's (its recipe is in
-:mod:`sbrlib.course.registry`). The episodes are played on envs from ``make_env()``, the
+:mod:`sbrlib.course.maintainer.registry`). The episodes are played on envs from ``make_env()``, the
 robot's gymnasium env with its sensor readings observed (``sbrlib/SelfBalancingRobot-v0``), so
 the expert and the learner see what they see when they are evaluated.
 """

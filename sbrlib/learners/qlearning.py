@@ -17,8 +17,8 @@ report's 4 states or a finer bearing-distance grid, and CartPole-v1 through a
 
 ``train(make_env, config)`` is the learner; every hyperparameter, the discretiser included, is a
 field of :class:`Config`, whose defaults are the shipped tables'. Their recipes are in
-:mod:`sbrlib.course.registry`; ``benchmarks/qlearning.py`` measures training time and test
-catches.
+:mod:`sbrlib.course.maintainer.registry`; ``benchmarks/qlearning.py`` measures training time and
+test catches.
 """
 
 from __future__ import annotations

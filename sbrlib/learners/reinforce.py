@@ -22,7 +22,7 @@ without normalisation). Baselines (``baseline=``):
 ``train(make_env, config)`` is the learner, in one place from top to bottom; every
 hyperparameter is a field of :class:`Config`, whose defaults are Chapter 5's (the imitation
 network improved on the harder robot). The recipes of the shipped networks and Chapter 7's
-lecture run are in :mod:`sbrlib.course.registry`.
+lecture run are in :mod:`sbrlib.course.maintainer.registry`.
 """
 
 from __future__ import annotations

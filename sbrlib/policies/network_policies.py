@@ -5,7 +5,7 @@ and the integral lives there), scores every command of ``actions`` and the polic
 probable one (greedy) or samples one. On a gymnasium env whose observation (or a view of it) is what
 the network reads (Chapter 6's ball chase, CartPole-v1, the discrete robot env's features),
 :class:`GreedyPolicy` takes the index of the action the network scores highest. The shipped networks
-are loaded by :func:`sbrlib.course.shipped.load_policy`.
+are loaded by :func:`sbrlib.course.maintainer.shipped.load_policy`.
 
 A policy chooses alike alone and side by side: torch's CPU matrix kernels round a batch of a few
 rows differently from a larger one (on the course's machines, below 16 rows; a batch of one

@@ -198,7 +198,7 @@ class QNet(MLP):
     (batch, out_size). A Q-value is any real number (CartPole-v1's discounted returns approach
     1 / (1 - gamma) = 100 for gamma = 0.99), so it passes through no softmax. Same arguments as
     :class:`Net`; its checkpoints have the same keys, so what a file holds is said by the model
-    that ships it (:mod:`sbrlib.course.shipped`).
+    that ships it (:mod:`sbrlib.course.maintainer.shipped`).
     """
 
 

@@ -194,8 +194,8 @@ def test_a_network_policy_with_memory_scores_the_same_side_by_side(name, harder)
     """The shipped networks read features with a memory of each episode; played side by side
     (one forward pass a step for 50 episodes) they play the episodes they play one by one, on
     held-out seeds."""
-    from sbrlib.course.registry import ROBOT, ROBOT_HELD_OUT
-    from sbrlib.course.shipped import load_policy
+    from sbrlib.course.maintainer.registry import ROBOT, ROBOT_HELD_OUT
+    from sbrlib.course.student.models import load_policy
 
     class OneByOne:  # the policy without its batch method
         def __init__(self, policy):
@@ -234,7 +234,7 @@ def test_a_sampling_network_policy_is_scored_one_episode_after_another():
     """Side by side its draws would come in another order: it plays the episodes alone."""
     import torch
 
-    from sbrlib.course.registry import MODELS, ROBOT
+    from sbrlib.course.maintainer.registry import MODELS, ROBOT
     from sbrlib.policies.network_policies import NetworkPolicy
     from sbrlib.policies.networks import Net
 

@@ -29,7 +29,7 @@ def test_a_seed_is_one_episode_for_the_recorder_the_homework_robot_and_the_gym_e
     # the harder robot, whose noise and payload come from the seed too, driven by the imitation
     # network (its features remember the readings): every reading equal, to the bit
     from sbrlib.core.episode import run_env_episode
-    from sbrlib.course.shipped import load_policy
+    from sbrlib.course.student.models import load_policy
 
     policy = load_policy("imitation")
     recorded = run_episode(policy, harder=True, seed=11)

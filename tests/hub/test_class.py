@@ -37,7 +37,7 @@ from pathlib import Path
 
 import pytest
 
-from sbrlib.course.grading.submissions import course_chapters, find_submissions
+from sbrlib.course.instructor.grading.submissions import course_chapters, find_submissions
 
 ROOT = Path(__file__).resolve().parents[2]
 EDITION = ROOT / "_build" / "student"

@@ -10,7 +10,7 @@ import torch
 
 from sbrlib import MOTOR_COMMANDS, Net, discounted_returns, run_episode
 from sbrlib.core.episode import Episode, run_episodes
-from sbrlib.course.registry import MODELS
+from sbrlib.course.maintainer.registry import MODELS
 from sbrlib.learners.reinforce import (
     Config,
     batch_mean_returns,
@@ -307,7 +307,7 @@ def test_without_a_network_train_builds_one_of_the_configs_size_and_seed(monkeyp
 
 # --- Chapter 7: CartPole-v1 ---------------------------------------------------------------------
 def test_the_cartpole_recipes_train_with_train():
-    from sbrlib.course.registry import CARTPOLE_REINFORCE, LECTURE_REINFORCE
+    from sbrlib.course.maintainer.registry import CARTPOLE_REINFORCE, LECTURE_REINFORCE
 
     cartpole = lambda: gymnasium.make("CartPole-v1")  # noqa: E731
     # the lecture's run, exactly: 25 gradient steps on batches of 5, no early stop

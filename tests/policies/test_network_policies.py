@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import torch
 
-from sbrlib.course.registry import MODELS
+from sbrlib.course.maintainer.registry import MODELS
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.robot_episode import run_episode
 from sbrlib.envs.sensing import Features

@@ -15,7 +15,7 @@ import numpy as np
 import pymunk
 import pytest
 
-from sbrlib.course.execution import process_ending
+from sbrlib.course.maintainer.execution import process_ending
 from sbrlib.worlds.chipmunk import _handle, lib, pointer
 from sbrlib.worlds.omni import OmniArena
 from sbrlib.worlds.robot import Robot

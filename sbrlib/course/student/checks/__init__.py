@@ -1,0 +1,144 @@
+"""The exercises' checks: each says whether an exercise is right, and never stops the chapter.
+
+Every exercise is declared once, in its chapter's module of this package
+(:func:`~sbrlib.course.student.checks.exercise.declare`): the name the student writes, the cases the
+notebook's check shows, a generator of grading's hidden cases, sbrlib's reference, how an answer
+is judged and the hints. ``check("run_rewards", run_rewards)``, the cell under an exercise, runs
+the student's function on the shown cases, judges the answers against the reference, and shows
+one line as the cell's output:
+
+- ``✓ ...`` when every case agrees;
+- ``✗ ...`` and a hint naming the first case that differs (or, when the student's code raised,
+  the error and the student's own lines of its traceback, none of sbrlib's);
+- ``○ NAME is not written yet ...`` when the function still raises ``NotImplementedError``, the
+  student edition's stub; the cells after it then use sbrlib's reference (see :func:`is_written`).
+
+So a chapter runs top to bottom under JupyterLab's Run All whatever state its exercises are in.
+The book build and nbval run the solution edition with the environment variable ``SBRLIB_CHECKS``
+set to ``strict``: there a check that does not pass raises :class:`CheckFailed` instead, and the
+build fails, so the reference solutions stay checked.
+
+The shown line carries its result in the output's metadata (see :mod:`sbrlib.course.contract`)
+for the benchmarks that count unwritten exercises. Grading does not read it: it calls the
+student's functions on hidden cases itself (:mod:`sbrlib.course.instructor.grading`).
+"""
+
+from __future__ import annotations
+
+import os
+
+from sbrlib.course.contract import (
+    EXERCISE_KEY,
+    METADATA_KEY,
+    NOT_WRITTEN,
+    PASSED,
+    RESULT_KEY,
+    RESULTS,
+    WRONG,
+    sbrlib_metadata,
+)
+from sbrlib.course.student.checks import (  # noqa: F401 - each declares its chapter's exercises
+    deep_rl_cartpole,
+    discounted_rewards,
+    imitation_learning,
+    pid_expert,
+    policy_improvement,
+    q_learning,
+    reward_design,
+)
+from sbrlib.course.student.checks.answers import answer
+from sbrlib.course.student.checks.exercise import (
+    EXERCISES,
+    SYMBOLS,
+    CheckResult,
+    Exercise,
+    exercises_of,
+    verdict,
+)
+
+__all__ = ["EXERCISES", "NOT_WRITTEN", "PASSED", "RESULTS", "STRICT", "STRICT_VARIABLE", "WRONG",
+           "CheckFailed", "CheckResult", "Exercise", "check", "exercises_of", "is_written",
+           "shown_result"]
+
+#: the environment variable, and its value, under which a check that does not pass raises
+STRICT_VARIABLE, STRICT = "SBRLIB_CHECKS", "strict"
+
+
+class CheckFailed(AssertionError):
+    """A check did not pass while ``SBRLIB_CHECKS=strict``; the message is the line it shows."""
+
+
+def check(name: str, answer_given) -> None:
+    """Check the student's ``answer_given`` (the function or class they wrote) for the exercise
+    called ``name`` on its shown cases, and show the result (see the module's docstring).
+
+    Raises:
+        ValueError: no exercise is called ``name``.
+        CheckFailed: under ``SBRLIB_CHECKS=strict``, the exercise did not pass.
+    """
+    if name not in EXERCISES:
+        raise ValueError(f"no exercise is called {name!r}; the course's are "
+                         f"{', '.join(EXERCISES)}")
+    found = outcome(EXERCISES[name], answer_given)
+    if found.result != PASSED and os.environ.get(STRICT_VARIABLE) == STRICT:
+        if found.result == NOT_WRITTEN:
+            raise CheckFailed(f"{name} raises NotImplementedError: under "
+                              f"{STRICT_VARIABLE}={STRICT} every exercise is written")
+        raise CheckFailed(found.message)
+    _show(found)
+
+
+def outcome(exercise: Exercise, answer_given) -> CheckResult:
+    """The verdict on ``answer_given`` for ``exercise``'s shown cases, whatever its code does."""
+    if not callable(answer_given):
+        return CheckResult(exercise.name, WRONG, (
+            f"{SYMBOLS[WRONG]} {exercise.name}: the check takes your {exercise.name} itself (a "
+            f"function or class, not its result), got {answer_given!r} "
+            f"({type(answer_given).__name__})."[:400]))
+    answers = [answer(exercise.call, answer_given, case) for case in exercise.shown]
+    return verdict(exercise, exercise.shown, answers)
+
+
+def is_written(function, *example_args) -> bool:
+    """True when ``function(*example_args)`` runs: later cells use the student's code where it
+    is written, sbrlib's where not. False when it raises NotImplementedError, the student
+    edition's stub, and also when it raises anything else, which one printed line names (the
+    cells then go on with sbrlib's reference, and the exercise's check says what is wrong)."""
+    try:
+        function(*example_args)
+    except NotImplementedError:
+        return False
+    except (Exception, SystemExit) as error:  # noqa: BLE001 - a student's error stops nothing
+        name = getattr(function, "__name__", "it")
+        print(f"{name} raised {type(error).__name__}: {error}; the cells below use sbrlib's "
+              "reference instead")
+        return False
+    return True
+
+
+def _show(found: CheckResult) -> None:
+    """Show the line as the cell's output, its result in the output's metadata (plain print
+    outside IPython)."""
+    try:
+        from IPython import get_ipython
+    except ImportError:
+        get_ipython = None
+    if get_ipython is None or get_ipython() is None:
+        print(found.message)
+        return
+    from IPython.display import display
+
+    display({"text/plain": found.message}, raw=True,
+            metadata={METADATA_KEY: {EXERCISE_KEY: found.exercise, RESULT_KEY: found.result}})
+
+
+def shown_result(output: dict) -> CheckResult | None:
+    """The check result a notebook output shows (an output as nbformat stores it, a dict), or
+    None for any other output, whatever its metadata holds."""
+    shown = sbrlib_metadata(output)
+    if shown.get(RESULT_KEY) not in RESULTS:
+        return None
+    exercise, data = shown.get(EXERCISE_KEY), output.get("data")
+    line = data.get("text/plain", "") if isinstance(data, dict) else ""
+    return CheckResult(exercise if isinstance(exercise, str) else "", shown[RESULT_KEY],
+                       str(line))

@@ -1,0 +1,72 @@
+"""Chapter 1's exercises: the rewards of a run through the maze, and their discounted returns."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sbrlib.course.student.checks.compare import (
+    call_returns,
+    close,
+    expect_returns,
+    hidden_returns,
+    judge_returns,
+)
+from sbrlib.course.student.checks.exercise import declare
+from sbrlib.worlds.gridworld import GridWorld
+
+CHAPTER = "01_discounted_rewards"
+
+
+def call_run_rewards(run_rewards, case):
+    """``run_rewards(states, maze)`` for a case ``{"states": [...]}`` of the homework's maze."""
+    from sbrlib.worlds.gridworld import GridWorld
+
+    return run_rewards(list(case["states"]), GridWorld.homework_maze())
+
+
+def expect_run_rewards(case) -> list[float]:
+    maze = GridWorld.homework_maze()
+    return [maze.reward(state) for state in case["states"][1:]]
+
+
+def judge_run_rewards(got, expected, case) -> str | None:
+    states = case["states"]
+    if got is None:
+        return "run_rewards returned None: did you forget `return`?"
+    if len(got) != len(states) - 1:
+        return (f"there is one reward per step: {len(states)} states give {len(states) - 1} "
+                f"rewards, you returned {len(got)}")
+    if not close(got, expected):
+        return (f"for states {states} expected rewards {expected}, got {list(got)}. Hint: r_t "
+                "is paid for the step from s_t to s_(t+1): -1, or 0 when s_(t+1) is the goal.")
+    return None
+
+
+def _run(actions, start=None) -> dict:
+    return {"states": GridWorld.homework_maze().rollout(actions, start=start).states}
+
+
+def hidden_run_rewards(rng: np.random.Generator) -> list[dict]:
+    """Eight random runs of 1 to 20 steps, from the start or from any open cell but the goal."""
+    maze = GridWorld.homework_maze()
+    starts = [s for s in range(maze.n_states) if maze.is_open(s) and s != maze.goal]
+    return [_run(rng.integers(1, 5, int(rng.integers(1, 21))).tolist(),
+                 None if index % 2 else int(rng.choice(starts))) for index in range(8)]
+
+
+declare(
+    name="run_rewards", chapter=CHAPTER,
+    call=call_run_rewards, expect=expect_run_rewards, judge=judge_run_rewards,
+    shown=[_run([1, 1, 2, 3, 3, 2, 3, 2, 2, 1]), _run([2, 1, 2, 2, 3, 4, 1, 2, 1, 2])],
+    hidden=hidden_run_rewards, references=("reward", "rollout"),
+    passed="run_rewards: one reward per step, 0 only for the step that reaches the goal.")
+
+declare(
+    name="run_returns", chapter=CHAPTER,
+    call=call_returns, expect=expect_returns, judge=judge_returns("run_returns", "g"),
+    shown=[{"rewards": [-1.0] * 9 + [0.0], "gamma": 0.9},
+           {"rewards": [1.0, 2.0, 3.0], "gamma": 0.5},
+           {"rewards": [-1.0, 0.0, 5.0, -2.0], "gamma": 1.0},
+           {"rewards": [4.0, -1.0], "gamma": 0.0}],
+    hidden=hidden_returns, references=("discounted_returns",),
+    passed="run_returns agrees with sbrlib.discounted_returns on {cases} episodes.")

@@ -1,0 +1,82 @@
+"""Chapter 2's exercise: rewards for the fire map under which the planner never walks through
+fire, for every discount factor and slip asked."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sbrlib.course.student.checks.compare import expect_nothing
+from sbrlib.course.student.checks.exercise import declare
+from sbrlib.worlds.reward_design import fire_map, preferred_path
+
+CHAPTER = "02_reward_design"
+REWARD_KEYS = ("step_reward", "fire_reward", "goal_reward")
+
+
+def call_my_rewards(my_rewards, case):
+    """``my_rewards()``: the same dict for every case (a case is the discount and slip it is
+    judged under)."""
+    return my_rewards()
+
+
+def _path(rewards: dict, case) -> str | None:
+    """The path the planner takes on the fire map with ``rewards`` under a case's gamma and slip."""
+    world = fire_map(**rewards, slip=case["slip"])
+    return preferred_path(world, world.value_iteration(case["gamma"])[1])
+
+
+def judge_my_rewards(got, expected, case) -> str | None:
+    gamma, slip = case["gamma"], case["slip"]
+    if got is None:
+        return "my_rewards returned None: did you forget `return`?"
+    if not isinstance(got, dict):
+        return (f"my_rewards should return a dict like {{'step_reward': -1, ...}}, got "
+                f"{type(got).__name__}")
+    unknown = sorted(set(got) - set(REWARD_KEYS))
+    if unknown:
+        return f"unknown keys {unknown}: the rewards are {', '.join(REWARD_KEYS)}"
+    try:
+        world = fire_map(**got, slip=slip)
+    except (TypeError, ValueError) as error:
+        return f"GridWorld rejects these rewards: {error}"
+    path = _path(got, case)
+    where = f"with gamma = {gamma:.4g} and slip = {slip:.4g}"
+    if path is None:
+        forever = world.step_reward / (1 - gamma)
+        hint = ("make every step cost something (step_reward < 0)" if world.step_reward >= 0
+                else f"raise goal_reward well above {forever:.3g}: finishing must beat that")
+        return (f"{where} the robot never reaches the goal: it avoids the fire by never "
+                "finishing. That is reward hacking: wandering forever earns step_reward / "
+                f"(1 - gamma) = {forever:.3g}, which finishing does not beat. Hint: {hint}.")
+    if path == "A":
+        return (f"{where} the robot takes path A, straight through the fire (fire_reward = "
+                f"{world.fire_reward}, step_reward = {world.step_reward}). Hint: path B is two "
+                "steps longer, so its three fire cells must cost path A more than two extra "
+                "steps.")
+    return None
+
+
+def hidden_my_rewards(rng: np.random.Generator) -> list[dict]:
+    """Six discount factors in [0.9, 0.99], each with a slip in [0, 0.2]."""
+    return [{"gamma": round(float(gamma), 4), "slip": round(float(slip), 4)}
+            for gamma, slip in zip(rng.uniform(0.9, 0.99, 6), rng.uniform(0, 0.2, 6),
+                                   strict=True)]
+
+
+def passed_my_rewards(cases, answers) -> str:
+    """The ✓ line: the paths the rewards produce, for each slip."""
+    paths = {}
+    for case, rewards in zip(cases, answers, strict=True):
+        paths.setdefault(case["slip"], set()).add(_path(rewards, case))
+    found = "; ".join(f"slip {slip:g}: path {' or '.join(sorted(p))}"
+                      for slip, p in sorted(paths.items()))
+    return f"my_rewards: the robot reaches the goal and never plans through fire ({found})."
+
+
+declare(
+    name="my_rewards", chapter=CHAPTER,
+    call=call_my_rewards, expect=expect_nothing,  # judged by the path it plans
+    judge=judge_my_rewards,
+    shown=[{"gamma": gamma, "slip": slip} for gamma in (0.9, 0.95, 0.99) for slip in (0.0, 0.2)],
+    hidden=hidden_my_rewards, references=(),
+    passed=passed_my_rewards)

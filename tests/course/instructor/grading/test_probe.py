@@ -1,0 +1,76 @@
+"""Grading's last cell: every exercise's call, run from its source alone, gives the answers that
+judge the reference solutions right on grading's hidden cases."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+
+import nbformat
+import numpy as np
+import pytest
+import torch
+
+from sbrlib.course.contract import PASSED, SOLUTION_TAG
+from sbrlib.course.instructor.grading.grade import hidden_cases
+from sbrlib.course.instructor.grading.probe import probe_source
+from sbrlib.course.student.checks import EXERCISES, exercises_of
+from sbrlib.course.student.checks.exercise import verdict
+
+from .made import CHAPTERS
+
+
+def _solutions(chapter: str) -> dict:
+    """The names the chapter's solution cells define, with what the chapter imported first."""
+    namespace = {"np": np, "math": math, "torch": torch, "nn": torch.nn}
+    nb = nbformat.read(CHAPTERS[chapter], as_version=4)
+    for cell in nb.cells:
+        if SOLUTION_TAG in cell.metadata.get("tags", []):
+            exec(cell.source, namespace)
+    return namespace
+
+
+def _probe(source: str, namespace: dict) -> str:
+    """What the probe cell's last line gives, run in ``namespace`` as a kernel would."""
+    *body, last = source.splitlines()
+    exec("\n".join(body), namespace)
+    return eval(last, namespace)
+
+
+@pytest.mark.parametrize("chapter", sorted({e.chapter for e in EXERCISES.values()}))
+@pytest.mark.parametrize("seed", [0, 7])
+def test_the_reference_solutions_pass_every_hidden_case_through_the_probe(chapter, seed):
+    exercises = exercises_of(chapter)
+    cases = hidden_cases(seed, exercises)
+    answers = json.loads(_probe(probe_source(exercises, cases), _solutions(chapter)))
+    for exercise in exercises:
+        found = verdict(exercise, cases[exercise.name], answers[exercise.name])
+        assert found.result == PASSED, found.message
+
+
+def test_the_probe_uses_none_of_the_kernels_sbrlib(monkeypatch):
+    from sbrlib.course.student.checks import answers as kernel_answers
+    from sbrlib.course.student.checks import discounted_rewards
+
+    exercises = exercises_of("01_discounted_rewards")
+    cases = hidden_cases(1, exercises)
+    monkeypatch.setattr(kernel_answers, "answer", lambda *a: {"value": "forged"})
+    monkeypatch.setattr(discounted_rewards, "call_run_rewards", lambda *a: "forged")
+    found = json.loads(_probe(probe_source(exercises, cases), {}))
+    assert {a["raised"] for answers in found.values() for a in answers} == {"NotImplementedError"}
+
+
+def test_calls_that_take_too_long_stop_at_the_exercises_time():
+    slow = dataclasses.replace(EXERCISES["run_returns"], seconds=0.5)
+    namespace = {}
+    exec("def run_returns(rewards, gamma):\n"
+         "    while len(rewards) > 5:\n"
+         "        pass\n"
+         "    return [0.0] * len(rewards)", namespace)
+    cases = {"run_returns": [{"rewards": [1.0], "gamma": 0.5},
+                             {"rewards": [1.0] * 9, "gamma": 0.5},
+                             {"rewards": [1.0], "gamma": 0.5}]}
+    found = json.loads(_probe(probe_source((slow,), cases), namespace))["run_returns"]
+    assert found[0] == {"value": [0.0]}
+    assert [a.get("raised") for a in found[1:]] == ["TimeoutError", "TimeoutError"]

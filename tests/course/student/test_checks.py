@@ -1,0 +1,386 @@
+"""Exercise checkers: a correct answer passes, a typical wrong one fails with the hint."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from torch import nn
+
+from sbrlib import Net, checks, nearest_action
+from sbrlib.course.student.checks import STRICT_VARIABLE, CheckFailed
+from sbrlib.worlds.gridworld import GridWorld
+
+
+@pytest.fixture
+def as_a_student(monkeypatch):
+    monkeypatch.delenv(STRICT_VARIABLE)
+
+
+def _stub(states, maze):
+    raise NotImplementedError("Exercise: write this part, then run the check below.")
+
+
+def _all_zero(states, maze):
+    return [0.0] * (len(states) - 1)
+
+
+def _indexes_too_far(states, maze):
+    rewards = []
+    for step in range(len(states)):
+        rewards.append(-1.0 if states[step + 1] != maze.goal else 0.0)
+    return rewards
+
+
+def test_a_student_sees_one_line_for_an_exercise_not_written(as_a_student, capsys):
+    checks.check("run_rewards", _stub)  # returns, raising nothing
+    shown = capsys.readouterr().out.splitlines()
+    assert shown == ["○ run_rewards is not written yet; the chapter goes on with sbrlib's "
+                     "reference. Write it in the cell above, run that cell, then this check."]
+
+
+def test_a_student_sees_a_wrong_answer_and_its_hint(as_a_student, capsys):
+    checks.check("run_rewards", _all_zero)
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards: for states [4, 0, 0, 1")
+    assert "Hint: r_t is paid for the step from s_t to s_(t+1)" in shown
+
+
+def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a_student,
+                                                                            capsys):
+    checks.check("run_rewards", _indexes_too_far)
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards raised IndexError: list index out of range")
+    assert "in _indexes_too_far, line" in shown
+    assert "states[step + 1]" in shown  # the failing line of the student's function
+    assert "sbrlib" not in shown and "Traceback" not in shown
+
+
+def test_a_return_value_the_check_cannot_use_is_wrong_not_an_error_of_the_student(
+        as_a_student, capsys):
+    checks.check("run_rewards", lambda states, maze: 5)  # len(5) fails inside the check
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards: the check could not use what it returned "
+                            "(TypeError: object of type 'int' has no len())")
+
+
+def _exits(states, maze):
+    raise SystemExit(2)
+
+
+def test_sys_exit_in_the_students_code_stops_nothing(as_a_student, capsys):
+    checks.check("run_rewards", _exits)
+    assert capsys.readouterr().out.startswith("✗ run_rewards raised SystemExit: 2\n    in _exits")
+
+
+def test_is_written_falls_back_on_any_error_of_the_students_code(capsys):
+    assert not checks.is_written(_stub, [0, 1], None)
+    assert capsys.readouterr().out == ""
+    assert not checks.is_written(_indexes_too_far, [0, 1], GridWorld.homework_maze())
+    assert capsys.readouterr().out == ("_indexes_too_far raised IndexError: list index out of "
+                                       "range; the cells below use sbrlib's reference instead\n")
+    assert checks.is_written(_all_zero, [0, 1], None)
+
+
+def test_a_right_answer_passes_for_a_student_too(as_a_student, capsys):
+    checks.check("run_rewards", lambda states, maze: [0.0 if s == maze.goal else -1.0
+                                                   for s in states[1:]])
+    assert capsys.readouterr().out.startswith("✓ run_rewards")
+
+
+def test_under_strict_an_unwritten_exercise_fails():
+    with pytest.raises(CheckFailed, match="run_rewards raises NotImplementedError"):
+        checks.check("run_rewards", _stub)
+
+
+def test_under_strict_a_wrong_answer_fails_with_its_hint():
+    with pytest.raises(CheckFailed, match="Hint: r_t is paid"):
+        checks.check("run_rewards", _all_zero)
+
+
+# --- Chapter 3 ------------------------------------------------------------------------------
+def test_pd_law_checker_accepts_the_law_and_explains_a_flipped_sign():
+    def pd_law(observation, speed, kp, kd):
+        error = observation[0] - observation[1]
+        return kp * error + kd * speed(error)
+
+    checks.check("pd_law", pd_law)
+    with pytest.raises(AssertionError, match="sign is flipped"):
+        checks.check("pd_law", lambda o, speed, kp, kd: -pd_law(o, speed, kp, kd))
+    with pytest.raises(AssertionError, match="D term is missing"):
+        checks.check("pd_law", lambda o, speed, kp, kd: kp * (o[0] - o[1]))
+
+
+# --- Chapter 4: the network ------------------------------------------------------------------
+class _GoodNet(nn.Module):
+    def __init__(self, in_size, out_size, hidden_size):
+        super().__init__()
+        self.hidden = nn.Linear(in_size, hidden_size)
+        self.out = nn.Linear(hidden_size, out_size)
+
+    def hidden_features(self, x):
+        return torch.relu(self.hidden(x))
+
+    def forward(self, x):
+        return torch.log_softmax(self.out(self.hidden_features(x)), dim=-1)
+
+
+class _SoftmaxNet(_GoodNet):
+    def forward(self, x):
+        return torch.softmax(self.out(self.hidden_features(x)), dim=-1)
+
+
+class _LinearNet(_GoodNet):
+    def forward(self, x):
+        return torch.log_softmax(self.out(self.hidden(x)), dim=-1)
+
+
+class _BatchDimNet(_GoodNet):
+    def forward(self, x):
+        return torch.log_softmax(self.out(self.hidden_features(x)), dim=0)
+
+
+class _WrongWidthNet(nn.Module):
+    def __init__(self, in_size, out_size, hidden_size):
+        super().__init__()
+        self.layers = nn.Sequential(nn.Linear(in_size, 64), nn.ReLU(), nn.Linear(64, out_size),
+                                    nn.LogSoftmax(dim=-1))
+
+    def forward(self, x):
+        return self.layers(x)
+
+
+@pytest.mark.parametrize("net_class", [_GoodNet, Net])
+def test_check_student_net_passes_a_correct_network(net_class, capsys):
+    checks.check("StudentNet", net_class)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+@pytest.mark.parametrize(("net_class", "hint"), [
+    (_SoftmaxNet, "log-probabilities"),
+    (_LinearNet, "no ReLU"),
+    (_BatchDimNet, "dim=0"),
+    (_WrongWidthNet, "hidden_size = 32"),
+])
+def test_check_student_net_names_the_mistake(net_class, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("StudentNet", net_class)
+
+
+# --- Chapter 4: nearest_action ---------------------------------------------------------------
+def _nearest_command_not_index(actions, desired_action):
+    actions = np.asarray(actions, dtype=float)
+    return float(actions[np.argmin(np.abs(actions - desired_action))])
+
+
+def _last_on_ties(actions, desired_action):
+    distances = np.abs(np.asarray(actions, dtype=float) - desired_action)
+    if distances.size == 0 or math.isnan(desired_action):
+        raise ValueError("bad input")
+    return int(len(distances) - 1 - np.argmin(distances[::-1]))
+
+
+def _no_nan_check(actions, desired_action):
+    actions = np.asarray(actions, dtype=float)
+    if actions.size == 0:
+        raise ValueError("no actions")
+    return int(np.argmin(np.abs(actions - desired_action)))
+
+
+def _plain_loop(actions, desired_action):
+    if len(actions) == 0 or desired_action != desired_action:
+        raise ValueError("bad input")
+    best = 0
+    for i, action in enumerate(actions):
+        if abs(action - desired_action) < abs(actions[best] - desired_action):
+            best = i
+    return best
+
+
+@pytest.mark.parametrize("function", [nearest_action, _plain_loop])
+def test_check_nearest_action_passes_a_correct_answer(function, capsys):
+    checks.check("nearest_action", function)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+@pytest.mark.parametrize(("function", "hint"), [
+    (_nearest_command_not_index, "return the index"),
+    (_last_on_ties, "first index wins"),
+    (_no_nan_check, "NaN"),
+])
+def test_check_nearest_action_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("nearest_action", function)
+
+
+# --- Chapter 1 -------------------------------------------------------------------------------
+def _reference_rewards(states, maze):
+    return [0.0 if s == maze.goal else -1.0 for s in states[1:]]
+
+
+def _reference_returns(rewards, gamma):
+    g, out = 0.0, []
+    for r in reversed(rewards):
+        g = r + gamma * g
+        out.insert(0, g)
+    return out
+
+
+def test_check_run_rewards_passes_a_correct_answer(capsys):
+    checks.check("run_rewards", _reference_rewards)
+    assert capsys.readouterr().out.startswith("✓ run_rewards")
+
+
+@pytest.mark.parametrize("function, hint", [
+    (lambda states, maze: [-1.0] * (len(states) - 1), "0 when s_\\(t\\+1\\)"),   # no goal bonus
+    (lambda states, maze: [-1.0] * len(states), "one reward per step"),         # one too many
+    (lambda states, maze: None, "forget `return`"),
+])
+def test_check_run_rewards_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("run_rewards", function)
+
+
+def test_check_run_returns_passes_a_correct_answer(capsys):
+    checks.check("run_returns", _reference_returns)
+    assert "agrees with sbrlib.discounted_returns" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("function", [
+    lambda rewards, gamma: [sum(rewards[t:]) for t in range(len(rewards))],     # no discount
+    lambda rewards, gamma: _reference_returns(rewards, gamma)[::-1],            # wrong order
+])
+def test_check_run_returns_names_the_mistake(function):
+    with pytest.raises(AssertionError, match="work backwards"):
+        checks.check("run_returns", function)
+
+
+# --- Chapter 5 -------------------------------------------------------------------------------
+def test_check_episode_returns_passes_a_correct_answer(capsys):
+    checks.check("episode_returns", lambda rewards, gamma: np.array(_reference_returns(rewards,
+                                                                                    gamma)))
+    assert "robot episodes, a balanced 800-step one included" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(("function", "hint"), [
+    (lambda rewards, gamma: np.cumsum(rewards), "work backwards"),                # forwards sums
+    (lambda rewards, gamma: np.array(_reference_returns(rewards, gamma))[:-1], "one return per"),
+    (lambda rewards, gamma: None, "forget `return`"),
+])
+def test_check_episode_returns_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("episode_returns", function)
+
+
+# --- Chapter 6: kinematics and the Q-learning update --------------------------------------------
+def _good_body_velocity(u):
+    s, length = 2.0, 0.12
+    return np.array([s * (u[2] - u[1]) / math.sqrt(3), s * (2 * u[0] - u[1] - u[2]) / 3,
+                     s * (u[0] + u[1] + u[2]) / (3 * length)])
+
+
+def test_body_velocity_checker_passes_a_correct_answer(capsys):
+    checks.check("body_velocity", _good_body_velocity)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+@pytest.mark.parametrize("wrong, hint", [
+    (lambda u: -_good_body_velocity(u), "sign is flipped"),
+    (lambda u: _good_body_velocity(u)[[1, 0, 2]], "swapped"),
+    (lambda u: _good_body_velocity(u) * [1, 1, 0.12], "omega is off by a factor 0.12"),
+    (lambda u: _good_body_velocity(u) / 2, "wheel-speed scale"),
+    (lambda u: None, "forget `return`"),
+])
+def test_body_velocity_checker_hints(wrong, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("body_velocity", wrong)
+
+
+def _good_q_update(q, s, a, r, s2, terminated, alpha, gamma):
+    target = r if terminated else r + gamma * q[s2].max()
+    q[s, a] += alpha * (target - q[s, a])
+
+
+def test_q_update_checker_passes_a_correct_answer(capsys):
+    checks.check("q_update", _good_q_update)
+    assert capsys.readouterr().out.startswith("✓")
+
+
+def _no_terminal(q, s, a, r, s2, terminated, alpha, gamma):
+    q[s, a] += alpha * (r + gamma * q[s2].max() - q[s, a])
+
+
+def _sarsa_like(q, s, a, r, s2, terminated, alpha, gamma):
+    target = r if terminated else r + gamma * q[s2, a]
+    q[s, a] += alpha * (target - q[s, a])
+
+
+def _no_alpha(q, s, a, r, s2, terminated, alpha, gamma):
+    q[s, a] = r if terminated else r + gamma * q[s2].max()
+
+
+def _returns_a_copy(q, s, a, r, s2, terminated, alpha, gamma):
+    q = q.copy()
+    _good_q_update(q, s, a, r, s2, terminated, alpha, gamma)
+    return q
+
+
+@pytest.mark.parametrize("wrong, hint", [
+    (_no_terminal, "nothing follows"), (_sarsa_like, "best next action"),
+    (_no_alpha, "step alpha of the way"), (_returns_a_copy, "in place"),
+])
+def test_q_update_checker_hints(wrong, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("q_update", wrong)
+
+
+# --- Chapter 7 -------------------------------------------------------------------------------
+def _action_values_by_hand(rewards, gamma):
+    # the lecture's recursion, written out: V(A_i) = r_i + gamma V(A_(i+1)), from the last step
+    values, future = [], 0.0
+    for reward in reversed(rewards):
+        future = reward + gamma * future
+        values.append(future)
+    return values[::-1]
+
+
+def test_check_action_values_passes_the_recursion_and_catches_forward_sums(capsys):
+    checks.check("action_values", _action_values_by_hand)
+    assert capsys.readouterr().out.startswith("✓ action_values")
+    with pytest.raises(AssertionError, match="work backwards"):
+        checks.check("action_values", lambda rewards, gamma: np.cumsum(rewards))
+
+
+@pytest.mark.parametrize(("function", "hint"), [
+    (lambda r, q, t, g: r + g * q.max(dim=1).values, "no future"),
+    (lambda r, q, t, g: r + g * (1 - t) * q.mean(dim=1), "not the average"),
+    (lambda r, q, t, g: r + (1 - t) * q.max(dim=1).values, "multiply by gamma"),
+    (lambda r, q, t, g: r[:, None] + g * (1 - t[:, None]) * q, "one target per transition"),
+    (lambda r, q, t, g: None, "forget `return`"),
+])
+def test_check_td_target_names_the_mistake(function, hint):
+    with pytest.raises(AssertionError, match=hint):
+        checks.check("td_target", function)
+
+
+def test_check_td_target_passes_a_torch_and_a_numpy_answer(capsys):
+    checks.check("td_target", lambda r, q, t, g: r + g * (1 - t) * q.max(dim=1).values)
+    assert capsys.readouterr().out.startswith("✓ td_target")
+    checks.check("td_target", lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())
+
+
+def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
+    output = {"output_type": "display_data", "data": {"text/plain": "✗ run_rewards: Hint: ..."},
+              "metadata": {"sbrlib": {"exercise": "run_rewards", "result": "wrong"}}}
+    assert checks.shown_result(output) == checks.CheckResult("run_rewards", "wrong",
+                                                             "✗ run_rewards: Hint: ...")
+    for junk in ({"metadata": {"sbrlib": "x"}}, {"metadata": "x"}, {"output_type": "stream"},
+                 {"metadata": {"sbrlib": {"exercise": ["x"], "result": {}}}}):
+        assert checks.shown_result(junk) is None
+
+
+def test_a_check_given_something_else_than_the_function_says_so(as_a_student, capsys):
+    checks.check("run_rewards", [0.0, -1.0])  # what the function returns, not the function
+    shown = capsys.readouterr().out
+    assert shown.startswith("✗ run_rewards: the check takes your run_rewards itself (a function "
+                            "or class, not its result), got [0.0, -1.0] (list)")
