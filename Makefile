@@ -1,5 +1,7 @@
 # Learning to Balance: set-up, book, tests and the student edition.
-# Every target sets up .venv from requirements.txt first, so a fresh clone needs nothing by hand.
+# Every target sets up .venv from requirements.txt first, so a fresh clone needs nothing by hand
+# (without byte-compiling every installed file, most of the install's time here: Python compiles
+# what it imports, once).
 
 PYTHON ?= python3
 VENV   := .venv
@@ -25,7 +27,7 @@ WORKSPACE ?= workspace
 $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-compile -r requirements.txt
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(READY)
 

@@ -66,6 +66,7 @@ class Visit:
     """A page opened offline, with everything that went wrong on the way."""
 
     def __init__(self, browser, base_url: str, path: str):
+        self.path = path
         self.page = browser.new_page(viewport={"width": 1280, "height": 900})
         self.foreign, self.errors, self.failed = [], [], []
         self.page.route("**/*", self._route(base_url))
@@ -99,7 +100,7 @@ class Visit:
 
 
 # One visit per page for all the checks below (pytest runs them page by page); the slider test,
-# which moves the controls, comes last.
+# which moves the controls, and the solutions test, which opens the solutions, come last.
 @pytest.fixture(scope="module", params=_pages())
 def visit(request, browser, base_url):
     opened = Visit(browser, base_url, request.param)
@@ -285,18 +286,14 @@ def test_dark_mode_toggle_works(browser, base_url):
         opened.close()
 
 
-def test_solutions_are_behind_a_toggle(browser, base_url):
-    for path in _pages():
-        opened = Visit(browser, base_url, path)
-        try:
-            solutions = opened.page.locator("div.cell.tag_solution")
-            for i in range(solutions.count()):
-                cell = solutions.nth(i)
-                assert not cell.locator(".cell_input").is_visible(), f"{path}: solution {i} shows"
-                cell.locator("details > summary").first.click()
-                assert cell.locator(".cell_input").is_visible()
-            answers = opened.page.locator("details.sd-dropdown")
-            for i in range(answers.count()):
-                assert not answers.nth(i).evaluate("d => d.open"), f"{path}: answer {i} is open"
-        finally:
-            opened.close()
+def test_solutions_are_behind_a_toggle(visit):
+    # the page's last test: it opens the solutions it finds
+    solutions = visit.page.locator("div.cell.tag_solution")
+    for i in range(solutions.count()):
+        cell = solutions.nth(i)
+        assert not cell.locator(".cell_input").is_visible(), f"{visit.path}: solution {i} shows"
+        cell.locator("details > summary").first.click()
+        assert cell.locator(".cell_input").is_visible()
+    answers = visit.page.locator("details.sd-dropdown")
+    for i in range(answers.count()):
+        assert not answers.nth(i).evaluate("d => d.open"), f"{visit.path}: answer {i} is open"

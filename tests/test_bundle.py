@@ -1,9 +1,12 @@
 """The course bundle that the site offers (run after ``make book``), followed as a newcomer would:
-the ``sbrlib`` wheel installed alone in a fresh virtual environment, and the README's two
-commands run in an unzipped copy, then Chapter 1 executed in the environment they set up.
+the ``sbrlib`` wheel installed alone in a fresh virtual environment, then the README's two
+commands run in the unzipped copy, and Chapter 1 executed in the environment they set up.
 
-Each builds a virtual environment from the package registries (pip's cache makes a second run
-faster): these are the site checks' slowest tests.
+The two share one virtual environment, the bundle's ``.venv``, built once from the package
+registries: the wheel first, alone (with the course's tested versions as constraints), then the
+README's first command, run as written, adds what the lab extra needs to it. (A test that needs
+the other's environment makes it itself, so either also runs alone.) They are the site checks'
+slowest tests.
 """
 
 from __future__ import annotations
@@ -66,14 +69,19 @@ def test_the_bundle_holds_the_edition_the_wheel_and_its_instructions(unzipped):
     assert "download.pytorch.org/whl/cpu" in readme and "Windows" in readme
 
 
-def test_the_wheel_installs_alone_and_plays_every_env_and_shipped_policy(unzipped, tmp_path):
-    wheel, = unzipped.glob("sbrlib-*.whl")
-    venv = tmp_path / "venv"
-    _run([sys.executable, "-m", "venv", str(venv)])
-    python = str(venv / "bin" / "python")
+def _wheel_alone(folder: Path) -> str:
+    """The Python of ``folder/.venv``, made there with the wheel installed alone."""
+    wheel, = folder.glob("sbrlib-*.whl")
+    _run([sys.executable, "-m", "venv", str(folder / ".venv")])
+    python = str(folder / ".venv" / "bin" / "python")
     # the course's tested versions as constraints: torch 2.13.0 is the CPU wheel here
-    _run([python, "-m", "pip", "install", "--quiet", str(wheel), "-c",
+    _run([python, "-m", "pip", "install", "--quiet", "--no-compile", str(wheel), "-c",
           str(ROOT / "requirements.txt")], timeout=900)
+    return python
+
+
+def test_the_wheel_installs_alone_and_plays_every_env_and_shipped_policy(unzipped):
+    python = _wheel_alone(unzipped)
     check = _run([python, "-m", "sbrlib.test_install"], timeout=300).stdout
     assert check.rstrip().endswith("all good") and "MISSING\n" not in check.split("optional")[0]
     assert 'optional [lab]: incomplete (jupyterlab: MISSING' in check  # alone: no extras
@@ -111,6 +119,8 @@ def _bash_block(readme: str) -> list[str]:
 def test_the_readme_s_two_commands_open_jupyterlab_on_the_workspace_and_chapter_1_runs(
         unzipped):
     set_up, open_lab = _bash_block((unzipped / "README.md").read_text())
+    if not (unzipped / ".venv").exists():  # run alone: the environment the other test makes
+        _wheel_alone(unzipped)
     _run(["bash", "-c", set_up], cwd=unzipped, timeout=1200)
     # this machine, not the command: the browser JupyterLab opens is `true`, which opens
     # nothing, and where the tests run as root, JupyterLab is told that root may run it
