@@ -1,7 +1,7 @@
 # Learning to Balance: set-up, book, tests and the student edition.
 # Every target sets up .venv from requirements.txt first, so a fresh clone needs nothing by hand
-# (without byte-compiling every installed file, most of the install's time here: Python compiles
-# what it imports, once).
+# (pip installs without byte-compiling, one file after another, and compileall then compiles them
+# on every core: the sandbox, which cannot write there, finds them compiled).
 
 PYTHON ?= python3
 VENV   := .venv
@@ -28,6 +28,7 @@ $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet --no-compile -r requirements.txt
+	$(PY) -m compileall -q -j 0 $(VENV)/lib > /dev/null
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(READY)
 
@@ -42,12 +43,12 @@ setup: $(READY) $(ASSETS)
 book: setup
 	$(BOOK) --all -W --keep-going
 
-## Lint and unit tests, the book, then what the build produced: the executed notebooks, the
-## student edition and the site in a real browser.
+## The book, then, side by side (each waits on its kernels, servers and browser more than it
+## computes), lint and the unit tests, and the checks of what the build produced: the executed
+## notebooks, the course bundle and the site and the student edition in a real browser.
 test: setup
-	$(MAKE) --no-print-directory unit
 	$(MAKE) --no-print-directory book
-	$(MAKE) --no-print-directory site-check
+	$(MAKE) --no-print-directory -j2 --output-sync=target unit site-check
 
 unit: setup
 	$(VENV)/bin/ruff check sbrlib tests benchmarks book/_ext book/build.py book/assets.py
