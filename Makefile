@@ -1,7 +1,8 @@
 # Learning to Balance: set-up, book, tests and the student edition.
 # Every target sets up .venv from requirements.txt first, so a fresh clone needs nothing by hand
 # (pip installs without byte-compiling, one file after another, and compileall then compiles them
-# on every core: the sandbox, which cannot write there, finds them compiled).
+# on every core: the sandbox, which cannot write there, finds them compiled; as pip does, it
+# leaves uncompiled the few files written for a newer Python, such as one of torch's tests).
 
 PYTHON ?= python3
 VENV   := .venv
@@ -28,7 +29,7 @@ $(READY): requirements.txt pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet --no-compile -r requirements.txt
-	$(PY) -m compileall -q -j 0 $(VENV)/lib > /dev/null
+	$(PY) -m compileall -q -j 0 $(VENV)/lib > /dev/null || true
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(READY)
 
