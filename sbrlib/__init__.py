@@ -37,6 +37,7 @@ _HOMES = {
     "evaluate": "sbrlib.core.episode",
     "Evaluation": "sbrlib.core.episode",
     "run_episode": "sbrlib.envs.robot_episode",
+    "steadiness": "sbrlib.envs.robot_episode",
     "MOTOR_COMMANDS": "sbrlib.envs.actions",
     "nearest_action": "sbrlib.envs.actions",
     "SpeedMemory": "sbrlib.envs.sensing",

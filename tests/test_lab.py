@@ -174,7 +174,7 @@ def test_run_all_reaches_the_end_of_an_untouched_robot_chapter(browser, workspac
     base, _ = workspace_lab
     page = _workspace_page(browser, base, "03_pid_expert.ipynb")
     try:
-        _check_untouched_run(_run_all(page, 240), unwritten=1)
+        _check_untouched_run(_run_all(page, 240), unwritten=3)
         gifs = page.evaluate("() => [...document.querySelectorAll("
                              "'.jp-OutputArea-output img[src^=\"data:image/gif\"]')]"
                              ".map(i => i.alt)")

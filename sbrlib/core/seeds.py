@@ -7,11 +7,17 @@ on an episode it is scored on.
   episodes and the starts of Chapter 6's steps-to-catch data.
 - :data:`IMITATION`: imitation learning's expert and DAgger episodes, ``start + 1000 k + i`` in
   round ``k``.
+- :data:`TUNING`: the episodes a chapter names for the student to tune on (Chapter 3's gains
+  for the harder robot play its first 20).
+- :data:`GRADING`: where grading draws the episodes it scores a student's work on, from the
+  grading run's own seed.
 
-The held-out ranges are the registry's (:mod:`sbrlib.course.maintainer.registry`); a test keeps them
-out of these three.
+The shipped models' held-out ranges are the registry's (:mod:`sbrlib.course.maintainer.registry`);
+a test keeps them out of these ranges, and keeps these apart.
 """
 
 TRAINING = range(100_000, 200_000)
 VALIDATION = range(200_000, 300_000)
 IMITATION = range(0, 10_000)
+TUNING = range(300_000, 400_000)
+GRADING = range(1_000_000, 2**31)

@@ -1,5 +1,6 @@
 """The robot's recorded episode: what a policy saw and did, with the tilts and positions the
-chapters plot (and the frames of its GIF). Scores over many episodes come from
+chapters plot (and the frames of its GIF), and how steadily a policy balances over seeded
+episodes (:func:`steadiness`). Success counts over many episodes come from
 :func:`sbrlib.core.episode.evaluate` on ``sbrlib/SelfBalancingRobot-v0``.
 
 A policy is any callable ``policy(observation) -> motor command`` (observation: float array (3,),
@@ -16,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sbrlib.core.episode import Episode, reset_policy
-from sbrlib.core.validation import require_flag
+from sbrlib.core.validation import require_count, require_flag
 from sbrlib.drawing.robot import draw_robot, is_recorded_step
 from sbrlib.worlds.robot import PARAMS, Robot
 
@@ -73,3 +74,29 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
                         rewards=np.array(rewards), terminated=robot.fallen,
                         success=not robot.fallen,
                         tilts=np.degrees(tilts), positions=np.array(positions), frames=frames)
+
+
+@dataclass(frozen=True)
+class Steadiness:
+    """How well a policy held the robot up over seeded episodes: ``balanced`` of ``episodes``
+    lasted all 800 steps; ``mean_abs_tilt`` is the mean over the episodes of each one's mean
+    absolute tilt in degrees (a fall's steps counted up to the fall)."""
+
+    balanced: int
+    episodes: int
+    mean_abs_tilt: float
+
+
+def steadiness(policy, seeds, harder: bool = False) -> Steadiness:
+    """Play ``policy`` on one :func:`run_episode` per seed and score how steadily it balanced.
+
+    Raises:
+        ValueError: no seeds, a seed that is not an integer >= 0, or what :func:`run_episode`
+            refuses.
+    """
+    seeds = [require_count("seed", seed, least=0) for seed in seeds]
+    if not seeds:
+        raise ValueError("steadiness needs at least one seed")
+    episodes = [run_episode(policy, harder=harder, seed=seed) for seed in seeds]
+    return Steadiness(sum(episode.balanced for episode in episodes), len(episodes),
+                      float(np.mean([np.mean(np.abs(episode.tilts)) for episode in episodes])))

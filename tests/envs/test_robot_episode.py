@@ -1,5 +1,5 @@
-"""The robot's recorded episode: falls, frames, success, and seeds shared with the homework's
-robot and the env."""
+"""The robot's recorded episode: falls, frames, success, seeds shared with the homework's robot
+and the env, and how steadily a policy balances."""
 
 import gymnasium
 import numpy as np
@@ -7,8 +7,9 @@ import pytest
 
 import sbrlib  # noqa: F401  (registers the env)
 from sbrlib.envs.homework import HomeworkRobot
-from sbrlib.envs.robot_episode import run_episode
+from sbrlib.envs.robot_episode import run_episode, steadiness
 from sbrlib.policies.pid import Pid
+from sbrlib.worlds.robot import Robot
 
 
 def still(observation):
@@ -56,3 +57,36 @@ def test_a_recorded_episode_succeeds_when_the_robot_balances():
 def test_a_policy_that_answers_a_bool_is_refused():
     with pytest.raises(ValueError, match="action must be a number"):
         run_episode(lambda observation: True)
+
+
+def _mean_abs_tilt_by_hand(policy, seed, harder):
+    """The episode's mean absolute tilt in degrees, stepping the world itself."""
+    robot = Robot(harder)
+    observation, tilts = robot.reset(np.random.default_rng(seed)), [abs(robot.tilt)]
+    policy.reset()
+    while not robot.done:
+        observation, _ = robot.step(policy(observation))
+        tilts.append(abs(robot.tilt))
+    return np.degrees(np.mean(tilts)), not robot.fallen
+
+
+@pytest.mark.parametrize("harder", [False, True])
+def test_steadiness_counts_the_balanced_episodes_and_averages_their_tilt(harder):
+    by_hand = [_mean_abs_tilt_by_hand(Pid(), seed, harder) for seed in (3, 4, 5)]
+    found = steadiness(Pid(), [3, 4, 5], harder=harder)
+    assert (found.balanced, found.episodes) == (sum(up for _, up in by_hand), 3) == (3, 3)
+    assert found.mean_abs_tilt == pytest.approx(np.mean([tilt for tilt, _ in by_hand]), rel=1e-12)
+
+
+def test_steadiness_of_a_fall_counts_its_steps_up_to_the_fall():
+    found = steadiness(still, [2])
+    episode = run_episode(still, seed=2)
+    assert found.balanced == 0
+    assert found.mean_abs_tilt == pytest.approx(np.abs(episode.tilts).mean())
+    assert found.mean_abs_tilt > 10.0  # it fell past 30 degrees
+
+
+@pytest.mark.parametrize("seeds", [[], [-1], [1.5], [True]])
+def test_steadiness_refuses_seeds_that_are_not_episodes(seeds):
+    with pytest.raises(ValueError, match="seed"):
+        steadiness(Pid(), seeds)

@@ -227,10 +227,12 @@ def defined_names(source: str) -> set[str]:
 
 
 def _solution_lines(source: str) -> set[str]:
-    """The non-blank lines of a solution that its stub does not keep."""
+    """The lines of a solution that its stub does not keep and that say something: not blank,
+    not a comment, not brackets alone (a ``)`` closing a call is in many cells)."""
     kept = {line.strip() for line in stub_source(source).splitlines()}
     return {line.strip() for line in source.splitlines()
-            if line.strip() and line.strip() not in kept and not line.strip().startswith("#")}
+            if any(c.isalnum() for c in line) and line.strip() not in kept
+            and not line.strip().startswith("#")}
 
 
 def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode,

@@ -203,7 +203,8 @@ def _loaded_names(source: str) -> set[str]:
 def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
     """So that Run All on the untouched edition never reaches a stub: outside its check, an
     exercise is used only in a cell that first asks ``checks.is_written`` about it (the browser
-    tests and ``benchmarks/chapter_times.py --student`` run the chapters themselves)."""
+    tests and ``benchmarks/chapter_times.py --student`` run the chapters themselves), or
+    in a function of that cell which that cell passes to ``checks.is_written``."""
     original = nbformat.read(path, as_version=4)
     exercises = set().union(*(defined_names(c.source) for c in original.cells
                               if "solution" in c.metadata.get("tags", [])))
@@ -211,9 +212,12 @@ def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
     for index, cell in enumerate(original.cells):
         if cell.cell_type != "code" or "solution" in cell.metadata.get("tags", []):
             continue
+        tries = {node.name: _loaded_names(ast.unparse(node)) for node in
+                 ast.parse(cell.source).body if isinstance(node, ast.FunctionDef)}
         for name in sorted(_loaded_names(cell.source) & exercises):
             checked = re.search(rf'checks\.check\("{name}", {name}\)', cell.source)
-            if not checked and f"is_written({name}" not in cell.source:
+            guards = [name] + [tried for tried, used in tries.items() if name in used]
+            if not checked and not any(f"is_written({g}" in cell.source for g in guards):
                 unguarded.append(f"cell {index} uses {name}")
     assert unguarded == []
 
@@ -251,3 +255,15 @@ def test_the_books_roles_become_plain_text(tmp_path):
     student.cells[0].source = original.cells[0].source
     assert problems(original, student, ()) == [
         "roles JupyterLab cannot resolve survive: ['{term}`Adam`']"]
+
+
+def test_a_bracket_that_closes_a_call_elsewhere_is_no_leak():
+    original = _tiny_notebook()
+    original.cells[1].source += "\n\n\ndef total(values):\n    return sum(\n        values\n    )"
+    original.cells += [nbformat.v4.new_code_cell('checks.check("total", total)'),
+                       nbformat.v4.new_code_cell("print(\n    1\n)")]
+    student = make_student_notebook(original)
+    assert problems(original, student, TINY + ("total",)) == []
+    student.cells[-1].source += "\nvalues"  # a line of the solution's body, leaked
+    assert any("solution code survives: ['values']" in p
+               for p in problems(original, student, TINY + ("total",)))

@@ -18,9 +18,11 @@ def _ranges_used(config) -> list[range]:
 
 
 def test_no_recipe_is_scored_on_a_seed_of_its_env_the_course_trains_or_selects_on():
-    ordered = sorted((seeds.TRAINING, seeds.VALIDATION, seeds.IMITATION), key=lambda r: r.start)
+    ordered = sorted((seeds.TRAINING, seeds.VALIDATION, seeds.IMITATION, seeds.TUNING,
+                      seeds.GRADING), key=lambda r: r.start)
     assert all(a.stop <= b.start for a, b in zip(ordered, ordered[1:], strict=False))  # apart
     for name, recipe in RECIPES.items():
+        assert not any(seed in seeds.TUNING for seed in recipe.held_out), name
         env = recipe.scored_on.env_id
         for other in RECIPES.values():  # any recipe that plays the same env (its id)
             if other.trained_on.env_id.replace("Discrete", "") != env.replace("Discrete", ""):

@@ -7,8 +7,12 @@ import pytest
 import torch
 from torch import nn
 
-from sbrlib import Net, checks, nearest_action
-from sbrlib.course.student.checks import STRICT_VARIABLE, CheckFailed
+from sbrlib import Net, SpeedMemory, checks, nearest_action
+from sbrlib.core import seeds
+from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
+from sbrlib.course.student.checks.answers import answer
+from sbrlib.course.student.checks.exercise import verdict
+from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
 from sbrlib.worlds.gridworld import GridWorld
 
 
@@ -109,6 +113,87 @@ def test_pd_law_checker_accepts_the_law_and_explains_a_flipped_sign():
         checks.check("pd_law", lambda o, speed, kp, kd: -pd_law(o, speed, kp, kd))
     with pytest.raises(AssertionError, match="D term is missing"):
         checks.check("pd_law", lambda o, speed, kp, kd: kp * (o[0] - o[1]))
+
+
+def _pid_class(sign=1.0, integral=True, times_dt=True, this_step=True, encoder=True, clamp=True,
+               reset=True):
+    """A student's StudentPid, right or with one typical mistake."""
+
+    class StudentPid:
+        def __init__(self, kp, ki, kd, ke):
+            self.gains, self.speed, self.integral = (kp, ki, kd, ke), SpeedMemory(), 0.0
+
+        def reset(self):
+            if reset:
+                self.speed.reset()
+                self.integral = 0.0
+
+        def __call__(self, observation):
+            kp, ki, kd, ke = self.gains
+            error, before = observation[0] - observation[1], self.integral
+            self.integral += error * (0.02 if times_dt else 1.0)
+            command = sign * (kp * error + kd * self.speed(error)
+                              + (ki * (self.integral if this_step else before) if integral else 0)
+                              + (ke * observation[2] if encoder else 0))
+            return min(max(command, -70.0), 70.0) if clamp else command
+
+    return StudentPid
+
+
+def test_the_pid_reference_is_the_law_worked_out_by_hand():
+    # gains (20, 100, 1, 0.05), dt 0.02 s: e = 1.0, sum 0.02, rate 0 -> 20 + 2 = 22; then
+    # e = 1.4, sum 0.048, rate 20, encoder 30 -> 28 + 4.8 + 20 + 1.5 = 54.3; then e = 2.4, sum
+    # 0.096, rate 50, encoder 80 -> 111.6, clamped to 70
+    first = expect_student_pid(EXERCISES["StudentPid"].shown[0])[0]
+    assert first[:3] == pytest.approx([22.0, 54.3, 70.0])
+
+
+def test_student_pid_checker_accepts_the_class_and_names_each_mistake():
+    checks.check("StudentPid", _pid_class())
+    for mistake, hint in (({"sign": -1.0}, "sign is flipped"),
+                          ({"integral": False}, "I term is missing"),
+                          ({"times_dt": False}, "adds error \\* dt each step"),
+                          ({"this_step": False}, "include this step's error"),
+                          ({"encoder": False}, "encoder term is missing"),
+                          ({"clamp": False}, "not clamped"),
+                          ({"reset": False}, "reset\\(\\) must clear")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("StudentPid", _pid_class(**mistake))
+
+
+def test_student_pid_hidden_cases_tell_a_right_class_from_a_wrong_one():
+    exercise = EXERCISES["StudentPid"]
+    cases = exercise.hidden(np.random.default_rng(3))
+    for pid_class, result in ((_pid_class(), "passed"), (_pid_class(reset=False), "wrong"),
+                              (_pid_class(clamp=False), "wrong")):
+        found = [answer(exercise.call, pid_class, case) for case in cases]
+        assert verdict(exercise, cases, found).result == result
+
+
+def _gains(kp=20.0, ki=100.0, kd=1.0, ke=0.05):
+    return lambda: {"kp": kp, "ki": ki, "kd": kd, "ke": ke}
+
+
+def test_harder_gains_steadier_than_the_expert_pass_and_the_expert_s_own_do_not():
+    checks.check("harder_gains", _gains(kd=0.25))
+    with pytest.raises(CheckFailed, match="mean \\|tilt\\| of 0.2.*which term passes"):
+        checks.check("harder_gains", _gains())  # the expert's own gains
+    with pytest.raises(CheckFailed, match="balances 0 of 20 harder episodes"):
+        checks.check("harder_gains", _gains(kp=10, ki=50, kd=0))
+    for bad in ({"kp": 20}, {"kp": 20, "ki": 100, "kd": 1, "ke": float("nan")}, [20, 100, 1, 0]):
+        with pytest.raises(CheckFailed, match="harder_gains\\(\\) must return|finite number"):
+            checks.check("harder_gains", lambda bad=bad: bad)
+
+
+def test_harder_gains_are_scored_in_grading_on_episodes_never_tuned_on():
+    exercise = EXERCISES["harder_gains"]
+    (case,) = exercise.hidden(np.random.default_rng(11))
+    assert len(case["seeds"]) == 20 and all(seed in seeds.GRADING for seed in case["seeds"])
+    assert not set(case["seeds"]) & set(TUNING_SEEDS)
+    assert case != exercise.hidden(np.random.default_rng(12))[0]
+    for gains, result in ((_gains(kd=0.25), "passed"), (_gains(), "wrong")):
+        found = [answer(exercise.call, gains, case)]
+        assert verdict(exercise, [case], found).result == result
 
 
 # --- Chapter 4: the network ------------------------------------------------------------------

@@ -3,14 +3,12 @@ judge the reference solutions right on grading's hidden cases."""
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import json
-import math
 
 import nbformat
-import numpy as np
 import pytest
-import torch
 
 from sbrlib.course.contract import PASSED, SOLUTION_TAG
 from sbrlib.course.instructor.grading.grade import hidden_cases
@@ -22,12 +20,19 @@ from .made import CHAPTERS
 
 
 def _solutions(chapter: str) -> dict:
-    """The names the chapter's solution cells define, with what the chapter imported first."""
-    namespace = {"np": np, "math": math, "torch": torch, "nn": torch.nn}
+    """The names the chapter's solution cells define, with what the chapter's cells import
+    before them (their import statements alone)."""
+    namespace = {}
     nb = nbformat.read(CHAPTERS[chapter], as_version=4)
     for cell in nb.cells:
+        if cell.cell_type != "code":
+            continue
         if SOLUTION_TAG in cell.metadata.get("tags", []):
             exec(cell.source, namespace)
+            continue
+        imports = [node for node in ast.parse(cell.source).body
+                   if isinstance(node, ast.Import | ast.ImportFrom)]
+        exec(compile(ast.Module(imports, type_ignores=[]), chapter, "exec"), namespace)
     return namespace
 
 
