@@ -191,6 +191,40 @@ class Net(MLP):
         return torch.log_softmax(scores, dim=-1)
 
 
+    @classmethod
+    def of_module(cls, module: nn.Module) -> Net:
+        """A Net with the weights of ``module``, any torch module that computes what a Net does:
+        its ``nn.Linear`` layers, in the order it defines them, with a ReLU after each but the
+        last and a log-softmax out (the homework's ``Net``, a student's ``StudentNet``). The
+        copy's checkpoint (:meth:`save`) then holds the module's weights alone, readable without
+        its code.
+
+        Raises:
+            ValueError: the module's linear layers do not chain into equal-width hidden layers,
+                or its outputs differ from the copy's on random inputs (it computes something
+                else: another activation, a layer used twice, ...).
+        """
+        linears = [layer for layer in module.modules() if isinstance(layer, nn.Linear)]
+        shapes = [tuple(layer.weight.shape) for layer in linears]
+        if len(linears) < 2 or any(layer.bias is None for layer in linears) or \
+                len({rows for rows, _ in shapes[:-1]}) != 1 or \
+                any(a[0] != b[1] for a, b in zip(shapes[:-1], shapes[1:], strict=True)):
+            raise ValueError(f"the network's linear layers (out, in) {shapes} do not chain into "
+                             "equal-width hidden layers with biases")
+        copy = cls(shapes[0][1], shapes[-1][0], shapes[0][0], len(linears) - 1)
+        with torch.no_grad():
+            for mine, theirs in zip(copy._linears, linears, strict=True):
+                mine.weight.copy_(theirs.weight)
+                mine.bias.copy_(theirs.bias)
+            inputs = torch.randn(256, copy.in_size, generator=torch.Generator().manual_seed(0))
+            gap = float((copy(inputs) - module(inputs)).abs().max())
+        if not gap <= 1e-4:
+            raise ValueError(f"the network's outputs differ from those of its linear layers with "
+                             f"ReLUs between and a log-softmax out, by up to {gap:.3g}: it must "
+                             "compute exactly that to be saved as weights alone")
+        return copy
+
+
 class QNet(MLP):
     """DQN's Q-network: an MLP with a plain linear output, one estimated return Q(s, a) per action.
 

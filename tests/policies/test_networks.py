@@ -197,3 +197,41 @@ def test_the_written_out_forward_is_the_layers_bit_for_bit(net):
     net.zero_grad()
     net.layers(inputs).sum().backward()
     assert all(torch.equal(a, p.grad) for a, p in zip(mine, net.parameters(), strict=True))
+
+
+class _ThreeLayers(torch.nn.Module):
+    """A student's network: its own layer names, ReLUs between, a log-softmax out."""
+
+    def __init__(self, activation=torch.relu, hidden_out=None):
+        super().__init__()
+        self.first, self.second = torch.nn.Linear(4, 8), torch.nn.Linear(8, hidden_out or 8)
+        self.out = torch.nn.Linear(hidden_out or 8, 5)
+        self.activation = activation
+
+    def forward(self, x):
+        x = self.activation(self.second(self.activation(self.first(x))))
+        return torch.log_softmax(self.out(x), dim=-1)
+
+
+def test_a_net_of_a_module_has_its_weights_and_its_outputs(tmp_path):
+    torch.manual_seed(3)
+    module = _ThreeLayers()
+    copy = Net.of_module(module)
+    assert (copy.in_size, copy.out_size, copy.hidden_size, copy.hidden_layers) == (4, 5, 8, 2)
+    assert torch.equal(copy.layers[2].weight, module.second.weight)  # (Linear, ReLU, Linear ...)
+    inputs = torch.randn(7, 4)
+    torch.testing.assert_close(copy(inputs), module(inputs))
+    copy.save(tmp_path / "student.pt")
+    assert Net.from_checkpoint(tmp_path / "student.pt").same_weights(copy)
+    net = Net(4, 5, 16, 3, seed=2)
+    assert Net.of_module(net).same_weights(net)
+
+
+@pytest.mark.parametrize("module, message", [
+    (_ThreeLayers(activation=torch.tanh), "outputs differ"),
+    (_ThreeLayers(hidden_out=6), "do not chain into equal-width"),
+    (torch.nn.Linear(4, 5), "do not chain"),
+])
+def test_a_module_that_computes_something_else_is_refused(module, message):
+    with pytest.raises(ValueError, match=message):
+        Net.of_module(module)

@@ -52,7 +52,7 @@ from sbrlib.course.contract import (
     YOUR_ANSWER_TAG,
     tags,
 )
-from sbrlib.course.student.checks import exercises_of
+from sbrlib.course.student.checks import EXERCISES, exercises_of
 
 ANSWER_PROMPT = ("**Your answer.** *Double-click this cell, write your answer below this line, "
                  "then press Shift+Enter.*")
@@ -257,9 +257,11 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode,
     expected = set().union(*(defined_names(s) for s in solutions)) if solutions else set()
     if expected - defined:
         found.append(f"no stub left for {sorted(expected - defined)}")
-    if expected != set(exercises):
+    written = {name for name in exercises  # an exercise on a saved file has no solution cell
+               if name not in EXERCISES or EXERCISES[name].file is None}
+    if expected != written:
         found.append(f"the solution cells define {sorted(expected)}, the chapter's exercises "
-                     f"are {sorted(exercises)}")
+                     f"are {sorted(written)}")
     calls = check_calls(original.cells)
     unchecked = [name for name in exercises if name not in calls]
     if unchecked:

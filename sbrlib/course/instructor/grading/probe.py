@@ -33,8 +33,8 @@ def probe_source(exercises: tuple[Exercise, ...], cases: dict[str, list]) -> str
         if calls.setdefault(exercise.call.__name__, source) != source:
             raise ValueError(f"two call functions are named {exercise.call.__name__}")
     code = "\n\n".join([inspect.getsource(answers), *calls.values()])
-    plan = {e.name: {"call": e.call.__name__, "cases": cases[e.name], "seconds": e.seconds}
-            for e in exercises}
+    plan = {e.name: {"call": e.call.__name__, "cases": cases[e.name], "seconds": e.seconds,
+                     "file": e.file} for e in exercises}
     namespace = {"__name__": "sbrlib_grading", "__file__": PROBE_FILE}
     return (f"__sbrlib_grading = {namespace!r}\n"
             f"exec(compile({code!r}, {PROBE_FILE!r}, 'exec'), __sbrlib_grading)\n"

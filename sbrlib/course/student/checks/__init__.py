@@ -68,9 +68,11 @@ class CheckFailed(AssertionError):
     """A check did not pass while ``SBRLIB_CHECKS=strict``; the message is the line it shows."""
 
 
-def check(name: str, answer_given) -> None:
+def check(name: str, answer_given=None) -> None:
     """Check the student's ``answer_given`` (the function or class they wrote) for the exercise
-    called ``name`` on its shown cases, and show the result (see the module's docstring).
+    called ``name`` on its shown cases, and show the result (see the module's docstring). An
+    exercise on a file the notebook saved (``Exercise.file``) is called with no answer: it
+    judges that file, in the notebook's folder.
 
     Raises:
         ValueError: no exercise is called ``name``.
@@ -79,7 +81,8 @@ def check(name: str, answer_given) -> None:
     if name not in EXERCISES:
         raise ValueError(f"no exercise is called {name!r}; the course's are "
                          f"{', '.join(EXERCISES)}")
-    found = outcome(EXERCISES[name], answer_given)
+    exercise = EXERCISES[name]
+    found = outcome(exercise, answer_given if exercise.file is None else exercise.file)
     if found.result != PASSED and os.environ.get(STRICT_VARIABLE) == STRICT:
         if found.result == NOT_WRITTEN:
             raise CheckFailed(f"{name} raises NotImplementedError: under "
@@ -89,8 +92,9 @@ def check(name: str, answer_given) -> None:
 
 
 def outcome(exercise: Exercise, answer_given) -> CheckResult:
-    """The verdict on ``answer_given`` for ``exercise``'s shown cases, whatever its code does."""
-    if not callable(answer_given):
+    """The verdict on ``answer_given`` (for an exercise on a file, the file's name) for
+    ``exercise``'s shown cases, whatever its code does."""
+    if exercise.file is None and not callable(answer_given):
         return CheckResult(exercise.name, WRONG, (
             f"{SYMBOLS[WRONG]} {exercise.name}: the check takes your {exercise.name} itself (a "
             f"function or class, not its result), got {answer_given!r} "

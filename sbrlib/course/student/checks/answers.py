@@ -98,7 +98,8 @@ def answers_to(plan: dict, namespace: dict) -> dict:
 
     Args:
         plan: ``{exercise name: {"call": the name of its call function in this module's
-            namespace, "cases": [case, ...], "seconds": the time its calls may take}}``.
+            namespace, "cases": [case, ...], "seconds": the time its calls may take, "file":
+            the file name its call gets instead of a function, or None}}``.
         namespace: the notebook's global names.
 
     Returns:
@@ -109,7 +110,8 @@ def answers_to(plan: dict, namespace: dict) -> dict:
     found = {}
     for name, task in plan.items():
         call, cases = globals()[task["call"]], task["cases"]
-        if name not in namespace:
+        given = task.get("file")
+        if given is None and name not in namespace:
             missing = {"raised": "NotImplementedError", "where": [],
                        "message": f"the notebook defines no {name}"}
             found[name] = [missing] * len(cases)
@@ -119,7 +121,8 @@ def answers_to(plan: dict, namespace: dict) -> dict:
         signal.setitimer(signal.ITIMER_REAL, float(task["seconds"]))
         try:
             for case in cases:
-                found[name].append(answer(call, namespace[name], case))
+                found[name].append(answer(call, namespace[name] if given is None else given,
+                                          case))
         except _OutOfTime:
             late = {"raised": "TimeoutError", "where": [],
                     "message": f"the calls took longer than {task['seconds']:g} s in all"}

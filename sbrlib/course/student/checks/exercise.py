@@ -43,7 +43,7 @@ class Exercise:
 
     Attributes:
         name: what the student writes: the function or class of this name that the chapter's
-            solution cell defines.
+            solution cell defines (for an exercise on a ``file``, the name of what it holds).
         chapter: the file stem of the chapter's notebook ("01_discounted_rewards").
         call: ``call(function, case)`` runs the student's ``function`` (or class) on one case
             and returns what is judged. Grading runs it, from its source, in the executed
@@ -64,6 +64,9 @@ class Exercise:
         references: the names of sbrlib's functions and classes that ``expect`` uses; a
             solution that uses one of them is flagged by grading's scan.
         seconds: how long its calls on the hidden cases may take in all, in grading.
+        file: for an exercise that judges a file the notebook saves (a trained network) instead
+            of a function the student writes: the file's name, in the notebook's folder, which
+            ``call`` gets in place of a function. None for every other exercise.
     """
 
     name: str
@@ -76,6 +79,7 @@ class Exercise:
     passed: str | Callable[[list, list], str]
     references: tuple[str, ...]
     seconds: float = 30.0
+    file: str | None = None
 
 
 #: every exercise of the course, by its name
@@ -126,10 +130,12 @@ def verdict(exercise: Exercise, cases, answers) -> CheckResult:
         got = Raised.of(found) if "raised" in found else found["value"]
         values.append(got)
         if isinstance(got, Raised) and got.kind == "NotImplementedError":
-            return CheckResult(exercise.name, NOT_WRITTEN, (
-                f"{SYMBOLS[NOT_WRITTEN]} {exercise.name} is not written yet; the chapter goes on "
-                "with sbrlib's reference. Write it in the cell above, run that cell, then this "
-                "check."))
+            return CheckResult(exercise.name, NOT_WRITTEN, f"{SYMBOLS[NOT_WRITTEN]} " + (
+                f"{exercise.name} is not written yet; the chapter goes on with sbrlib's "
+                "reference. Write it in the cell above, run that cell, then this check."
+                if exercise.file is None else
+                f"{exercise.name}: no {exercise.file} is saved yet; the cell above saves it once "
+                "your own network is trained, and this check then scores it."))
         expected = _expected(exercise, case)
         if isinstance(got, Raised) and not isinstance(expected, Raised):
             return CheckResult(exercise.name, WRONG, _raised_line(exercise.name, got))

@@ -6,6 +6,7 @@ from __future__ import annotations
 import ast
 import dataclasses
 import json
+import shutil
 
 import nbformat
 import pytest
@@ -13,6 +14,7 @@ import pytest
 from sbrlib.course.contract import PASSED, SOLUTION_TAG
 from sbrlib.course.instructor.grading.grade import hidden_cases
 from sbrlib.course.instructor.grading.probe import probe_source
+from sbrlib.course.maintainer.registry import MODELS, RECIPES
 from sbrlib.course.student.checks import EXERCISES, exercises_of
 from sbrlib.course.student.checks.exercise import verdict
 
@@ -43,10 +45,19 @@ def _probe(source: str, namespace: dict) -> str:
     return eval(last, namespace)
 
 
+#: the shipped model that stands for the network a chapter trains and saves, by its file
+SAVED = {"imitation_net.pt": "imitation"}
+
+
 @pytest.mark.parametrize("chapter", sorted({e.chapter for e in EXERCISES.values()}))
 @pytest.mark.parametrize("seed", [0, 7])
-def test_the_reference_solutions_pass_every_hidden_case_through_the_probe(chapter, seed):
+def test_the_reference_solutions_pass_every_hidden_case_through_the_probe(chapter, seed,
+                                                                          tmp_path, monkeypatch):
     exercises = exercises_of(chapter)
+    monkeypatch.chdir(tmp_path)  # the notebook's folder, where it saved its networks
+    for exercise in exercises:
+        if exercise.file is not None:
+            shutil.copy(MODELS / RECIPES[SAVED[exercise.file]].file, exercise.file)
     cases = hidden_cases(seed, exercises)
     answers = json.loads(_probe(probe_source(exercises, cases), _solutions(chapter)))
     for exercise in exercises:

@@ -1,0 +1,119 @@
+"""Networks handed in as files: saved as weights alone, read back as sbrlib's Net without the
+student's code, and every way a file can be wrong named; Chapter 4's network scored on the robot."""
+
+import base64
+import shutil
+
+import numpy as np
+import pytest
+import torch
+
+from sbrlib import checks
+from sbrlib.course.maintainer.registry import MODELS, RECIPES
+from sbrlib.course.student.checks import EXERCISES, CheckFailed
+from sbrlib.course.student.checks.answers import answer
+from sbrlib.course.student.checks.exercise import verdict
+from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE
+from sbrlib.course.student.checks.saved_networks import (
+    MOST_BYTES,
+    call_saved_network,
+    read_saved_network,
+    save_network,
+)
+from sbrlib.policies.networks import Net
+
+
+class _StudentNet(torch.nn.Module):
+    def __init__(self):
+        super().__init__()
+        self.hidden1, self.hidden2 = torch.nn.Linear(4, 16), torch.nn.Linear(16, 16)
+        self.output = torch.nn.Linear(16, 23)
+
+    def forward(self, x):
+        x = torch.relu(self.hidden2(torch.relu(self.hidden1(x))))
+        return torch.log_softmax(self.output(x), dim=-1)
+
+
+def _answer(path) -> dict:
+    return call_saved_network(str(path), {"most": MOST_BYTES})
+
+
+def test_a_saved_student_network_reads_back_as_its_weights_in_a_net(tmp_path):
+    torch.manual_seed(0)
+    student = _StudentNet()
+    path = save_network(student, tmp_path / "net.pt")
+    got = _answer(path)
+    assert base64.b64decode(got["bytes"]) == path.read_bytes()
+    net = read_saved_network(got, "net.pt")
+    inputs = torch.randn(9, 4)
+    torch.testing.assert_close(net(inputs), student(inputs))
+
+
+def test_a_network_of_other_sizes_is_not_saved(tmp_path):
+    with pytest.raises(ValueError, match="maps 4 inputs to 5 outputs"):
+        save_network(Net(4, 5), tmp_path / "net.pt")
+    assert not (tmp_path / "net.pt").exists()
+
+
+def test_every_wrong_file_is_named(tmp_path):
+    with pytest.raises(NotImplementedError, match="no file .*net.pt has been saved"):
+        _answer(tmp_path / "net.pt")
+    (tmp_path / "big.pt").write_bytes(b"x" * (MOST_BYTES + 1))
+    assert _answer(tmp_path / "big.pt") == {"too_large": MOST_BYTES + 1}
+    assert "more than the 2000000" in read_saved_network(_answer(tmp_path / "big.pt"), "big.pt")
+    (tmp_path / "cut.pt").write_bytes(save_network(Net(4, 23), tmp_path / "whole.pt")
+                                      .read_bytes()[:500])
+    found = read_saved_network(_answer(tmp_path / "cut.pt"), "cut.pt")
+    assert found.startswith("cut.pt is not a network sbrlib can load")
+    assert str(tmp_path) not in found
+    Net(4, 5).save(tmp_path / "other.pt")
+    assert "5 outputs" in read_saved_network(_answer(tmp_path / "other.pt"), "other.pt")
+    assert "could not read" in read_saved_network({"bytes": "not base64!"}, "net.pt")
+
+
+def test_a_pickle_that_runs_code_is_refused_unrun(tmp_path):
+    class Payload:
+        def __reduce__(self):
+            return (shutil.rmtree, (str(tmp_path / "victim"),))
+
+    (tmp_path / "victim").mkdir()
+    torch.save({"layers.0.weight": Payload()}, tmp_path / "evil.pt")
+    assert "is not a network sbrlib can load" in read_saved_network(
+        _answer(tmp_path / "evil.pt"), "evil.pt")
+    assert (tmp_path / "victim").is_dir()
+
+
+@pytest.fixture
+def in_a_workspace(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    return tmp_path
+
+
+def test_chapter_4s_network_passes_when_it_balances_and_fails_with_its_count(in_a_workspace):
+    shutil.copy(MODELS / RECIPES["imitation"].file, IMITATION_FILE)
+    checks.check("imitation_net")
+    Net(4, 23, seed=0).save(IMITATION_FILE)  # untrained: it balances none
+    with pytest.raises(CheckFailed, match="balances 0 of 20 normal episodes; at least 16"):
+        checks.check("imitation_net")
+    (in_a_workspace / IMITATION_FILE).unlink()
+    with pytest.raises(CheckFailed, match="under SBRLIB_CHECKS=strict every exercise is written"):
+        checks.check("imitation_net")
+
+
+def test_a_student_who_has_trained_no_network_of_their_own_sees_it_is_not_saved_yet(
+        in_a_workspace, monkeypatch, capsys):
+    monkeypatch.delenv("SBRLIB_CHECKS")
+    checks.check("imitation_net")
+    assert capsys.readouterr().out.strip() == (
+        "○ imitation_net: no imitation_net.pt is saved yet; the cell above saves it once your own "
+        "network is trained, and this check then scores it.")
+
+
+def test_grading_scores_chapter_4s_network_on_episodes_of_its_own(in_a_workspace):
+    exercise = EXERCISES["imitation_net"]
+    shutil.copy(MODELS / RECIPES["imitation"].file, IMITATION_FILE)
+    cases = exercise.hidden(np.random.default_rng(4))
+    assert cases != exercise.hidden(np.random.default_rng(5))
+    assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
+    found = [answer(exercise.call, exercise.file, case) for case in cases]
+    assert verdict(exercise, cases, found).result == "passed"
