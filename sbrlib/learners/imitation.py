@@ -135,6 +135,15 @@ def collect(expert, env, episodes: int, seed: int = 0, learner=None, actions=MOT
     return LabelledStates(np.array(rows, dtype=np.float32), np.array(labels, dtype=np.int64))
 
 
+def loss_floor(label_smoothing: float, actions: int = len(MOTOR_COMMANDS)) -> float:
+    """The least value the label-smoothed loss can take over ``actions`` commands: the entropy
+    of the smoothed target (0 without smoothing)."""
+    target = np.full(actions, label_smoothing / actions)
+    target[0] += 1 - label_smoothing
+    target = target[target > 0]
+    return float(-np.sum(target * np.log(target)))
+
+
 def fit(net: torch.nn.Module, data: LabelledStates, config: Config = Config(), *, seed: int = 0,
         log_path=None, progress: bool = False) -> list[float]:
     """Fit ``net`` to ``data`` with a label-smoothed cross-entropy and Adam (``config``'s

@@ -1,6 +1,7 @@
 """Imitation learning: labels come from the expert, DAgger lets the learner drive, fit converges."""
 
 import csv
+import math
 
 import gymnasium
 import numpy as np
@@ -10,7 +11,7 @@ import torch
 from sbrlib.core.episode import run_env_episode
 from sbrlib.envs.actions import MOTOR_COMMANDS, nearest_action
 from sbrlib.envs.sensing import Features
-from sbrlib.learners.imitation import Config, LabelledStates, collect, fit, train
+from sbrlib.learners.imitation import Config, LabelledStates, collect, fit, loss_floor, train
 from sbrlib.learners.log import TrainingLog
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.networks import Net
@@ -150,3 +151,12 @@ def test_without_a_network_train_builds_the_configs(monkeypatch):
 def test_a_config_outside_its_ranges_is_refused(setting, message):
     with pytest.raises(ValueError, match=message):
         Config(**setting)
+
+
+def test_the_smoothed_loss_floor_is_the_target_s_entropy_worked_out_by_hand():
+    # 0.05 over 23 commands: 0.95 + 0.05/23 on one, 0.05/23 on each of the 22 others; 0.34,
+    # the floor the module's docstring gives
+    top, rest = 0.95 + 0.05 / 23, 0.05 / 23
+    floor = -(top * math.log(top) + 22 * rest * math.log(rest))
+    assert loss_floor(0.05) == pytest.approx(floor) and round(floor, 2) == 0.34
+    assert loss_floor(0.0) == 0.0

@@ -7,12 +7,13 @@ import pytest
 import torch
 from torch import nn
 
-from sbrlib import Net, SpeedMemory, checks, nearest_action
+from sbrlib import MOTOR_COMMANDS, Features, Net, SpeedMemory, checks, nearest_action
 from sbrlib.core import seeds
 from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
+from sbrlib.learners.imitation import LabelledStates
 from sbrlib.worlds.gridworld import GridWorld
 
 
@@ -338,6 +339,108 @@ def test_check_run_returns_passes_a_correct_answer(capsys):
 def test_check_run_returns_names_the_mistake(function):
     with pytest.raises(AssertionError, match="work backwards"):
         checks.check("run_returns", function)
+
+
+# --- Chapter 4: collecting the expert's data ---------------------------------------------------
+def _collector(after_step=False, learner_labels=False, expert_drives=False, no_reset=False,
+               one_seed=False, past_the_end=False):
+    """A student's collect_expert_data, right or with one typical mistake."""
+
+    def collect_expert_data(expert, env, episodes, seed, learner=None):
+        features, rows, labels = Features(), [], []
+        for i in range(episodes):
+            observation, _ = env.reset(seed=seed + (0 if one_seed else i))
+            if not no_reset:
+                for policy in (expert, features, learner):
+                    if policy is not None:
+                        policy.reset()
+            done = False
+            while not done:
+                if not after_step:
+                    rows.append(features(observation))
+                command = expert(observation)
+                driven = command if learner is None or expert_drives else learner(observation)
+                labels.append(nearest_action(MOTOR_COMMANDS,
+                                             driven if learner_labels else command))
+                observation, _, terminated, truncated, _ = env.step(driven)
+                if after_step:
+                    rows.append(features(observation))
+                done = terminated if past_the_end else terminated or truncated
+        return LabelledStates(np.array(rows, dtype=np.float32), np.array(labels))
+
+    return collect_expert_data
+
+
+def test_collect_checker_accepts_the_loop_and_names_each_mistake():
+    checks.check("collect_expert_data", _collector())
+    for mistake, hint in (({"after_step": True}, "before env.step"),
+                          ({"learner_labels": True}, "with the expert's command, also when"),
+                          ({"expert_drives": True}, "When a learner is given it drives"),
+                          ({"no_reset": True}, "Reset the expert and the Features"),
+                          ({"one_seed": True}, "seed=seed \\+ i"),
+                          ({"past_the_end": True}, "env.step after the episode ended")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("collect_expert_data", _collector(**mistake))
+
+
+def test_collect_hidden_cases_are_short_episodes_of_grading_s_seeds():
+    exercise = EXERCISES["collect_expert_data"]
+    cases = exercise.hidden(np.random.default_rng(2))
+    assert [case["learner"] is None for case in cases] == [True, False, False]
+    assert all(case["seed"] in seeds.GRADING and 20 <= case["steps"] <= 60 for case in cases)
+    for collector, result in ((_collector(), "passed"), (_collector(no_reset=True), "wrong")):
+        found = [answer(exercise.call, collector, case) for case in cases]
+        assert verdict(exercise, cases, found).result == result
+
+
+# --- Chapter 4: the training loop -------------------------------------------------------------
+def _trainer(no_stop=False, stops_early=False, plain=False, summed=False, no_step=False):
+    """A student's train_network, right or with one typical mistake."""
+
+    def train_network(net, data, config, seed=0):
+        generator = torch.Generator().manual_seed(seed)
+        x, y = torch.from_numpy(data.features), torch.from_numpy(data.labels)
+        optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
+        loss_fn = nn.CrossEntropyLoss(label_smoothing=0.0 if plain else config.label_smoothing)
+        losses = []
+        for epoch in range(config.max_epochs):
+            order, total = torch.randperm(len(y), generator=generator), 0.0
+            for start in range(0, len(y), config.batch_size):
+                batch = order[start:start + config.batch_size]
+                loss = loss_fn(net(x[batch]), y[batch])
+                optimizer.zero_grad()
+                loss.backward()
+                if not no_step:
+                    optimizer.step()
+                total += loss.item() * (1 if summed else len(batch))
+            losses.append(total if summed else total / len(y))
+            if (stops_early and epoch == 1) or (losses[-1] < config.loss_threshold
+                                                and not no_stop):
+                break
+        return losses
+
+    return train_network
+
+
+def test_the_training_loop_checker_accepts_the_loop_and_names_each_mistake():
+    checks.check("train_network", _trainer())
+    for mistake, hint in (({"no_stop": True}, "but training went on"),
+                          ({"stops_early": True}, "above the threshold"),
+                          ({"plain": True}, "the least a label-smoothed loss can be"),
+                          ({"summed": True}, "not their sum"),
+                          ({"no_step": True}, "optimizer.step\\(\\)")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("train_network", _trainer(**mistake))
+
+
+def test_the_training_loop_s_hidden_cases_tell_a_right_loop_from_a_wrong_one():
+    exercise = EXERCISES["train_network"]
+    cases = exercise.hidden(np.random.default_rng(6))
+    assert [case["label_smoothing"] >= 0.3 for case in cases] == [True, False, False]
+    for trainer, result in ((_trainer(), "passed"), (_trainer(plain=True), "wrong"),
+                            (_trainer(no_stop=True), "wrong")):
+        found = [answer(exercise.call, trainer, case) for case in cases]
+        assert verdict(exercise, cases, found).result == result
 
 
 # --- Chapter 5 -------------------------------------------------------------------------------

@@ -1,11 +1,14 @@
 """Chapter 4's exercises: the imitation network's class, the expert's command turned into the
-index of the nearest of the network's actions, and the trained network the chapter saves, scored
-on the normal robot (:mod:`sbrlib.course.student.checks.saved_networks`)."""
+index of the nearest of the network's actions, the expert's labelled states collected, and the
+trained network the chapter saves, scored on the normal robot
+(:mod:`sbrlib.course.student.checks.saved_networks`)."""
 
 from __future__ import annotations
 
 import functools
+import math
 
+import gymnasium
 import numpy as np
 
 from sbrlib.core import seeds
@@ -19,7 +22,11 @@ from sbrlib.course.student.checks.saved_networks import (
 )
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
+from sbrlib.envs.sensing import Features
+from sbrlib.learners.imitation import collect, fit, loss_floor
 from sbrlib.policies.network_policies import NetworkPolicy
+from sbrlib.policies.networks import Net
+from sbrlib.policies.pid import Pid
 from sbrlib.registration import ROBOT_ID
 
 CHAPTER = "04_imitation_learning"
@@ -245,6 +252,234 @@ declare(
     references=("nearest_action",),
     passed=("nearest_action agrees with sbrlib.nearest_action on {cases} cases, ties and bad "
             "input included."))
+
+
+# --- the expert's labelled states -------------------------------------------------------------
+def call_collect_expert_data(collect_fn, case):
+    """What ``collect_fn(expert, env, episodes, seed, learner)`` collects on the case's short
+    robot episodes (gymnasium's time limit at ``case["steps"]``; stepping on after an episode
+    ended raises): ``{"features": rows, "labels": indices}``. The expert is sbrlib's Pid; the
+    learner, where the case names one, an untrained seeded network's greedy policy."""
+    import gymnasium
+    import numpy as np
+
+    import sbrlib  # noqa: F401 - registers the robot's env
+    from sbrlib.policies.network_policies import NetworkPolicy
+    from sbrlib.policies.networks import Net
+    from sbrlib.policies.pid import Pid
+
+    class EndsEpisodes(gymnasium.Wrapper):
+        def reset(self, **kwargs):
+            self.ended = False
+            return self.env.reset(**kwargs)
+
+        def step(self, action):
+            if self.ended:
+                raise RuntimeError("env.step after the episode ended: an episode ends when "
+                                   "terminated or truncated is True; reset before the next")
+            result = self.env.step(action)
+            self.ended = result[2] or result[3]
+            return result
+
+    env = EndsEpisodes(gymnasium.make("sbrlib/SelfBalancingRobot-v0", harder=case["harder"],
+                                      max_episode_steps=case["steps"]))
+    learner = (None if case["learner"] is None else
+               NetworkPolicy(Net(4, 23, 8, 1, seed=case["learner"])))
+    data = collect_fn(Pid(), env, case["episodes"], case["seed"], learner)
+    return {"features": np.asarray(data.features, dtype=float).tolist(),
+            "labels": np.asarray(data.labels).tolist()}
+
+
+def expect_collect_expert_data(case) -> dict:
+    return call_collect_expert_data(collect, case)
+
+
+def _collect_by_hand(case, after_step=False, learner_labels=False, expert_drives=False,
+                     no_reset=False, one_seed=False) -> dict:
+    """What a collection with one typical mistake switched on gives: the judge's second method,
+    against which it names the mistake."""
+    env = gymnasium.make(ROBOT_ID, harder=case["harder"], max_episode_steps=case["steps"])
+    learner = (None if case["learner"] is None else
+               NetworkPolicy(Net(4, 23, 8, 1, seed=case["learner"])))
+    expert, features, rows, labels = Pid(), Features(), [], []
+    for i in range(case["episodes"]):
+        observation, _ = env.reset(seed=case["seed"] + (0 if one_seed else i))
+        if not no_reset:
+            for policy in (expert, features, learner):
+                if policy is not None:
+                    policy.reset()
+        done = False
+        while not done:
+            if not after_step:
+                rows.append(features(observation))
+            command = expert(observation)
+            driven = command if learner is None or expert_drives else learner(observation)
+            labels.append(reference_nearest_action(MOTOR_COMMANDS,
+                                                   driven if learner_labels else command))
+            observation, _, terminated, truncated, _ = env.step(driven)
+            if after_step:
+                rows.append(features(observation))
+            done = terminated or truncated
+    return {"features": np.asarray(rows, dtype=float).tolist(), "labels": labels}
+
+
+_COLLECTING = (  # (a collection with this mistake, what the hint says)
+    ({"after_step": True}, "Record the features of the observation the expert labels, before "
+                           "env.step, not of the one it returns."),
+    ({"learner_labels": True}, "Label every state with the expert's command, also when the "
+                               "learner drives: the expert says what it would have done."),
+    ({"expert_drives": True}, "When a learner is given it drives: step the env with the "
+                              "learner's command, and label with the expert's."),
+    ({"no_reset": True}, "Reset the expert and the Features at the start of every episode: "
+                         "both remember the previous error and its integral."),
+    ({"one_seed": True}, "Episode i starts from env.reset(seed=seed + i), so that no two "
+                         "episodes are the same."),
+)
+
+
+def judge_collect_expert_data(got, expected, case) -> str | None:
+    rows, labels = got.get("features"), got.get("labels")
+    if np.shape(rows) == np.shape(expected["features"]) and labels == expected["labels"] and \
+            np.allclose(rows, expected["features"], rtol=0, atol=1e-5):
+        return None
+    where = (f"on {case['episodes']} episodes of at most {case['steps']} steps from seed "
+             f"{case['seed']}" + ("" if case["learner"] is None else ", a learner driving"))
+    if np.shape(rows) != (len(labels), 4):
+        return (f"{where}: expected features of shape (N, 4) and N labels, got "
+                f"{np.shape(rows)} and {len(labels)} labels. Hint: one row and one label for "
+                "every step, LabelledStates(features, labels).")
+    for mistake, hint in _COLLECTING:
+        found = _collect_by_hand(case, **mistake)
+        if labels == found["labels"] and np.shape(rows) == np.shape(found["features"]) and \
+                np.allclose(rows, found["features"], rtol=0, atol=1e-5):
+            return f"{where}: {hint}"
+    return (f"{where}: expected {len(expected['labels'])} labelled states (labels starting "
+            f"{expected['labels'][:5]}), got {len(labels)} (starting {labels[:5]}). Hint: for "
+            "every step, features(observation) and nearest_action(MOTOR_COMMANDS, "
+            "expert(observation)), then step with the driver's command.")
+
+
+def hidden_collect_expert_data(rng: np.random.Generator) -> list[dict]:
+    """Three cases: 2 or 3 episodes of 20 to 60 steps on either robot from a seed in
+    :data:`sbrlib.core.seeds.GRADING`, the second and third with a learner driving."""
+    return [{"episodes": int(rng.integers(2, 4)), "steps": int(rng.integers(20, 61)),
+             "seed": int(rng.integers(seeds.GRADING.start, seeds.GRADING.stop - 10)),
+             "harder": bool(rng.integers(2)),
+             "learner": None if k == 0 else int(rng.integers(0, 1000))} for k in range(3)]
+
+
+declare(
+    name="collect_expert_data", chapter=CHAPTER,
+    call=call_collect_expert_data, expect=expect_collect_expert_data,
+    judge=judge_collect_expert_data,
+    shown=[{"episodes": 2, "steps": 30, "seed": 0, "harder": False, "learner": None},
+           {"episodes": 3, "steps": 40, "seed": 5, "harder": True, "learner": 1}],
+    hidden=hidden_collect_expert_data, references=("collect",),
+    passed="collect_expert_data: every state, feature and label matches sbrlib's collect, with "
+           "the expert and with a learner driving.")
+
+
+# --- the training loop -------------------------------------------------------------------------
+def call_train_network(train_fn, case):
+    """What ``train_fn(net, data, config, seed)`` does to a seeded ``Net(4, 23, 16, 1)`` on the
+    case's synthetic labelled states (features drawn from its seed, each labelled by a fixed
+    linear rule, so that a network can learn them): the losses it returns, and, measured after
+    it, the network's label-smoothed and plain losses on all the data."""
+    import numpy as np
+    import torch
+
+    from sbrlib.learners.imitation import Config, LabelledStates
+    from sbrlib.policies.networks import Net
+
+    rng = np.random.default_rng(case["seed"])
+    features = rng.normal(size=(case["states"], 4)).astype(np.float32)
+    labels = (features @ rng.normal(size=(4, 23))).argmax(axis=1)
+    config = Config(lr=case["lr"], batch_size=case["batch_size"],
+                    label_smoothing=case["label_smoothing"],
+                    loss_threshold=case["loss_threshold"], max_epochs=case["max_epochs"])
+    torch.manual_seed(case["seed"])
+    net = Net(4, 23, 16, 1, seed=case["seed"])
+    losses = train_fn(net, LabelledStates(features, labels), config, case["seed"])
+    x, y = torch.from_numpy(features), torch.from_numpy(labels)
+    with torch.no_grad():
+        scores = net(x)
+        smoothed = torch.nn.functional.cross_entropy(
+            scores, y, label_smoothing=case["label_smoothing"])
+        plain = torch.nn.functional.cross_entropy(scores, y)
+    return {"losses": [float(loss) for loss in losses], "smoothed": float(smoothed),
+            "plain": float(plain)}
+
+
+def expect_train_network(case) -> dict:
+    return call_train_network(lambda net, data, config, seed: fit(net, data, config, seed=seed),
+                              case)
+
+
+def judge_train_network(got, expected, case) -> str | None:
+    losses, want = got["losses"], expected["losses"]
+    threshold, most = case["loss_threshold"], case["max_epochs"]
+    where = (f"on {case['states']} states, lr {case['lr']:g}, batches of {case['batch_size']}, "
+             f"threshold {threshold:g}, at most {most} epochs")
+    if not losses:
+        return f"{where}: it returned no losses. Hint: return the mean loss of every epoch."
+    if len(losses) > most:
+        return f"{where}: it trained {len(losses)} epochs. Hint: at most config.max_epochs."
+    if any(loss < threshold for loss in losses[:-1]):
+        first = next(i for i, loss in enumerate(losses) if loss < threshold)
+        return (f"{where}: epoch {first + 1}'s mean loss {losses[first]:.3f} was below the "
+                "threshold, but training went on. Hint: stop after the first epoch whose mean "
+                "loss is below config.loss_threshold.")
+    if len(losses) < most and losses[-1] >= threshold:
+        return (f"{where}: it stopped after {len(losses)} epochs at a loss of {losses[-1]:.3f}, "
+                "above the threshold. Hint: go on until an epoch's mean loss is below "
+                "config.loss_threshold, or config.max_epochs epochs.")
+    floor = loss_floor(case["label_smoothing"])
+    if case["label_smoothing"] > 0 and min(losses) < floor - 1e-6:
+        return (f"{where}: a loss of {min(losses):.3f}, below {floor:.3f}, the least a "
+                "label-smoothed loss can be. Hint: torch.nn.CrossEntropyLoss("
+                "label_smoothing=config.label_smoothing).")
+    if not 0.5 < losses[0] / want[0] < 2:
+        return (f"{where}: the first epoch's loss is {losses[0]:.3f}, sbrlib's fit gives "
+                f"{want[0]:.3f}. Hint: an epoch's loss is the mean over its states, each batch's "
+                "loss weighted by its size, not their sum.")
+    if got["smoothed"] > expected["smoothed"] + 0.25 * (math.log(23) - expected["smoothed"]):
+        return (f"{where}: after training the network's loss is {got['smoothed']:.3f}, sbrlib's "
+                f"fit gets it to {expected['smoothed']:.3f}. Hint: for every batch, "
+                "optimizer.zero_grad(), loss.backward(), optimizer.step(), with Adam at "
+                "config.lr over batches of config.batch_size in a shuffled order.")
+    return None
+
+
+def hidden_train_network(rng: np.random.Generator) -> list[dict]:
+    """Three cases of 200 to 600 synthetic states: Adam's lr in [3e-3, 2e-2], batches of 32 to
+    128; first a strong label smoothing (0.3 to 0.6, whose floor a plain loss falls below) and
+    no threshold, 12 epochs; then no smoothing and a little (0.02 to 0.1), each with a threshold
+    that sbrlib's fit reaches within 60 epochs."""
+    cases = []
+    for k in range(3):
+        smoothing = (round(float(rng.uniform(0.3, 0.6)), 3), 0.0,
+                     round(float(rng.uniform(0.02, 0.1)), 3))[k]
+        cases.append({"seed": int(rng.integers(0, 2**31)), "states": int(rng.integers(200, 601)),
+                      "lr": round(float(rng.uniform(3e-3, 2e-2)), 4),
+                      "batch_size": int(rng.integers(32, 129)), "label_smoothing": smoothing,
+                      "loss_threshold": (0.0 if k == 0 else
+                                         round(loss_floor(smoothing) + float(rng.uniform(1.0, 1.5)),
+                                               3)),
+                      "max_epochs": 12 if k == 0 else 60})
+    return cases
+
+
+declare(
+    name="train_network", chapter=CHAPTER,
+    call=call_train_network, expect=expect_train_network, judge=judge_train_network,
+    shown=[{"seed": 1, "states": 400, "lr": 0.01, "batch_size": 64, "label_smoothing": 0.05,
+            "loss_threshold": 1.5, "max_epochs": 60},
+           {"seed": 2, "states": 300, "lr": 0.01, "batch_size": 50, "label_smoothing": 0.5,
+            "loss_threshold": 0.0, "max_epochs": 12}],
+    hidden=hidden_train_network, references=("fit",),
+    passed="train_network: it stops at the threshold or the epoch limit, its losses are "
+           "epoch means of the label-smoothed loss, and it trains the network as far as "
+           "sbrlib's fit.")
 
 
 # --- the trained network, handed in ------------------------------------------------------------

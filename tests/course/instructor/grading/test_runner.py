@@ -34,9 +34,10 @@ def test_no_cell_is_skipped_and_no_saved_output_counts(tmp_path):
 
 
 def test_the_exercises_are_called_after_the_time_ran_out(tmp_path):
+    # the limit leaves a loaded machine time to start the kernel and define run_rewards
     report = _run(small(RUN_REWARDS, "while True:\n    pass", "never = 1"), tmp_path,
-                  time_limit=4)
-    assert report["outcome"] == "timed out after 4 s"
+                  time_limit=10)
+    assert report["outcome"] == "timed out after 10 s"
     assert all("value" in answer for answer in report["answers"]["run_rewards"])
     assert all(answer["raised"] == "NotImplementedError"
                for answer in report["answers"]["run_returns"])

@@ -42,8 +42,8 @@ def test_the_chapters_exercises_are_their_declarations():
                               "04_imitation_learning", "05_policy_improvement", "06_q_learning",
                               "07_deep_rl_cartpole"]
     assert chapters[CHAPTER].exercises == ("run_rewards", "run_returns")
-    assert chapters["04_imitation_learning"].exercises == ("StudentNet", "nearest_action",
-                                                          "imitation_net")
+    assert chapters["04_imitation_learning"].exercises == (
+        "StudentNet", "nearest_action", "collect_expert_data", "train_network", "imitation_net")
     assert chapters["04_imitation_learning"].questions == 4
 
 
