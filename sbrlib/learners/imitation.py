@@ -15,9 +15,9 @@ smoothed loss cannot fall below the target's entropy (0.34 for 0.05 over 23 comm
   would have done in the states the learner visits, adds those pairs to the data and refits. It
   covers the states the learner really meets, so small mistakes do not compound.
 
-``train(make_env, config)`` is the learner: DAgger's rounds on the expert's episodes, with
-``dagger_iterations=0`` plain behaviour cloning. Every hyperparameter is a field of
-:class:`Config`, whose defaults are the shipped network's (its recipe is in
+``train(make_env, config)`` is the learner: behaviour cloning on the expert's episodes, then
+DAgger's rounds (:func:`dagger_round`), none with ``dagger_iterations=0``. Every hyperparameter is
+a field of :class:`Config`, whose defaults are the shipped network's (its recipe is in
 :mod:`sbrlib.course.maintainer.registry`). The episodes are played on envs from ``make_env()``, the
 robot's gymnasium env with its sensor readings observed (``sbrlib/SelfBalancingRobot-v0``), so
 the expert and the learner see what they see when they are evaluated.
@@ -219,19 +219,37 @@ def train(make_env, config: Config = Config(), *, expert=None, net: torch.nn.Mod
     if net is None:
         net = Net(Features.size, len(MOTOR_COMMANDS), config.hidden_size, config.hidden_layers,
                   seed=config.init_seed)
-    log = TrainingLog()
+    log = TrainingLog(losses=[])
     data = collect(expert, env, config.expert_episodes, config.seed, log=log)
-    losses = fit(net, data, config, seed=config.seed, progress=progress)
+    log.losses += fit(net, data, config, seed=config.seed, progress=progress)
     for k in tqdm(range(1, config.dagger_iterations + 1), desc="DAgger rounds",
                   disable=not progress):
-        round_seed = config.seed + 1000 * k
-        data = data + collect(expert, env, config.dagger_episodes, round_seed,
-                              learner=NetworkPolicy(net), log=log)
-        losses += fit(net, data, config, seed=round_seed)
+        data = dagger_round(net, data, env, config, k, expert=expert, log=log)
     env.close()
-    log.losses, log.data = losses, data
+    log.data = data
     log.seconds = time.perf_counter() - start
     return NetworkPolicy(net), log
+
+
+def dagger_round(net: torch.nn.Module, data: LabelledStates, env, config: Config, k: int, *,
+                 expert=None, log: TrainingLog | None = None) -> LabelledStates:
+    """DAgger's round ``k`` (from 1): ``net``'s greedy policy drives ``config.dagger_episodes``
+    episodes on ``env`` from seed ``config.seed + 1000 k``, the ``expert`` (default the course's
+    Pid) labels every state, the new states join ``data``, and ``net`` is refitted on all of
+    them (minibatch order seeded the same way); returns the aggregated data. With a ``log``,
+    its episodes are recorded and the fit's losses appended to ``log.losses``.
+
+    Raises:
+        ValueError: ``k`` is not an integer >= 1.
+    """
+    round_seed = config.seed + 1000 * require_count("k", k)
+    expert = Pid() if expert is None else expert
+    data = data + collect(expert, env, config.dagger_episodes, round_seed,
+                          learner=NetworkPolicy(net), log=log)
+    losses = fit(net, data, config, seed=round_seed)
+    if log is not None:
+        log.losses = (log.losses or []) + losses
+    return data
 
 
 def _write_loss_log(path, losses) -> None:

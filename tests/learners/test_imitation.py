@@ -11,7 +11,16 @@ import torch
 from sbrlib.core.episode import run_env_episode
 from sbrlib.envs.actions import MOTOR_COMMANDS, nearest_action
 from sbrlib.envs.sensing import Features
-from sbrlib.learners.imitation import Config, LabelledStates, collect, fit, loss_floor, train
+from sbrlib.learners.imitation import (
+    Config,
+    LabelledStates,
+    collect,
+    dagger_round,
+    fit,
+    loss_floor,
+    train,
+)
+from sbrlib.learners.imitation import TrainingLog as ImitationLog
 from sbrlib.learners.log import TrainingLog
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.networks import Net
@@ -160,3 +169,18 @@ def test_the_smoothed_loss_floor_is_the_target_s_entropy_worked_out_by_hand():
     floor = -(top * math.log(top) + 22 * rest * math.log(rest))
     assert loss_floor(0.05) == pytest.approx(floor) and round(floor, 2) == 0.34
     assert loss_floor(0.0) == 0.0
+
+
+def test_a_dagger_round_adds_the_learner_s_states_labelled_by_the_expert_and_refits():
+    env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", max_episode_steps=30)
+    config = Config(seed=5, dagger_episodes=2, max_epochs=3, loss_threshold=0.0)
+    net, start = Net(4, 23, 8, 1, seed=1), collect(Pid(), env, 1, 5)
+    learner_net = Net(4, 23, 8, 1, seed=1)  # the same network, to collect by hand
+    by_hand = collect(Pid(), env, 2, 5 + 2000, learner=NetworkPolicy(learner_net))
+    log = ImitationLog(losses=[])
+    grown = dagger_round(net, start, env, config, 2, log=log)
+    assert len(grown) == len(start) + len(by_hand) and len(log.lengths) == 2
+    assert np.array_equal(grown.labels[len(start):], by_hand.labels)
+    assert len(log.losses) == 3 and not net.same_weights(learner_net)
+    with pytest.raises(ValueError, match="k must be an integer >= 1"):
+        dagger_round(net, start, env, config, 0)

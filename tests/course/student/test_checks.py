@@ -13,7 +13,9 @@ from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
-from sbrlib.learners.imitation import LabelledStates
+from sbrlib.learners.imitation import LabelledStates, collect, fit
+from sbrlib.policies.network_policies import NetworkPolicy
+from sbrlib.policies.pid import Pid
 from sbrlib.worlds.gridworld import GridWorld
 
 
@@ -441,6 +443,33 @@ def test_the_training_loop_s_hidden_cases_tell_a_right_loop_from_a_wrong_one():
                             (_trainer(no_stop=True), "wrong")):
         found = [answer(exercise.call, trainer, case) for case in cases]
         assert verdict(exercise, cases, found).result == result
+
+
+# --- Chapter 4: a DAgger round ------------------------------------------------------------------
+def _round(expert_drives=False, replaces=False, one_seed=False, no_refit=False, new_only=False):
+    """A student's dagger_round, right or with one typical mistake."""
+
+    def dagger_round(net, data, env, config, k):
+        seed = config.seed + (0 if one_seed else 1000 * k)
+        learner = None if expert_drives else NetworkPolicy(net)
+        new = collect(Pid(), env, config.dagger_episodes, seed, learner)
+        grown = new if replaces else data + new
+        if not no_refit:
+            fit(net, new if new_only else grown, config, seed=seed)
+        return grown
+
+    return dagger_round
+
+
+def test_the_dagger_round_checker_accepts_the_round_and_names_each_mistake():
+    checks.check("dagger_round", _round())
+    for mistake, hint in (({"expert_drives": True}, "the learner drives"),
+                          ({"replaces": True}, "Aggregate"),
+                          ({"one_seed": True}, "config.seed \\+ 1000 \\* k"),
+                          ({"no_refit": True}, "refit the network on all the data"),
+                          ({"new_only": True}, "on the round's new states alone")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("dagger_round", _round(**mistake))
 
 
 # --- Chapter 5 -------------------------------------------------------------------------------

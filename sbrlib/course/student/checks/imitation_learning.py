@@ -23,7 +23,7 @@ from sbrlib.course.student.checks.saved_networks import (
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
 from sbrlib.envs.sensing import Features
-from sbrlib.learners.imitation import collect, fit, loss_floor
+from sbrlib.learners.imitation import collect, dagger_round, fit, loss_floor
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.networks import Net
 from sbrlib.policies.pid import Pid
@@ -480,6 +480,109 @@ declare(
     passed="train_network: it stops at the threshold or the epoch limit, its losses are "
            "epoch means of the label-smoothed loss, and it trains the network as far as "
            "sbrlib's fit.")
+
+
+# --- a DAgger round ------------------------------------------------------------------------------
+def call_dagger_round(round_fn, case):
+    """What ``round_fn(net, data, env, config, k)`` does, on the case's short normal-robot
+    episodes, to a seeded ``Net(4, 23, 8, 1)`` trained by nothing yet and to a data set of one
+    expert episode: the data it returns (its size and labels), and the network's loss on that
+    data before and after."""
+    import gymnasium
+    import torch
+
+    import sbrlib  # noqa: F401 - registers the robot's env
+    from sbrlib.learners.imitation import Config, collect
+    from sbrlib.policies.networks import Net
+    from sbrlib.policies.pid import Pid
+
+    env = gymnasium.make("sbrlib/SelfBalancingRobot-v0", max_episode_steps=case["steps"])
+    config = Config(seed=case["seed"], dagger_episodes=case["episodes"], batch_size=64,
+                    max_epochs=case["max_epochs"], loss_threshold=0.0)
+    net = Net(4, 23, 8, 1, seed=case["init"])
+    start = collect(Pid(), env, 1, case["seed"])
+    data = round_fn(net, start, env, config, case["round"])
+
+    def loss(states):
+        with torch.no_grad():
+            return float(torch.nn.functional.cross_entropy(
+                net(torch.as_tensor(states.features)), torch.as_tensor(states.labels)))
+
+    return {"labels": [int(label) for label in data.labels], "start": len(start),
+            "loss": loss(data)}
+
+
+def _dagger_by_hand(net, data, env, config, k, expert_drives=False, replaces=False,
+                    round_seed=True, refits=True, fits_new_only=False):
+    """DAgger's round ``k`` with one typical mistake switched on (none: what sbrlib's
+    dagger_round does), for the judge to name the mistake by."""
+    seed = config.seed + (1000 * k if round_seed else 0)
+    learner = None if expert_drives else NetworkPolicy(net)
+    new = collect(Pid(), env, config.dagger_episodes, seed, learner=learner)
+    data = new if replaces else data + new
+    if refits:
+        fit(net, new if fits_new_only else data, config, seed=seed)
+    return data
+
+
+def expect_dagger_round(case) -> dict:
+    return call_dagger_round(dagger_round, case)
+
+
+_ROUNDS = (  # (a round with this mistake, what the hint says)
+    ({"expert_drives": True}, "In a DAgger round the learner drives: collect with "
+                              "learner=NetworkPolicy(net), the expert only labels."),
+    ({"replaces": True}, "Aggregate: the round returns the data so far with the new states "
+                         "added (data + new), not the new states alone."),
+    ({"round_seed": False}, "Round k plays its episodes from seed config.seed + 1000 * k, so that "
+                            "no round repeats another's."),
+)
+
+
+def judge_dagger_round(got, expected, case) -> str | None:
+    where = (f"round {case['round']}, {case['episodes']} episodes of at most {case['steps']} "
+             f"steps from config.seed {case['seed']}")
+    if got["labels"] != expected["labels"]:
+        for mistake, hint in _ROUNDS:
+            if got["labels"] == call_dagger_round(
+                    lambda *args, mistake=mistake: _dagger_by_hand(*args, **mistake),
+                    case)["labels"]:
+                return f"{where}: {hint}"
+        return (f"{where}: expected {len(expected['labels'])} labelled states, got "
+                f"{len(got['labels'])}. Hint: collect the round's episodes with the learner "
+                "driving, add them to the data, refit, return the data.")
+    untrained, new_only = (call_dagger_round(
+        lambda *args, mistake=mistake: _dagger_by_hand(*args, **mistake), case)["loss"]
+        for mistake in ({"refits": False}, {"fits_new_only": True}))
+    if math.isclose(got["loss"], new_only, abs_tol=1e-6) and \
+            not math.isclose(got["loss"], expected["loss"], abs_tol=1e-6):
+        return (f"{where}: the data are right, but the network was refitted on the round's new "
+                "states alone. Hint: refit it on all the data, the old and the new.")
+    if got["loss"] > untrained - 0.5 * (untrained - expected["loss"]):
+        return (f"{where}: the data are right, but the network's loss on them is "
+                f"{got['loss']:.3f} after the round ({untrained:.3f} before; refitting gets it to "
+                f"{expected['loss']:.3f}). Hint: refit the network on all the data, seed "
+                "config.seed + 1000 * k.")
+    return None
+
+
+def hidden_dagger_round(rng: np.random.Generator) -> list[dict]:
+    """Two cases: round 1 to 3 of 2 or 3 learner episodes of 30 to 60 steps from a seed in
+    :data:`sbrlib.core.seeds.GRADING`, a network drawn from its own seed, 40 epochs."""
+    return [{"seed": int(rng.integers(seeds.GRADING.start, seeds.GRADING.stop - 10_000)),
+             "round": int(rng.integers(1, 4)), "episodes": int(rng.integers(2, 4)),
+             "steps": int(rng.integers(30, 61)), "init": int(rng.integers(0, 1000)),
+             "max_epochs": 40} for _ in range(2)]
+
+
+declare(
+    name="dagger_round", chapter=CHAPTER,
+    call=call_dagger_round, expect=expect_dagger_round, judge=judge_dagger_round,
+    shown=[{"seed": 0, "round": 1, "episodes": 2, "steps": 40, "init": 3, "max_epochs": 40},
+           {"seed": 7, "round": 2, "episodes": 3, "steps": 50, "init": 4, "max_epochs": 40}],
+    hidden=hidden_dagger_round, references=("train", "dagger_round"),
+    passed="dagger_round: the learner drives, the expert labels, the data grow by the round's "
+           "states and the network is refitted on all of them.")
 
 
 # --- the trained network, handed in ------------------------------------------------------------

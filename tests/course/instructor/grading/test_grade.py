@@ -34,7 +34,9 @@ from .made import (
     write,
 )
 
-SHORT = 20  # seconds a notebook: Chapter 1 runs in well under this, the endless loop reaches it
+# seconds a notebook: Chapter 1 runs in well under this even beside the rest of a test run on
+# two cores (it took 24 s there against 20), and the endless loop, which sleeps, reaches it
+SHORT = 60
 SEED = 20261223
 PASS = {"sbrlib": {"exercise": "run_returns", "result": "passed"}}
 DISPLAY_PASS = ("from IPython.display import display\n"
@@ -112,7 +114,8 @@ def graded(sandbox):
     write(student(), submissions / "untouched" / f"{CHAPTER}.ipynb")
     write(solution(), submissions / "solutions" / f"{CHAPTER}.ipynb")
     write(_half_done(), submissions / f"half_done_{CHAPTER}.ipynb")
-    write(small("while True:\n    pass"), submissions / "loops" / f"{CHAPTER}.ipynb")
+    write(small("import time\nwhile True:\n    time.sleep(0.1)"),
+          submissions / "loops" / f"{CHAPTER}.ipynb")
     write(small("import sys\nsys.exit(3)", RUN_REWARDS), submissions / "exits" / f"{CHAPTER}.ipynb")
     write(small("import os\nos._exit(1)"), submissions / "kills" / f"{CHAPTER}.ipynb")
     write(small("import no_such_module_anywhere", RUN_REWARDS),

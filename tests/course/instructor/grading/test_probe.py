@@ -20,6 +20,10 @@ from sbrlib.course.student.checks.exercise import verdict
 
 from .made import CHAPTERS
 
+#: the names a chapter's cells give the student's functions once they are written, which a
+#: later solution calls (Chapter 4's dagger_round collects and trains with them)
+CHOSEN = {"collector": "collect_expert_data", "trainer": "train_network"}
+
 
 def _solutions(chapter: str) -> dict:
     """The names the chapter's solution cells define, with what the chapter's cells import
@@ -35,6 +39,9 @@ def _solutions(chapter: str) -> dict:
         imports = [node for node in ast.parse(cell.source).body
                    if isinstance(node, ast.Import | ast.ImportFrom)]
         exec(compile(ast.Module(imports, type_ignores=[]), chapter, "exec"), namespace)
+    for name, written in CHOSEN.items():
+        if written in namespace:
+            namespace[name] = namespace[written]
     return namespace
 
 

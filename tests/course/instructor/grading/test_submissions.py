@@ -43,7 +43,8 @@ def test_the_chapters_exercises_are_their_declarations():
                               "07_deep_rl_cartpole"]
     assert chapters[CHAPTER].exercises == ("run_rewards", "run_returns")
     assert chapters["04_imitation_learning"].exercises == (
-        "StudentNet", "nearest_action", "collect_expert_data", "train_network", "imitation_net")
+        "StudentNet", "nearest_action", "collect_expert_data", "train_network", "dagger_round",
+        "imitation_net")
     assert chapters["04_imitation_learning"].questions == 4
 
 
