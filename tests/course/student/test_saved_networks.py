@@ -9,6 +9,7 @@ import pytest
 import torch
 
 from sbrlib import checks
+from sbrlib.course.instructor.grading.grade import MAX_REPORT
 from sbrlib.course.maintainer.registry import MODELS, RECIPES
 from sbrlib.course.student.checks import EXERCISES, CheckFailed
 from sbrlib.course.student.checks.answers import answer
@@ -117,3 +118,7 @@ def test_grading_scores_chapter_4s_network_on_episodes_of_its_own(in_a_workspace
     assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
     found = [answer(exercise.call, exercise.file, case) for case in cases]
     assert verdict(exercise, cases, found).result == "passed"
+
+
+def test_the_largest_file_a_chapter_may_save_fits_in_grading_s_report():
+    assert len(base64.b64encode(b"x" * MOST_BYTES)) < MAX_REPORT / 2
