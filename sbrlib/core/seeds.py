@@ -21,3 +21,10 @@ VALIDATION = range(200_000, 300_000)
 IMITATION = range(0, 10_000)
 TUNING = range(300_000, 400_000)
 GRADING = range(1_000_000, 2**31)
+
+
+def drawn(rng, within: range, count: int) -> list[int]:
+    """``count`` distinct seeds of ``within``, drawn with ``rng`` (a ``numpy.random.Generator``),
+    in increasing order: the episodes a grading run scores on, from its own seed."""
+    return [within[int(index)] for index in sorted(rng.choice(len(within), size=count,
+                                                                replace=False))]

@@ -8,7 +8,6 @@ from __future__ import annotations
 import functools
 import math
 
-import gymnasium
 import numpy as np
 
 from sbrlib.core import seeds
@@ -23,9 +22,8 @@ from sbrlib.course.student.checks.saved_networks import (
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
 from sbrlib.envs.sensing import Features
-from sbrlib.learners.imitation import collect, dagger_round, fit, loss_floor
+from sbrlib.learners.imitation import LabelledStates, collect, dagger_round, fit, loss_floor
 from sbrlib.policies.network_policies import NetworkPolicy
-from sbrlib.policies.networks import Net
 from sbrlib.policies.pid import Pid
 from sbrlib.registration import ROBOT_ID
 
@@ -294,16 +292,14 @@ def expect_collect_expert_data(case) -> dict:
     return call_collect_expert_data(collect, case)
 
 
-def _collect_by_hand(case, after_step=False, learner_labels=False, expert_drives=False,
-                     no_reset=False, one_seed=False) -> dict:
-    """What a collection with one typical mistake switched on gives: the judge's second method,
-    against which it names the mistake."""
-    env = gymnasium.make(ROBOT_ID, harder=case["harder"], max_episode_steps=case["steps"])
-    learner = (None if case["learner"] is None else
-               NetworkPolicy(Net(4, 23, 8, 1, seed=case["learner"])))
-    expert, features, rows, labels = Pid(), Features(), [], []
-    for i in range(case["episodes"]):
-        observation, _ = env.reset(seed=case["seed"] + (0 if one_seed else i))
+def _collect_with(expert, env, episodes, seed, learner=None, *, after_step=False,
+                  learner_labels=False, expert_drives=False, no_reset=False, one_seed=False):
+    """sbrlib's collect with one typical mistake switched on (none: collect's very states and
+    labels), played through :func:`call_collect_expert_data` for the judge to name the mistake
+    by."""
+    features, rows, labels = Features(), [], []
+    for i in range(episodes):
+        observation, _ = env.reset(seed=seed + (0 if one_seed else i))
         if not no_reset:
             for policy in (expert, features, learner):
                 if policy is not None:
@@ -320,7 +316,15 @@ def _collect_by_hand(case, after_step=False, learner_labels=False, expert_drives
             if after_step:
                 rows.append(features(observation))
             done = terminated or truncated
-    return {"features": np.asarray(rows, dtype=float).tolist(), "labels": labels}
+    return LabelledStates(np.asarray(rows, dtype=np.float32), np.asarray(labels))
+
+
+def _same_states(got: dict, want: dict) -> bool:
+    """Whether two collections' answers hold the same labels and, to float32's precision, the
+    same features."""
+    return (got.get("labels") == want["labels"]
+            and np.shape(got.get("features")) == np.shape(want["features"])
+            and np.allclose(got["features"], want["features"], rtol=0, atol=1e-5))
 
 
 _COLLECTING = (  # (a collection with this mistake, what the hint says)
@@ -338,10 +342,9 @@ _COLLECTING = (  # (a collection with this mistake, what the hint says)
 
 
 def judge_collect_expert_data(got, expected, case) -> str | None:
-    rows, labels = got.get("features"), got.get("labels")
-    if np.shape(rows) == np.shape(expected["features"]) and labels == expected["labels"] and \
-            np.allclose(rows, expected["features"], rtol=0, atol=1e-5):
+    if _same_states(got, expected):
         return None
+    rows, labels = got.get("features"), got.get("labels")
     where = (f"on {case['episodes']} episodes of at most {case['steps']} steps from seed "
              f"{case['seed']}" + ("" if case["learner"] is None else ", a learner driving"))
     if np.shape(rows) != (len(labels), 4):
@@ -349,9 +352,8 @@ def judge_collect_expert_data(got, expected, case) -> str | None:
                 f"{np.shape(rows)} and {len(labels)} labels. Hint: one row and one label for "
                 "every step, LabelledStates(features, labels).")
     for mistake, hint in _COLLECTING:
-        found = _collect_by_hand(case, **mistake)
-        if labels == found["labels"] and np.shape(rows) == np.shape(found["features"]) and \
-                np.allclose(rows, found["features"], rtol=0, atol=1e-5):
+        if _same_states(got, call_collect_expert_data(
+                functools.partial(_collect_with, **mistake), case)):
             return f"{where}: {hint}"
     return (f"{where}: expected {len(expected['labels'])} labelled states (labels starting "
             f"{expected['labels'][:5]}), got {len(labels)} (starting {labels[:5]}). Hint: for "
@@ -486,8 +488,8 @@ declare(
 def call_dagger_round(round_fn, case):
     """What ``round_fn(net, data, env, config, k)`` does, on the case's short normal-robot
     episodes, to a seeded ``Net(4, 23, 8, 1)`` trained by nothing yet and to a data set of one
-    expert episode: the data it returns (its size and labels), and the network's loss on that
-    data before and after."""
+    expert episode: the labels of the data it returns, and the network's loss on that data after
+    the round."""
     import gymnasium
     import torch
 
@@ -508,8 +510,7 @@ def call_dagger_round(round_fn, case):
             return float(torch.nn.functional.cross_entropy(
                 net(torch.as_tensor(states.features)), torch.as_tensor(states.labels)))
 
-    return {"labels": [int(label) for label in data.labels], "start": len(start),
-            "loss": loss(data)}
+    return {"labels": [int(label) for label in data.labels], "loss": loss(data)}
 
 
 def _dagger_by_hand(net, data, env, config, k, expert_drives=False, replaces=False,
@@ -544,18 +545,18 @@ def judge_dagger_round(got, expected, case) -> str | None:
              f"steps from config.seed {case['seed']}")
     if got["labels"] != expected["labels"]:
         for mistake, hint in _ROUNDS:
-            if got["labels"] == call_dagger_round(
-                    lambda *args, mistake=mistake: _dagger_by_hand(*args, **mistake),
-                    case)["labels"]:
+            if got["labels"] == call_dagger_round(functools.partial(_dagger_by_hand, **mistake),
+                                                  case)["labels"]:
                 return f"{where}: {hint}"
         return (f"{where}: expected {len(expected['labels'])} labelled states, got "
                 f"{len(got['labels'])}. Hint: collect the round's episodes with the learner "
                 "driving, add them to the data, refit, return the data.")
-    untrained, new_only = (call_dagger_round(
-        lambda *args, mistake=mistake: _dagger_by_hand(*args, **mistake), case)["loss"]
-        for mistake in ({"refits": False}, {"fits_new_only": True}))
-    if math.isclose(got["loss"], new_only, abs_tol=1e-6) and \
-            not math.isclose(got["loss"], expected["loss"], abs_tol=1e-6):
+    if math.isclose(got["loss"], expected["loss"], abs_tol=1e-6):
+        return None  # refitted as sbrlib refits
+    untrained, new_only = (call_dagger_round(functools.partial(_dagger_by_hand, **mistake),
+                                             case)["loss"]
+                           for mistake in ({"refits": False}, {"fits_new_only": True}))
+    if math.isclose(got["loss"], new_only, abs_tol=1e-6):
         return (f"{where}: the data are right, but the network was refitted on the round's new "
                 "states alone. Hint: refit it on all the data, the old and the new.")
     if got["loss"] > untrained - 0.5 * (untrained - expected["loss"]):
@@ -631,8 +632,7 @@ def passed_imitation_net(cases, answers) -> str:
 
 def hidden_imitation_net(rng: np.random.Generator) -> list[dict]:
     """One case: 20 normal episodes drawn from :data:`sbrlib.core.seeds.GRADING`."""
-    drawn = rng.choice(len(seeds.GRADING), size=20, replace=False)
-    return [{"seeds": [seeds.GRADING[int(i)] for i in sorted(drawn)], "most": MOST_BYTES}]
+    return [{"seeds": seeds.drawn(rng, seeds.GRADING, 20), "most": MOST_BYTES}]
 
 
 declare(

@@ -287,8 +287,7 @@ def passed_harder_gains(cases, answers) -> str:
 
 def hidden_harder_gains(rng: np.random.Generator) -> list[dict]:
     """One case: 20 episodes of the harder robot drawn from :data:`sbrlib.core.seeds.GRADING`."""
-    drawn = rng.choice(len(seeds.GRADING), size=20, replace=False)
-    return [{"seeds": [seeds.GRADING[int(index)] for index in sorted(drawn)]}]
+    return [{"seeds": seeds.drawn(rng, seeds.GRADING, 20)}]
 
 
 declare(
