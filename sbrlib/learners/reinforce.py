@@ -21,8 +21,15 @@ without normalisation). Baselines (``baseline=``):
 
 ``train(make_env, config)`` is the learner, in one place from top to bottom; every
 hyperparameter is a field of :class:`Config`, whose defaults are Chapter 5's (the imitation
-network improved on the harder robot). The recipes of the shipped networks and Chapter 7's
-lecture run are in :mod:`sbrlib.course.maintainer.registry`.
+network improved on the harder robot).
+
+The homework's form of the same method, the one Chapter 5's student writes, keeps an episode as
+the list of its steps' ``(g_t, s_t, a_t, r_t)`` and plays one episode at a time:
+:func:`play_episode`, :func:`batch_baseline`, :func:`improve_policy` (the same step as
+:func:`reinforce_step` with its defaults) and the loop :func:`train_policy`.
+
+The recipes of the shipped networks and Chapter 7's lecture run are in
+:mod:`sbrlib.course.maintainer.registry`.
 """
 
 from __future__ import annotations
@@ -36,7 +43,7 @@ import torch
 from tqdm.auto import tqdm
 
 from sbrlib.core import seeds
-from sbrlib.core.episode import Episode, run_episodes
+from sbrlib.core.episode import Episode, run_env_episode, run_episodes
 from sbrlib.core.progress import finish_early
 from sbrlib.core.returns import discounted_returns
 from sbrlib.core.validation import (
@@ -51,6 +58,7 @@ from sbrlib.learners.log import TrainingLog as BaseLog
 from sbrlib.learners.spaces import check_network, checked_env
 from sbrlib.policies.network_policies import GreedyPolicy
 from sbrlib.policies.networks import Net
+from sbrlib.worlds.robot import reward
 
 BASELINES = ("batch_mean", "mean", None)
 
@@ -99,11 +107,17 @@ class Config:
 def batch_mean_returns(episodes, gamma: float) -> np.ndarray:
     """B_t: the mean return G_t at step t of those ``episodes`` still running at step t; float
     array as long as the longest episode."""
-    longest = max(len(e) for e in episodes)
+    return mean_by_step([discounted_returns(e.rewards, gamma) for e in episodes])
+
+
+def mean_by_step(returns) -> np.ndarray:
+    """The mean at step t of those 1-D ``returns`` (one array per episode) that are longer than
+    t; float array as long as the longest."""
+    longest = max(len(g) for g in returns)
     total, running = np.zeros(longest), np.zeros(longest)
-    for episode in episodes:
-        total[:len(episode)] += discounted_returns(episode.rewards, gamma)
-        running[:len(episode)] += 1
+    for g in returns:
+        total[:len(g)] += g
+        running[:len(g)] += 1
     return total / running
 
 
@@ -175,21 +189,25 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
         advantages = advantages / spread
     if not np.isfinite(advantages).all():
         raise ValueError("the advantages overflow: the returns or the baseline are too large")
-    inputs = torch.from_numpy(np.concatenate([e.observations[:-1] for e in episodes])
-                              .astype(np.float32))
-    actions = torch.from_numpy(np.concatenate([e.actions for e in episodes]).astype(np.int64))
+    inputs = np.concatenate([e.observations[:-1] for e in episodes])
+    actions = np.concatenate([e.actions for e in episodes])
+    return _gradient_step(net, optimizer, inputs, actions, advantages, temperature, max_grad_norm)
 
+
+def _gradient_step(net: Net, optimizer: torch.optim.Optimizer, inputs, actions, advantages,
+                   temperature: float, max_grad_norm: float | None) -> float:
+    """Minimise -mean_t A_t log pi(a_t | s_t) by one step of ``optimizer``: inputs (N, in_size),
+    action indices (N,), advantages (N,); returns the loss."""
+    inputs = torch.from_numpy(np.asarray(inputs, dtype=np.float32))
+    actions = torch.from_numpy(np.asarray(actions).astype(np.int64))
     chosen = net.log_probabilities(inputs, temperature).gather(1, actions[:, None])[:, 0]
-    loss = -(torch.from_numpy(advantages).float() * chosen).mean()
+    loss = -(torch.from_numpy(np.asarray(advantages)).float() * chosen).mean()
     optimizer.zero_grad()
     loss.backward()
     if max_grad_norm is not None:
         torch.nn.utils.clip_grad_norm_(net.parameters(), max_grad_norm)
     optimizer.step()
     return float(loss.detach())
-
-
-improve_policy = reinforce_step  # the homework's name for one step of policy improvement
 
 
 def _baseline_per_step(baseline, episodes, returns, gamma: float) -> np.ndarray:
@@ -318,3 +336,101 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None,
     log.seconds = time.perf_counter() - start
     log.solved = streak >= target
     return policy, log
+
+
+# --- the homework's loop: an episode as the list of its steps' (g_t, s_t, a_t, r_t) -------------
+# Chapter 5's student writes these four; they are the references its checks compare with. One
+# episode is played at a time, as the homework plays it, rather than a batch side by side.
+
+def sample_action(rng: np.random.Generator):
+    """``choose(log_probabilities) -> int``: an action index drawn from pi = exp of a network's
+    1-D output over the actions (renormalised), with one ``rng.random()`` a call: the first index
+    whose cumulative probability exceeds it (a third of ``torch.multinomial``'s time for one
+    row)."""
+    def choose(log_probabilities: torch.Tensor) -> int:
+        cumulative = np.cumsum(np.exp(log_probabilities.detach().numpy().astype(float)))
+        drawn = np.searchsorted(cumulative, rng.random() * cumulative[-1], side="right")
+        return min(int(drawn), len(cumulative) - 1)
+    return choose
+
+
+def greedy_action(log_probabilities: torch.Tensor) -> int:
+    """The homework's ``choose``: the index of the action of highest probability."""
+    return int(log_probabilities.argmax())
+
+
+def play_episode(net: Net, env, seed: int, gamma: float, choose) -> list[tuple]:
+    """One episode of ``env`` from ``env.reset(seed=seed)``, each action ``choose(net(s_t))`` of
+    the network's log-probabilities (1-D) for the state s_t it is taken in, until the env
+    terminates or truncates; returns one ``(g_t, s_t, a_t, r_t)`` per step: the discounted
+    return from step t (float), the observation (float32 array), the action index (int) and the
+    reward of ``env.step(a_t)`` (float)."""
+    def policy(observation):
+        with torch.no_grad():
+            return choose(net(torch.as_tensor(observation, dtype=torch.float32)[None])[0])
+    episode = run_env_episode(policy, env, seed)
+    return list(zip(episode.returns(gamma).tolist(), episode.observations[:-1],
+                    [int(a) for a in episode.actions], episode.rewards.tolist(), strict=True))
+
+
+def batch_baseline(batch) -> np.ndarray:
+    """B_t of a batch of :func:`play_episode` episodes: the mean g_t at step t of the episodes
+    still running at step t (float array as long as the longest episode)."""
+    return mean_by_step([np.array([g for g, *_ in episode], dtype=float) for episode in batch])
+
+
+def improve_policy(net: Net, optimizer: torch.optim.Optimizer, batch, *,
+                   max_grad_norm: float | None = 1.0) -> float:
+    """The homework's ``improve_policy``: one step of REINFORCE on a batch of
+    :func:`play_episode` episodes, the advantages g_t - B_t (:func:`batch_baseline`) divided by
+    their standard deviation (if it is not 0), the loss -mean_t A_t log pi(a_t | s_t) over every
+    step of the batch minimised by ``optimizer``, the gradient's norm clipped to
+    ``max_grad_norm`` (None: not clipped). Returns the loss. The same step as
+    :func:`reinforce_step` with its defaults, from the returns the episodes carry.
+
+    Raises:
+        ValueError: an empty batch or an empty episode.
+    """
+    if not batch or any(len(episode) == 0 for episode in batch):
+        raise ValueError("improve_policy needs a batch of episodes of at least one step each")
+    baseline = batch_baseline(batch)
+    advantages = np.concatenate([[g - baseline[t] for t, (g, *_) in enumerate(episode)]
+                                 for episode in batch])
+    if advantages.std() > 0:
+        advantages = advantages / advantages.std()
+    steps = [step for episode in batch for step in episode]
+    return _gradient_step(net, optimizer, np.array([s for _, s, _, _ in steps]),
+                          [a for _, _, a, _ in steps], advantages, 1.0, max_grad_norm)
+
+
+def balanced(episode) -> bool:
+    """Whether a :func:`play_episode` episode of the robot stayed up to its last step: its last
+    reward is that of a step the robot is still up (a fall's step pays 0)."""
+    return episode[-1][3] == reward(fallen=False)
+
+
+def train_policy(net: Net, env, config: Config, choose, *, play=play_episode,
+                 improve=improve_policy, progress: bool = True) -> list[int]:
+    """The homework's loop on the robot: batches of ``config.batch_episodes`` episodes played one
+    after another by ``play`` (episode i from seed ``config.seed + i``), then one ``improve``
+    step with Adam at ``config.lr``, until ``config.success_streak`` :func:`balanced` episodes in
+    a row (no step after the batch that completes it; None: never) or ``config.max_episodes``
+    episodes (rounded up to whole batches). Returns every episode's length, in steps."""
+    optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
+    target = math.inf if config.success_streak is None else config.success_streak
+    lengths, streak = [], 0
+    bar = tqdm(total=config.max_episodes, desc="REINFORCE, the homework's loop",
+               disable=not progress)
+    while len(lengths) < config.max_episodes and streak < target:
+        first = config.seed + len(lengths)
+        batch = [play(net, env, first + i, config.gamma, choose)
+                 for i in range(config.batch_episodes)]
+        for episode in batch:
+            lengths.append(len(episode))
+            streak = streak + 1 if balanced(episode) else 0
+        bar.update(len(batch))
+        bar.set_postfix(length=f"{np.mean(lengths[-100:]):.0f}", streak=streak, refresh=False)
+        if streak < target:
+            improve(net, optimizer, batch)
+    finish_early(bar)
+    return lengths

@@ -1,5 +1,6 @@
 """reinforce_step against updates worked out by hand, its baselines, and its input checks; the
-side-by-side training episodes against single ones; train's stopping rule."""
+side-by-side training episodes against single ones; train's stopping rule; the homework's form
+(sampling, an episode's steps, train_policy's stopping rule)."""
 
 import dataclasses
 
@@ -9,16 +10,20 @@ import pytest
 import torch
 
 from sbrlib import MOTOR_COMMANDS, Net, discounted_returns, run_episode
-from sbrlib.core.episode import Episode, run_episodes
+from sbrlib.core.episode import Episode, run_env_episode, run_episodes
 from sbrlib.course.maintainer.registry import MODELS
 from sbrlib.learners.reinforce import (
     Config,
+    balanced,
     batch_mean_returns,
+    greedy_action,
     greedy_actions,
-    improve_policy,
+    play_episode,
     reinforce_step,
+    sample_action,
     sampled_actions,
     train,
+    train_policy,
 )
 from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy
 
@@ -57,7 +62,7 @@ def assert_same_as_hand_step(net, reference, hand_loss, lr=0.01):
 
 def sgd_step(net, episode, gamma=0.5, lr=0.01):
     optimizer = torch.optim.SGD(net.parameters(), lr=lr)
-    return improve_policy(net, optimizer, episode, gamma, max_grad_norm=None)
+    return reinforce_step(net, optimizer, episode, gamma, max_grad_norm=None)
 
 
 def test_batch_mean_baseline_by_hand():
@@ -174,8 +179,51 @@ def test_geron_mean_baseline_and_no_baseline_by_hand():
         assert_same_as_hand_step(net, reference, hand_loss, 0.01)
 
 
-def test_improve_policy_is_the_homework_name_of_one_step():
-    assert improve_policy is reinforce_step
+# --- the homework's form: (g_t, s_t, a_t, r_t) per step ----------------------------------------
+def test_sample_action_draws_each_action_as_often_as_its_probability():
+    probabilities = torch.tensor([0.5, 0.3, 0.2, 0.0])
+    choose = sample_action(np.random.default_rng(0))
+    draws = np.bincount([choose(probabilities.log()) for _ in range(20_000)], minlength=4)
+    # 20,000 draws: each share within 4 standard errors (at most 0.0035 * 4) of its probability
+    np.testing.assert_allclose(draws / 20_000, probabilities.numpy(), atol=0.014)
+    assert draws[3] == 0
+    assert greedy_action(probabilities.log()) == 0
+
+
+def test_play_episode_is_the_recorded_episode_with_its_returns():
+    net = Net(4, 23, 8, 1, seed=0)
+    steps = play_episode(net, harder_robot(), 7, 0.9, greedy_action)
+    episode = run_env_episode(GreedyPolicy(net), harder_robot(), 7)
+    assert [a for _, _, a, _ in steps] == episode.actions.tolist()
+    np.testing.assert_array_equal(np.array([s for _, s, _, _ in steps]),
+                                  episode.observations[:-1])
+    rewards = [r for *_, r in steps]
+    assert rewards == [1.0] * (len(steps) - 1) + [0.0] and not balanced(steps)  # it fell
+    # a fall after T steps, gamma 0.9: g_t = 1 + 0.9 + ... + 0.9^(T-2-t) = (1 - 0.9^(T-1-t)) / 0.1
+    T = len(steps)
+    np.testing.assert_allclose([g for g, *_ in steps],
+                               [(1 - 0.9 ** (T - 1 - t)) / 0.1 for t in range(T)])
+
+
+def test_train_policy_stops_at_the_streak_and_skips_the_last_update():
+    # scripted episodes: seed 0 falls, 1 to 3 balance (streak 3 after the second batch of 2)
+    played, updates = [], []
+
+    def play(net, env, seed, gamma, choose):
+        played.append(seed)
+        return [(1.0, None, 0, 1.0)] * 3 + [(0.0, None, 0, 1.0 if seed else 0.0)]
+
+    config = Config(seed=0, batch_episodes=2, success_streak=3, max_episodes=10)
+    lengths = train_policy(make_net(), None, config, None, play=play,
+                           improve=lambda net, optimizer, batch: updates.append(len(batch)),
+                           progress=False)
+    assert played == [0, 1, 2, 3] and lengths == [4, 4, 4, 4] and updates == [2]
+    # no streak at all: 10 episodes, rounded up to whole batches of 4: 12, an update after each
+    played.clear(), updates.clear()
+    config = Config(seed=5, batch_episodes=4, success_streak=None, max_episodes=10)
+    train_policy(make_net(), None, config, None, play=play,
+                 improve=lambda net, optimizer, batch: updates.append(len(batch)), progress=False)
+    assert played == list(range(5, 17)) and updates == [4, 4, 4]
 
 
 def harder_robot():

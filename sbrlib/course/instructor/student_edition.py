@@ -326,6 +326,8 @@ def _kept_names(source: str) -> set[str]:
             names.add(node.attr)
         elif isinstance(node, ast.FunctionDef | ast.ClassDef):
             names.add(node.name)
+        elif isinstance(node, ast.alias):  # an import binds its name
+            names.add((node.asname or node.name).split(".")[0])
         elif isinstance(node, ast.Constant) and isinstance(node.value, str):
             names |= set(re.findall(r"\w+", node.value))
     return names

@@ -217,7 +217,8 @@ def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
         for name in sorted(_loaded_names(cell.source) & exercises):
             checked = re.search(rf'checks\.check\("{name}", {name}\)', cell.source)
             guards = [name] + [tried for tried, used in tries.items() if name in used]
-            if not checked and not any(f"is_written({g}" in cell.source for g in guards):
+            if not checked and not any(re.search(rf"is_written\(\s*{g}\b", cell.source)
+                                       for g in guards):
                 unguarded.append(f"cell {index} uses {name}")
     assert unguarded == []
 

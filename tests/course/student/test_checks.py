@@ -9,10 +9,12 @@ from torch import nn
 
 from sbrlib import MOTOR_COMMANDS, Features, Net, SpeedMemory, checks, nearest_action
 from sbrlib.core import seeds
+from sbrlib.core.episode import Episode
 from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
+from sbrlib.learners import reinforce
 from sbrlib.learners.imitation import LabelledStates, collect, fit
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.pid import Pid
@@ -472,21 +474,163 @@ def test_the_dagger_round_checker_accepts_the_round_and_names_each_mistake():
             checks.check("dagger_round", _round(**mistake))
 
 
-# --- Chapter 5 -------------------------------------------------------------------------------
-def test_check_episode_returns_passes_a_correct_answer(capsys):
-    checks.check("episode_returns", lambda rewards, gamma: np.array(_reference_returns(rewards,
-                                                                                    gamma)))
-    assert "robot episodes, a balanced 800-step one included" in capsys.readouterr().out
+# --- Chapter 5: the homework's REINFORCE loop, in four steps -----------------------------------
+def _player(after=False, undiscounted=False, greedy=False, short=False):
+    """A student's play_episode, right or with one typical mistake."""
+
+    def play_episode(net, env, seed, gamma, choose):
+        state, _ = env.reset(seed=seed)
+        steps, done = [], False
+        while not done:
+            with torch.no_grad():
+                log_probabilities = net(torch.as_tensor(state)[None])[0]
+            action = int(log_probabilities.argmax()) if greedy else choose(log_probabilities)
+            next_state, r, terminated, truncated, _ = env.step(action)
+            steps.append((next_state if after else state, action, r))
+            state, done = next_state, terminated or truncated
+        steps = steps[:-1] if short else steps
+        rewards = [r for _, _, r in steps]
+        returns = ([sum(rewards[t:]) for t in range(len(rewards))] if undiscounted else
+                   _reference_returns(rewards, gamma))
+        return [(g, s, a, r) for g, (s, a, r) in zip(returns, steps, strict=True)]
+
+    return play_episode
 
 
-@pytest.mark.parametrize(("function", "hint"), [
-    (lambda rewards, gamma: np.cumsum(rewards), "work backwards"),                # forwards sums
-    (lambda rewards, gamma: np.array(_reference_returns(rewards, gamma))[:-1], "one return per"),
-    (lambda rewards, gamma: None, "forget `return`"),
+def test_the_episode_checker_accepts_the_loop_and_names_each_mistake():
+    checks.check("play_episode", _player())
+    for mistake, hint in (({"after": True}, "s_t is the state after step t"),
+                          ({"undiscounted": True}, "plain sum"),
+                          ({"greedy": True}, "choose was never called"),
+                          ({"short": True}, "one short")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("play_episode", _player(**mistake))
+
+
+def _baseline(all_episodes=False, one_number=False):
+    """A student's batch_baseline: the mean g_t over the episodes longer than t."""
+
+    def batch_baseline(batch):
+        longest = max(len(episode) for episode in batch)
+        means = []
+        for t in range(longest):
+            returns = [episode[t][0] for episode in batch if t < len(episode)]
+            means.append(sum(returns) / (len(batch) if all_episodes else len(returns)))
+        return [sum(g for e in batch for g, *_ in e) / sum(map(len, batch))] if one_number \
+            else means
+
+    return batch_baseline
+
+
+def test_the_baseline_checker_works_the_mean_out_by_hand():
+    # episodes of 3, 1 and 2 steps: B_0 = (2.71 + 1 + 1.9) / 3 = 1.87, B_1 = (1.9 + 1) / 2 =
+    # 1.45, B_2 = 1 (only the first is still running)
+    batch = [[(g, None, 0, 1.0) for g in returns] for returns in ([2.71, 1.9, 1.0], [1.0],
+                                                                   [1.9, 1.0])]
+    np.testing.assert_allclose(reinforce.batch_baseline(batch), [1.87, 1.45, 1.0])
+    checks.check("batch_baseline", _baseline())
+    with pytest.raises(CheckFailed, match="divides by all 3 episodes"):
+        checks.check("batch_baseline", _baseline(all_episodes=True))
+    with pytest.raises(CheckFailed, match="one number per step"):
+        checks.check("batch_baseline", _baseline(one_number=True))
+
+
+def _improver(sign=-1.0, baseline=True, normalise=True, clip=True, zero_grad=True):
+    """A student's improve_policy, written out, right or with one typical mistake."""
+
+    def improve_policy(net, optimizer, batch):
+        means = _baseline()(batch)
+        advantages = np.array([g - (means[t] if baseline else 0.0) for episode in batch
+                               for t, (g, _, _, _) in enumerate(episode)])
+        if normalise and advantages.std() > 0:
+            advantages = advantages / advantages.std()
+        states = torch.as_tensor(np.array([s for e in batch for _, s, _, _ in e]))
+        actions = torch.as_tensor([a for e in batch for _, _, a, _ in e])
+        chosen = net(states).gather(1, actions[:, None])[:, 0]
+        loss = sign * (torch.as_tensor(advantages, dtype=torch.float32) * chosen).mean()
+        if zero_grad:
+            optimizer.zero_grad()
+        loss.backward()
+        if clip:
+            torch.nn.utils.clip_grad_norm_(net.parameters(), 1.0)
+        optimizer.step()
+        return loss.item()
+
+    return improve_policy
+
+
+def test_the_update_checker_accepts_the_update_and_names_each_mistake():
+    checks.check("improve_policy", _improver())
+    for mistake, hint in (({"sign": 1.0}, "goes the wrong way"),
+                          ({"baseline": False}, "leaves the baseline out"),
+                          ({"normalise": False}, "standard deviation"),
+                          ({"clip": False}, "not clipped"),
+                          ({"zero_grad": False}, "zero_grad")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("improve_policy", _improver(**mistake))
+
+
+def test_the_homework_s_update_is_reinforce_step_on_the_same_episodes():
+    # the same batch as tuples and as Episodes: the same weights after one step each
+    rng = np.random.default_rng(0)
+    batch = []
+    for steps in (5, 9, 2):
+        rewards = [1.0] * (steps - 1) + [0.0]
+        states = rng.normal(0, 1, (steps, 4)).astype(np.float32)
+        batch.append(list(zip(_reference_returns(rewards, 0.9), states,
+                              rng.integers(0, 23, steps).tolist(), rewards, strict=True)))
+    episodes = [Episode(observations=np.array([s for _, s, _, _ in e] + [e[-1][1]]),
+                        actions=np.array([a for _, _, a, _ in e]),
+                        rewards=np.array([r for *_, r in e]), terminated=True) for e in batch]
+    tuples, steps = Net(4, 23, 8, 1, seed=2), Net(4, 23, 8, 1, seed=2)
+    reinforce.improve_policy(tuples, torch.optim.SGD(tuples.parameters(), lr=0.1), batch)
+    reinforce.reinforce_step(steps, torch.optim.SGD(steps.parameters(), lr=0.1), episodes, 0.9)
+    for mine, theirs in zip(tuples.parameters(), steps.parameters(), strict=True):
+        torch.testing.assert_close(mine, theirs)
+
+
+def _policy_trainer(no_streak=False, same_seeds=False, no_update=False):
+    """A student's train_policy, right or with one typical mistake."""
+
+    def train_policy(net, env, config, choose):
+        optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
+        lengths, streak = [], 0
+        while len(lengths) < config.max_episodes and (no_streak or
+                                                      streak < config.success_streak):
+            first = config.seed + (0 if same_seeds else len(lengths))
+            batch = [reinforce.play_episode(net, env, first + i, config.gamma, choose)
+                     for i in range(config.batch_episodes)]
+            for episode in batch:
+                lengths.append(len(episode))
+                streak = streak + 1 if episode[-1][3] == 1.0 else 0
+            if streak < config.success_streak and not no_update:
+                reinforce.improve_policy(net, optimizer, batch)
+        return lengths
+
+    return train_policy
+
+
+def test_the_loop_checker_accepts_the_loop_and_names_each_mistake():
+    checks.check("train_policy", _policy_trainer())
+    for mistake, hint in (({"no_streak": True}, "the streak was reached after"),
+                          ({"same_seeds": True}, "config.seed \\+ i|expected"),
+                          ({"no_update": True}, "improve_policy step")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("train_policy", _policy_trainer(**mistake))
+
+
+@pytest.mark.parametrize(("name", "right", "wrong"), [
+    ("play_episode", _player(), _player(after=True)),
+    ("batch_baseline", _baseline(), _baseline(all_episodes=True)),
+    ("improve_policy", _improver(), _improver(clip=False)),
+    ("train_policy", _policy_trainer(), _policy_trainer(no_update=True)),
 ])
-def test_check_episode_returns_names_the_mistake(function, hint):
-    with pytest.raises(AssertionError, match=hint):
-        checks.check("episode_returns", function)
+def test_chapter_5_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
+    exercise = EXERCISES[name]
+    cases = exercise.hidden(np.random.default_rng(8))
+    for function, result in ((right, "passed"), (wrong, "wrong")):
+        found = [answer(exercise.call, function, case) for case in cases]
+        assert verdict(exercise, cases, found).result == result
 
 
 # --- Chapter 6: kinematics and the Q-learning update --------------------------------------------

@@ -1,5 +1,6 @@
 """Networks handed in as files: saved as weights alone, read back as sbrlib's Net without the
-student's code, and every way a file can be wrong named; Chapter 4's network scored on the robot."""
+student's code, and every way a file can be wrong named; Chapter 4's network scored on the robot,
+Chapter 5's on the harder robot."""
 
 import base64
 import shutil
@@ -15,6 +16,7 @@ from sbrlib.course.student.checks import EXERCISES, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE
+from sbrlib.course.student.checks.policy_improvement import IMPROVED_FILE
 from sbrlib.course.student.checks.saved_networks import (
     MOST_BYTES,
     call_saved_network,
@@ -122,3 +124,21 @@ def test_grading_scores_chapter_4s_network_on_episodes_of_its_own(in_a_workspace
 
 def test_the_largest_file_a_chapter_may_save_fits_in_grading_s_report():
     assert len(base64.b64encode(b"x" * MOST_BYTES)) < MAX_REPORT / 2
+
+
+def test_chapter_5s_network_passes_on_the_harder_robot_and_the_imitation_network_does_not(
+        in_a_workspace):
+    shutil.copy(MODELS / RECIPES["improved"].file, IMPROVED_FILE)
+    checks.check("improved_net")
+    shutil.copy(MODELS / RECIPES["imitation"].file, IMPROVED_FILE)  # not improved: it falls
+    with pytest.raises(CheckFailed, match="of 20 harder episodes; at least 12"):
+        checks.check("improved_net")
+
+
+def test_grading_scores_chapter_5s_network_on_harder_episodes_of_its_own(in_a_workspace):
+    exercise = EXERCISES["improved_net"]
+    shutil.copy(MODELS / RECIPES["improved"].file, IMPROVED_FILE)
+    cases = exercise.hidden(np.random.default_rng(4))
+    assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
+    found = [answer(exercise.call, exercise.file, case) for case in cases]
+    assert verdict(exercise, cases, found).result == "passed"

@@ -11,21 +11,15 @@ import math
 import numpy as np
 
 from sbrlib.core import seeds
-from sbrlib.core.episode import evaluate
 from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import Raised, declare
-from sbrlib.course.student.checks.saved_networks import (
-    MOST_BYTES,
-    call_saved_network,
-    read_saved_network,
-)
+from sbrlib.course.student.checks.saved_networks import declare_saved_network
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
 from sbrlib.envs.sensing import Features
 from sbrlib.learners.imitation import LabelledStates, collect, dagger_round, fit, loss_floor
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.pid import Pid
-from sbrlib.registration import ROBOT_ID
 
 CHAPTER = "04_imitation_learning"
 
@@ -595,48 +589,6 @@ EVAL_SEEDS = range(100, 120)
 AT_LEAST = 16
 
 
-@functools.lru_cache(maxsize=16)
-def _balanced(saved: str, seeds: tuple[int, ...]) -> int | str:
-    """How many of the normal robot's ``seeds`` the saved network balances, or what is wrong
-    with its file."""
-    net = read_saved_network({"bytes": saved}, IMITATION_FILE)
-    if isinstance(net, str):
-        return net
-    return evaluate(NetworkPolicy(net), ROBOT_ID, seeds).success_count
-
-
-def expect_imitation_net(case) -> dict:
-    return {"at_least": AT_LEAST}
-
-
-def judge_imitation_net(got, expected, case) -> str | None:
-    if not isinstance(got, dict) or "bytes" not in got:
-        return read_saved_network(got, IMITATION_FILE)
-    balanced = _balanced(got["bytes"], tuple(case["seeds"]))
-    if isinstance(balanced, str):
-        return balanced
-    if balanced < expected["at_least"]:
-        return (f"the network in {IMITATION_FILE} balances {balanced} of {len(case['seeds'])} "
-                f"normal episodes; at least {expected['at_least']} must stay up for all 800 "
-                "steps. Hint: train it with DAgger's rounds, and save the trained network.")
-    return None
-
-
-def passed_imitation_net(cases, answers) -> str:
-    counts = [(_balanced(got["bytes"], tuple(case["seeds"])), len(case["seeds"]))
-              for case, got in zip(cases, answers, strict=True)]
-    shown = ", ".join(f"{balanced} of {episodes}" for balanced, episodes in counts)
-    return (f"imitation_net: the network in {IMITATION_FILE} balances {shown} normal episodes "
-            f"(at least {AT_LEAST} of 20 must).")
-
-
-def hidden_imitation_net(rng: np.random.Generator) -> list[dict]:
-    """One case: 20 normal episodes drawn from :data:`sbrlib.core.seeds.GRADING`."""
-    return [{"seeds": seeds.drawn(rng, seeds.GRADING, 20), "most": MOST_BYTES}]
-
-
-declare(
-    name="imitation_net", chapter=CHAPTER, file=IMITATION_FILE,
-    call=call_saved_network, expect=expect_imitation_net, judge=judge_imitation_net,
-    shown=[{"seeds": list(EVAL_SEEDS), "most": MOST_BYTES}],
-    hidden=hidden_imitation_net, references=(), passed=passed_imitation_net, seconds=10.0)
+declare_saved_network(
+    name="imitation_net", chapter=CHAPTER, file=IMITATION_FILE, harder=False, at_least=AT_LEAST,
+    shown_seeds=EVAL_SEEDS, hint="train it with DAgger's rounds, and save the trained network.")

@@ -21,8 +21,11 @@ from sbrlib.course.student.checks.exercise import verdict
 from .made import CHAPTERS
 
 #: the names a chapter's cells give the student's functions once they are written, which a
-#: later solution calls (Chapter 4's dagger_round collects and trains with them)
-CHOSEN = {"collector": "collect_expert_data", "trainer": "train_network"}
+#: later solution calls (Chapter 4's dagger_round collects and trains with them, Chapter 5's update
+#: and loop take the baseline, play and update with them)
+CHOSEN = {"collector": "collect_expert_data", "trainer": "train_network",
+          "episode_player": "play_episode", "baseline_of": "batch_baseline",
+          "improver": "improve_policy"}
 
 
 def _solutions(chapter: str) -> dict:
@@ -53,7 +56,7 @@ def _probe(source: str, namespace: dict) -> str:
 
 
 #: the shipped model that stands for the network a chapter trains and saves, by its file
-SAVED = {"imitation_net.pt": "imitation"}
+SAVED = {"imitation_net.pt": "imitation", "improved_net.pt": "improved"}
 
 
 @pytest.mark.parametrize("chapter", sorted({e.chapter for e in EXERCISES.values()}))
