@@ -8,11 +8,22 @@ checks report instead of raising (no ``SBRLIB_CHECKS``), a failing cell does not
 and each chapter's line also counts the cells that showed an error and the checks that said
 "not written yet".
 
-    .venv/bin/python benchmarks/chapter_times.py [--student] [NOTEBOOK ...]  (default: every one)
+With ``--against REV`` each chapter also runs as it was at the git revision REV, with that
+revision's own sbrlib (its tree exported to a temporary folder and put first on the kernel's
+``PYTHONPATH``), in the same run, and the line gives the ratio of the two times beside the
+exercises' budgets: the solution edition in at most BUDGET times the revision's, the untouched
+student edition in no more than the revision's. ``--rounds N`` runs each N times and keeps
+the fastest (a second of noise decides a budget of 1 for a chapter of 15 s).
+
+    .venv/bin/python benchmarks/chapter_times.py [--student] [--against REV] [--rounds N]
+        [NOTEBOOK ...]   (default: every chapter, one round)
 """
 
 import argparse
+import contextlib
 import os
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -27,6 +38,7 @@ from sbrlib.course.student.checks import NOT_WRITTEN, STRICT_VARIABLE, shown_res
 NOTEBOOKS = Path(__file__).resolve().parents[1] / "notebooks"
 AIM = 60.0  # seconds a chapter
 SLOWEST = 3  # cells named per chapter
+BUDGET = {False: 2.0, True: 1.0}  # by --student: the most time a chapter may take, times REV's
 
 
 def run(nb: nbformat.NotebookNode, name: str) -> tuple[float, list[tuple[float, int]]]:
@@ -61,28 +73,92 @@ def shown(nb: nbformat.NotebookNode) -> tuple[int, int]:
     return len(errors), unwritten
 
 
+@contextlib.contextmanager
+def revision(rev: str):
+    """The repository's tree at ``rev``, exported to a temporary folder (its path)."""
+    root = NOTEBOOKS.parent
+    with tempfile.TemporaryDirectory(prefix="chapter-times-") as folder:
+        archive = subprocess.run(["git", "archive", rev], cwd=root, check=True,
+                                 capture_output=True).stdout
+        subprocess.run(["tar", "-x", "-C", folder], input=archive, check=True)
+        yield Path(folder)
+
+
+def edition(path: Path, student: bool, tree: Path | None) -> nbformat.NotebookNode:
+    """The chapter at ``path``, or its untouched student edition made by ``tree``'s sbrlib (this
+    checkout's when None)."""
+    if not student:
+        return nbformat.read(path, as_version=4)
+    if tree is None:
+        return make_student_notebook(nbformat.read(path, as_version=4), chapter=path.stem)
+    with tempfile.TemporaryDirectory() as target:
+        subprocess.run([sys.executable, "-m", "sbrlib.course.instructor.student_edition",
+                        str(path.parent), target], check=True, capture_output=True, cwd=tree,
+                       env={**os.environ, "PYTHONPATH": str(tree)})
+        return nbformat.read(Path(target) / path.name, as_version=4)
+
+
+def timed(path: Path, student: bool, tree: Path | None = None, rounds: int = 1
+          ) -> tuple[float, str]:
+    """The fewest seconds of ``rounds`` runs of the chapter (with ``tree``'s sbrlib first on the
+    kernel's path), and what that run's line says besides."""
+    return min(_timed_once(path, student, tree) for _ in range(rounds))
+
+
+def _timed_once(path: Path, student: bool, tree: Path | None) -> tuple[float, str]:
+    nb = edition(path, student, tree)
+    saved = os.environ.get("PYTHONPATH")
+    if tree is not None:
+        os.environ["PYTHONPATH"] = str(tree)
+    try:
+        seconds, slowest = run(nb, path.name)
+    finally:
+        if tree is not None:
+            if saved is None:
+                os.environ.pop("PYTHONPATH")
+            else:
+                os.environ["PYTHONPATH"] = saved
+    cells = ", ".join(f"cell {number} {s:.0f} s" for s, number in slowest)
+    errors, unwritten = shown(nb)
+    return seconds, (f"slowest: {cells}; cells with an error: {errors}, checks not written "
+                     f"yet: {unwritten}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--student", action="store_true", help="the untouched student edition")
+    parser.add_argument("--against", metavar="REV",
+                        help="also run each chapter as it was at this git revision")
+    parser.add_argument("--rounds", type=int, default=1, help="runs of each, the fastest kept")
     parser.add_argument("notebooks", nargs="*", help="file names in notebooks/ (default: all)")
     args = parser.parse_args()
     paths = [NOTEBOOKS / name for name in args.notebooks] or chapter_notebooks()
     if args.student:
         os.environ.pop(STRICT_VARIABLE, None)
-    over = []
-    for path in paths:
-        nb = nbformat.read(path, as_version=4)
-        if args.student:
-            nb = make_student_notebook(nb, chapter=path.stem)
-        seconds, slowest = run(nb, path.name)
-        cells = ", ".join(f"cell {number} {s:.0f} s" for s, number in slowest)
-        verdict = "ok" if seconds <= AIM else "OVER"
-        errors, unwritten = shown(nb)
-        print(f"{path.stem:<28} {seconds:6.1f} s  (aim {AIM:.0f} s: {verdict}; slowest: {cells}); "
-              f"cells with an error: {errors}, checks not written yet: {unwritten}", flush=True)
-        if seconds > AIM:
-            over.append(path.stem)
+    over, beyond = [], []
+    with contextlib.ExitStack() as stack:
+        tree = stack.enter_context(revision(args.against)) if args.against else None
+        for path in paths:
+            seconds, line = timed(path, args.student, rounds=args.rounds)
+            verdict = "ok" if seconds <= AIM else "OVER"
+            print(f"{path.stem:<28} {seconds:6.1f} s  (aim {AIM:.0f} s: {verdict}; {line})",
+                  flush=True)
+            if seconds > AIM:
+                over.append(path.stem)
+            old = None if tree is None else tree / "notebooks" / path.name
+            if old is not None and old.exists():
+                then, line = timed(old, args.student, tree, args.rounds)
+                budget = BUDGET[args.student]
+                within = "within" if seconds <= budget * then else "BEYOND"
+                print(f"{'  at ' + args.against:<28} {then:6.1f} s  ({line}); now "
+                      f"{seconds / then:.2f} times that: {within} the budget of {budget:g}",
+                      flush=True)
+                if within != "within":
+                    beyond.append(path.stem)
     print(f"chapters over {AIM:.0f} s: {', '.join(over) if over else 'none'}")
+    if args.against:
+        print(f"chapters beyond their budget against {args.against}: "
+              f"{', '.join(beyond) if beyond else 'none'}")
 
 
 if __name__ == "__main__":

@@ -1,6 +1,8 @@
 """Exercise checkers: a correct answer passes, a typical wrong one fails with the hint."""
 
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -745,3 +747,11 @@ def test_a_check_given_something_else_than_the_function_says_so(as_a_student, ca
     shown = capsys.readouterr().out
     assert shown.startswith("✗ run_rewards: the check takes your run_rewards itself (a function "
                             "or class, not its result), got [0.0, -1.0] (list)")
+
+
+def test_importing_the_checks_loads_no_torch():
+    # every chapter imports them; one that trains no network should not wait a second for torch
+    shown = subprocess.run([sys.executable, "-c", "import sys\nfrom sbrlib import checks\n"
+                            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'torch'))"],
+                           capture_output=True, text=True, check=True).stdout
+    assert shown.strip() == "[]"

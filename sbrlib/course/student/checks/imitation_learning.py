@@ -1,7 +1,10 @@
 """Chapter 4's exercises: the imitation network's class, the expert's command turned into the
 index of the nearest of the network's actions, the expert's labelled states collected, and the
 trained network the chapter saves, scored on the normal robot
-(:mod:`sbrlib.course.student.checks.saved_networks`)."""
+(:mod:`sbrlib.course.student.checks.saved_networks`).
+
+sbrlib's torch-backed references are imported by the functions that use them, so that importing
+the checks (every chapter does) loads no torch."""
 
 from __future__ import annotations
 
@@ -17,8 +20,6 @@ from sbrlib.course.student.checks.saved_networks import declare_saved_network
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
 from sbrlib.envs.sensing import Features
-from sbrlib.learners.imitation import LabelledStates, collect, dagger_round, fit, loss_floor
-from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.pid import Pid
 
 CHAPTER = "04_imitation_learning"
@@ -283,6 +284,8 @@ def call_collect_expert_data(collect_fn, case):
 
 
 def expect_collect_expert_data(case) -> dict:
+    from sbrlib.learners.imitation import collect
+
     return call_collect_expert_data(collect, case)
 
 
@@ -291,6 +294,8 @@ def _collect_with(expert, env, episodes, seed, learner=None, *, after_step=False
     """sbrlib's collect with one typical mistake switched on (none: collect's very states and
     labels), played through :func:`call_collect_expert_data` for the judge to name the mistake
     by."""
+    from sbrlib.learners.imitation import LabelledStates
+
     features, rows, labels = Features(), [], []
     for i in range(episodes):
         observation, _ = env.reset(seed=seed + (0 if one_seed else i))
@@ -407,6 +412,8 @@ def call_train_network(train_fn, case):
 
 
 def expect_train_network(case) -> dict:
+    from sbrlib.learners.imitation import fit
+
     return call_train_network(lambda net, data, config, seed: fit(net, data, config, seed=seed),
                               case)
 
@@ -429,6 +436,8 @@ def judge_train_network(got, expected, case) -> str | None:
         return (f"{where}: it stopped after {len(losses)} epochs at a loss of {losses[-1]:.3f}, "
                 "above the threshold. Hint: go on until an epoch's mean loss is below "
                 "config.loss_threshold, or config.max_epochs epochs.")
+    from sbrlib.learners.imitation import loss_floor
+
     floor = loss_floor(case["label_smoothing"])
     if case["label_smoothing"] > 0 and min(losses) < floor - 1e-6:
         return (f"{where}: a loss of {min(losses):.3f}, below {floor:.3f}, the least a "
@@ -451,6 +460,8 @@ def hidden_train_network(rng: np.random.Generator) -> list[dict]:
     128; first a strong label smoothing (0.3 to 0.6, whose floor a plain loss falls below) and
     no threshold, 12 epochs; then no smoothing and a little (0.02 to 0.1), each with a threshold
     that sbrlib's fit reaches within 60 epochs."""
+    from sbrlib.learners.imitation import loss_floor
+
     cases = []
     for k in range(3):
         smoothing = (round(float(rng.uniform(0.3, 0.6)), 3), 0.0,
@@ -511,6 +522,9 @@ def _dagger_by_hand(net, data, env, config, k, expert_drives=False, replaces=Fal
                     round_seed=True, refits=True, fits_new_only=False):
     """DAgger's round ``k`` with one typical mistake switched on (none: what sbrlib's
     dagger_round does), for the judge to name the mistake by."""
+    from sbrlib.learners.imitation import collect, fit
+    from sbrlib.policies.network_policies import NetworkPolicy
+
     seed = config.seed + (1000 * k if round_seed else 0)
     learner = None if expert_drives else NetworkPolicy(net)
     new = collect(Pid(), env, config.dagger_episodes, seed, learner=learner)
@@ -521,6 +535,8 @@ def _dagger_by_hand(net, data, env, config, k, expert_drives=False, replaces=Fal
 
 
 def expect_dagger_round(case) -> dict:
+    from sbrlib.learners.imitation import dagger_round
+
     return call_dagger_round(dagger_round, case)
 
 

@@ -4,7 +4,8 @@ improved network the chapter saves, scored on the harder robot
 (:mod:`sbrlib.course.student.checks.saved_networks`).
 
 The discounted returns themselves are Chapter 1's exercise (``run_returns``); here they come from
-``sbrlib.discounted_returns``, the same sums.
+``sbrlib.discounted_returns``, the same sums. The references, in ``sbrlib.learners.reinforce``
+(torch), are imported by the functions that use them, so that importing the checks loads no torch.
 """
 
 from __future__ import annotations
@@ -18,13 +19,6 @@ from sbrlib.core.episode import Episode
 from sbrlib.course.student.checks.compare import close
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.checks.saved_networks import declare_saved_network
-from sbrlib.learners.reinforce import (
-    batch_baseline,
-    improve_policy,
-    play_episode,
-    reinforce_step,
-    train_policy,
-)
 
 CHAPTER = "05_policy_improvement"
 
@@ -58,6 +52,8 @@ def call_play_episode(play_fn, case):
 
 
 def expect_play_episode(case) -> dict:
+    from sbrlib.learners.reinforce import play_episode
+
     return call_play_episode(play_episode, case)
 
 
@@ -153,6 +149,8 @@ def call_batch_baseline(baseline_fn, case):
 
 
 def expect_batch_baseline(case) -> list[float]:
+    from sbrlib.learners.reinforce import batch_baseline
+
     return call_batch_baseline(batch_baseline, case)
 
 
@@ -233,12 +231,16 @@ def call_improve_policy(improve_fn, case):
 
 
 def expect_improve_policy(case) -> dict:
+    from sbrlib.learners.reinforce import improve_policy
+
     return call_improve_policy(improve_policy, case)
 
 
 def _step_with(gamma: float, **options):
     """An update as :func:`~sbrlib.learners.reinforce.reinforce_step` makes it with ``options``
     changed (a typical mistake), on the homework's batches."""
+    from sbrlib.learners.reinforce import reinforce_step
+
     def improve(net, optimizer, batch):
         episodes = [Episode(observations=np.array([s for _, s, _, _ in e] + [e[-1][1]]),
                             actions=np.array([a for _, _, a, _ in e]),
@@ -344,6 +346,8 @@ def call_train_policy(train_fn, case):
 
 
 def expect_train_policy(case) -> dict:
+    from sbrlib.learners.reinforce import train_policy
+
     return call_train_policy(functools.partial(train_policy, progress=False), case)
 
 

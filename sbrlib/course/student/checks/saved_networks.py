@@ -6,7 +6,9 @@ weights alone, in a file beside the notebook. Its exercise (one with ``Exercise.
 (:func:`call_saved_network`, the probe's call in grading) and judges them elsewhere, in the
 student's kernel for the notebook's check and in grading's own process: :func:`read_saved_network`
 loads them with ``torch.load(weights_only=True)`` into sbrlib's own ``Net``, so that no code of the
-student's runs, and the exercise then plays that network on the robot's episodes.
+student's runs, and the exercise then plays that network on the robot's episodes. torch and the
+networks are imported by the functions that use them, so that importing the checks (every chapter
+does) loads no torch.
 """
 
 from __future__ import annotations
@@ -16,18 +18,21 @@ import binascii
 import functools
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
 from sbrlib.core import seeds
 from sbrlib.core.episode import evaluate
 from sbrlib.course.student.checks.exercise import Exercise, declare
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.sensing import Features
-from sbrlib.policies.network_policies import NetworkPolicy
-from sbrlib.policies.networks import Net
 from sbrlib.registration import ROBOT_ID
+
+if TYPE_CHECKING:
+    import torch
+
+    from sbrlib.policies.networks import Net
 
 #: the largest file a chapter's network may be, in bytes (the course's are some 30 kB)
 MOST_BYTES = 2_000_000
@@ -41,6 +46,8 @@ def save_network(net: torch.nn.Module, path) -> Path:
         ValueError: the network is not one that such a file can hold, or does not map the
             robot's features to one log-probability per motor command.
     """
+    from sbrlib.policies.networks import Net
+
     copy = Net.of_module(net)
     if (copy.in_size, copy.out_size) != (Features.size, len(MOTOR_COMMANDS)):
         raise ValueError(f"the network maps {copy.in_size} inputs to {copy.out_size} outputs; "
@@ -85,6 +92,8 @@ def read_saved_network(got, file: str) -> Net | str:
 
 def _network(data: bytes, file: str) -> Net:
     """The robot's Net in a checkpoint's bytes (refused with a ValueError that names ``file``)."""
+    from sbrlib.policies.networks import Net
+
     with tempfile.TemporaryDirectory() as folder:
         path = Path(folder) / Path(file).name
         path.write_bytes(data)
@@ -105,6 +114,8 @@ def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, a
 
     @functools.lru_cache(maxsize=16)
     def balanced(saved: str, episodes: tuple[int, ...]) -> int | str:
+        from sbrlib.policies.network_policies import NetworkPolicy
+
         net = read_saved_network({"bytes": saved}, file)
         if isinstance(net, str):
             return net
