@@ -13,7 +13,9 @@ revision's own sbrlib (its tree exported to a temporary folder and put first on 
 ``PYTHONPATH``), in the same run, and the line gives the ratio of the two times beside the
 exercises' budgets: the solution edition in at most BUDGET times the revision's, the untouched
 student edition in no more than the revision's. ``--rounds N`` runs each N times and keeps
-the fastest (a second of noise decides a budget of 1 for a chapter of 15 s).
+the fastest, the rounds taking the two versions in turn: a second of noise decides a budget of
+1 for a chapter of 15 s (measured: Chapter 3's student edition from 12.3 s to 17.6 s in one
+afternoon), so judge a budget with two rounds or more.
 
     .venv/bin/python benchmarks/chapter_times.py [--student] [--against REV] [--rounds N]
         [NOTEBOOK ...]   (default: every chapter, one round)
@@ -98,11 +100,14 @@ def edition(path: Path, student: bool, tree: Path | None) -> nbformat.NotebookNo
         return nbformat.read(Path(target) / path.name, as_version=4)
 
 
-def timed(path: Path, student: bool, tree: Path | None = None, rounds: int = 1
-          ) -> tuple[float, str]:
-    """The fewest seconds of ``rounds`` runs of the chapter (with ``tree``'s sbrlib first on the
-    kernel's path), and what that run's line says besides."""
-    return min(_timed_once(path, student, tree) for _ in range(rounds))
+def timed(versions, student: bool, rounds: int) -> list[tuple[float, str]]:
+    """For each ``(path, tree)`` of ``versions`` (``tree``: the sbrlib put first on the kernel's
+    path, None for this checkout's), the fewest seconds of ``rounds`` runs of that chapter and
+    what that run's line says besides; the rounds take the versions in turn, so that a drift of
+    the machine's speed, or a cold start, falls on each alike."""
+    runs = [[_timed_once(path, student, tree) for path, tree in versions]
+            for _ in range(rounds)]
+    return [min(column) for column in zip(*runs, strict=True)]
 
 
 def _timed_once(path: Path, student: bool, tree: Path | None) -> tuple[float, str]:
@@ -139,19 +144,19 @@ def main() -> None:
     with contextlib.ExitStack() as stack:
         tree = stack.enter_context(revision(args.against)) if args.against else None
         for path in paths:
-            seconds, line = timed(path, args.student, rounds=args.rounds)
+            old = None if tree is None else tree / "notebooks" / path.name
+            versions = [(path, None)] + ([(old, tree)] if old is not None and old.exists() else [])
+            (seconds, line), *then = timed(versions, args.student, args.rounds)
             verdict = "ok" if seconds <= AIM else "OVER"
             print(f"{path.stem:<28} {seconds:6.1f} s  (aim {AIM:.0f} s: {verdict}; {line})",
                   flush=True)
             if seconds > AIM:
                 over.append(path.stem)
-            old = None if tree is None else tree / "notebooks" / path.name
-            if old is not None and old.exists():
-                then, line = timed(old, args.student, tree, args.rounds)
+            for before, line in then:
                 budget = BUDGET[args.student]
-                within = "within" if seconds <= budget * then else "BEYOND"
-                print(f"{'  at ' + args.against:<28} {then:6.1f} s  ({line}); now "
-                      f"{seconds / then:.2f} times that: {within} the budget of {budget:g}",
+                within = "within" if seconds <= budget * before else "BEYOND"
+                print(f"{'  at ' + args.against:<28} {before:6.1f} s  ({line}); now "
+                      f"{seconds / before:.2f} times that: {within} the budget of {budget:g}",
                       flush=True)
                 if within != "within":
                     beyond.append(path.stem)
