@@ -184,14 +184,20 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
             raise ValueError(f"action indices must be integers in [0, {net.out_size - 1}]")
     returns = [discounted_returns(e.rewards, gamma) for e in episodes]
     advantages = np.concatenate(returns) - _baseline_per_step(baseline, episodes, returns, gamma)
-    spread = advantages.std()
-    if normalise and spread > 0:
-        advantages = advantages / spread
+    if normalise:
+        advantages = _normalised(advantages)
     if not np.isfinite(advantages).all():
         raise ValueError("the advantages overflow: the returns or the baseline are too large")
     inputs = np.concatenate([e.observations[:-1] for e in episodes])
     actions = np.concatenate([e.actions for e in episodes])
     return _gradient_step(net, optimizer, inputs, actions, advantages, temperature, max_grad_norm)
+
+
+def _normalised(advantages: np.ndarray) -> np.ndarray:
+    """The advantages divided by their standard deviation (numpy's, over N), unless it is 0 (all
+    alike: a batch whose episodes all fared the same), when they are left as they are."""
+    spread = advantages.std()
+    return advantages / spread if spread > 0 else advantages
 
 
 def _gradient_step(net: Net, optimizer: torch.optim.Optimizer, inputs, actions, advantages,
@@ -379,14 +385,13 @@ def batch_baseline(batch) -> np.ndarray:
     return mean_by_step([np.array([g for g, *_ in episode], dtype=float) for episode in batch])
 
 
-def improve_policy(net: Net, optimizer: torch.optim.Optimizer, batch, *,
-                   max_grad_norm: float | None = 1.0) -> float:
+def improve_policy(net: Net, optimizer: torch.optim.Optimizer, batch) -> float:
     """The homework's ``improve_policy``: one step of REINFORCE on a batch of
     :func:`play_episode` episodes, the advantages g_t - B_t (:func:`batch_baseline`) divided by
-    their standard deviation (if it is not 0), the loss -mean_t A_t log pi(a_t | s_t) over every
-    step of the batch minimised by ``optimizer``, the gradient's norm clipped to
-    ``max_grad_norm`` (None: not clipped). Returns the loss. The same step as
-    :func:`reinforce_step` with its defaults, from the returns the episodes carry.
+    their standard deviation (numpy's, over N; not if it is 0), the loss -mean_t A_t log pi(a_t |
+    s_t) over every step of the batch minimised by ``optimizer``, the gradient's norm clipped to
+    1. Returns the loss. The same step as :func:`reinforce_step` with its defaults, from the
+    returns the episodes carry.
 
     Raises:
         ValueError: an empty batch or an empty episode.
@@ -396,11 +401,9 @@ def improve_policy(net: Net, optimizer: torch.optim.Optimizer, batch, *,
     baseline = batch_baseline(batch)
     advantages = np.concatenate([[g - baseline[t] for t, (g, *_) in enumerate(episode)]
                                  for episode in batch])
-    if advantages.std() > 0:
-        advantages = advantages / advantages.std()
     steps = [step for episode in batch for step in episode]
     return _gradient_step(net, optimizer, np.array([s for _, s, _, _ in steps]),
-                          [a for _, _, a, _ in steps], advantages, 1.0, max_grad_norm)
+                          [a for _, _, a, _ in steps], _normalised(advantages), 1.0, 1.0)
 
 
 def balanced(episode) -> bool:

@@ -537,15 +537,18 @@ def test_the_baseline_checker_works_the_mean_out_by_hand():
         checks.check("batch_baseline", _baseline(one_number=True))
 
 
-def _improver(sign=-1.0, baseline=True, normalise=True, clip=True, zero_grad=True):
+def _improver(sign=-1.0, baseline=True, normalise=True, clip=True, zero_grad=True,
+              over_n_minus_1=False, guard=True):
     """A student's improve_policy, written out, right or with one typical mistake."""
 
     def improve_policy(net, optimizer, batch):
         means = _baseline()(batch)
         advantages = np.array([g - (means[t] if baseline else 0.0) for episode in batch
                                for t, (g, _, _, _) in enumerate(episode)])
-        if normalise and advantages.std() > 0:
-            advantages = advantages / advantages.std()
+        spread = advantages.std(ddof=1 if over_n_minus_1 else 0)
+        if normalise and (spread > 0 or not guard):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                advantages = advantages / spread
         states = torch.as_tensor(np.array([s for e in batch for _, s, _, _ in e]))
         actions = torch.as_tensor([a for e in batch for _, _, a, _ in e])
         chosen = net(states).gather(1, actions[:, None])[:, 0]
@@ -567,7 +570,9 @@ def test_the_update_checker_accepts_the_update_and_names_each_mistake():
                           ({"baseline": False}, "leaves the baseline out"),
                           ({"normalise": False}, "standard deviation"),
                           ({"clip": False}, "not clipped"),
-                          ({"zero_grad": False}, "zero_grad")):
+                          ({"zero_grad": False}, "zero_grad"),
+                          ({"over_n_minus_1": True}, "over N - 1"),
+                          ({"guard": False}, "divide by it only if it is not 0")):
         with pytest.raises(CheckFailed, match=hint):
             checks.check("improve_policy", _improver(**mistake))
 
@@ -591,7 +596,7 @@ def test_the_homework_s_update_is_reinforce_step_on_the_same_episodes():
         torch.testing.assert_close(mine, theirs)
 
 
-def _policy_trainer(no_streak=False, same_seeds=False, no_update=False):
+def _policy_trainer(no_streak=False, same_seeds=False, no_update=False, new_optimizers=False):
     """A student's train_policy, right or with one typical mistake."""
 
     def train_policy(net, env, config, choose):
@@ -605,6 +610,8 @@ def _policy_trainer(no_streak=False, same_seeds=False, no_update=False):
             for episode in batch:
                 lengths.append(len(episode))
                 streak = streak + 1 if episode[-1][3] == 1.0 else 0
+            if new_optimizers:
+                optimizer = torch.optim.Adam(net.parameters(), lr=config.lr)
             if streak < config.success_streak and not no_update:
                 reinforce.improve_policy(net, optimizer, batch)
         return lengths
@@ -625,14 +632,17 @@ def test_the_loop_checker_accepts_the_loop_and_names_each_mistake():
     ("play_episode", _player(), _player(after=True)),
     ("batch_baseline", _baseline(), _baseline(all_episodes=True)),
     ("improve_policy", _improver(), _improver(clip=False)),
+    ("improve_policy", _improver(), _improver(guard=False)),
     ("train_policy", _policy_trainer(), _policy_trainer(no_update=True)),
+    ("train_policy", _policy_trainer(), _policy_trainer(new_optimizers=True)),
 ])
 def test_chapter_5_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
     exercise = EXERCISES[name]
-    cases = exercise.hidden(np.random.default_rng(8))
-    for function, result in ((right, "passed"), (wrong, "wrong")):
-        found = [answer(exercise.call, function, case) for case in cases]
-        assert verdict(exercise, cases, found).result == result
+    for seed in range(4):  # grading runs of four seeds
+        cases = exercise.hidden(np.random.default_rng(seed))
+        for function, result in ((right, "passed"), (wrong, "wrong")):
+            found = [answer(exercise.call, function, case) for case in cases]
+            assert verdict(exercise, cases, found).result == result, (seed, result)
 
 
 # --- Chapter 6: kinematics and the Q-learning update --------------------------------------------

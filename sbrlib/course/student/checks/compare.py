@@ -1,6 +1,6 @@
 """What several chapters' exercises share: comparing numbers, writing them short in a hint, and
-the discounted-return exercises (Chapter 1's returns, Chapter 5's episode returns, Chapter 7's
-action values), which are one computation under three names."""
+the discounted-return exercises (Chapter 1's returns, Chapter 7's action values), which are one
+computation under two names."""
 
 from __future__ import annotations
 

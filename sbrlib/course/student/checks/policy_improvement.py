@@ -16,6 +16,7 @@ import numpy as np
 
 from sbrlib.core import seeds
 from sbrlib.core.episode import Episode
+from sbrlib.core.returns import discounted_returns
 from sbrlib.course.student.checks.compare import close
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.checks.saved_networks import declare_saved_network
@@ -57,13 +58,14 @@ def expect_play_episode(case) -> dict:
     return call_play_episode(play_episode, case)
 
 
-def _sums(rewards, gamma: float, forward: bool = False) -> list[float]:
-    """Discounted sums of ``rewards``: from each step to the end, or from the start to it."""
+def _sums_up_to(rewards, gamma: float) -> list[float]:
+    """The mistaken returns that sum each step's rewards from the start: r_t + gamma * (the sum
+    up to t - 1)."""
     sums, total = [], 0.0
-    for r in (rewards if forward else reversed(rewards)):
+    for r in rewards:
         total = r + gamma * total
         sums.append(total)
-    return sums if forward else sums[::-1]
+    return sums
 
 
 def judge_play_episode(got, expected, case) -> str | None:
@@ -105,10 +107,10 @@ def judge_play_episode(got, expected, case) -> str | None:
     returns, wanted = [g for g, *_ in steps], [g for g, *_ in want]
     if close(returns, wanted):
         return None
-    if close(returns, _sums(rewards, 1.0)) and case["gamma"] < 1:
+    if close(returns, discounted_returns(rewards, 1.0)) and case["gamma"] < 1:
         return (f"{where}: g_t is the plain sum of the rewards from step t. Hint: discount "
                 "them: g_t = r_t + gamma * g_(t+1).")
-    if close(returns, _sums(rewards, case["gamma"], forward=True)):
+    if close(returns, _sums_up_to(rewards, case["gamma"])):
         return (f"{where}: g_t sums the rewards up to step t. Hint: it sums those from step t to "
                 "the end, g_t = r_t + gamma * g_(t+1), computed from the last step back.")
     first = next(t for t, (g, w) in enumerate(zip(returns, wanted, strict=True))
@@ -181,7 +183,7 @@ def _returns_case(rng: np.random.Generator, episodes: int) -> dict:
     for _ in range(episodes):
         steps = int(rng.integers(1, 61))
         rewards = [1.0] * (steps - 1) + [float(rng.integers(0, 2))]
-        returns.append([round(g, 6) for g in _sums(rewards, 0.9)])
+        returns.append([round(g, 6) for g in discounted_returns(rewards, 0.9).tolist()])
     return {"returns": returns}
 
 
@@ -204,8 +206,8 @@ declare(
 def call_improve_policy(improve_fn, case):
     """Two calls ``improve_fn(net, optimizer, batch)`` on a seeded ``Net(4, 23, 8, 1)`` with SGD,
     on two batches of made-up episodes (the case's lengths, states of spread ``case["scale"]``,
-    random actions, a fall or not; states of spread 10 make a gradient that is clipped): the
-    losses returned and the weights after each call, flat."""
+    random actions, a fall or not, or no fall with ``case["balanced"]``; states of spread 10 make
+    a gradient that is clipped): the losses returned and the weights after each call, flat."""
     import numpy as np
     import torch
 
@@ -219,7 +221,8 @@ def call_improve_policy(improve_fn, case):
     for lengths in case["batches"]:
         batch = []
         for steps in lengths:
-            rewards = [1.0] * (steps - 1) + [float(rng.integers(0, 2))]
+            last = float(rng.integers(0, 2))  # a fall, or not
+            rewards = [1.0] * (steps - 1) + [1.0 if case.get("balanced") else last]
             states = rng.normal(0, case["scale"], (steps, 4)).astype(np.float32)
             actions = rng.integers(0, 23, steps)
             batch.append(list(zip(discounted_returns(rewards, case["gamma"]).tolist(), states,
@@ -250,6 +253,24 @@ def _step_with(gamma: float, **options):
     return improve
 
 
+def _spread_over_n_minus_1(gamma: float):
+    """The update with the advantages divided by their sample standard deviation (over N - 1,
+    torch's ``.std()``) instead of numpy's: as :func:`~sbrlib.learners.reinforce.reinforce_step`
+    makes it unnormalised from returns and a baseline scaled by 1 / that spread."""
+    from sbrlib.learners.reinforce import batch_baseline
+
+    def improve(net, optimizer, batch):
+        baseline = batch_baseline(batch)
+        advantages = np.concatenate([[g - baseline[t] for t, (g, *_) in enumerate(e)]
+                                     for e in batch])
+        spread = advantages.std(ddof=1) if len(advantages) > 1 else 0.0
+        scale = 1.0 / spread if spread > 0 else 1.0
+        scaled = [[(g, s, a, r * scale) for g, s, a, r in e] for e in batch]
+        return _step_with(gamma, normalise=False, baseline=baseline * scale)(net, optimizer,
+                                                                             scaled)
+    return improve
+
+
 _UPDATES = (  # (reinforce_step's options that make the mistake, what the hint says)
     ({"baseline": None}, "it leaves the baseline out. Hint: the advantage is g_t - B_t, with "
                          "B_t from your batch_baseline."),
@@ -266,10 +287,11 @@ def judge_improve_policy(got, expected, case) -> str | None:
     where = f"on batches of {case['batches']} steps, SGD at lr {case['lr']}"
     first, want = np.array(got["weights"][0]), np.array(expected["weights"][0])
     start = np.array(call_improve_policy(lambda net, optimizer, batch: 0.0, case)["weights"][0])
-    if np.allclose(first, start) and not np.allclose(want, start):
+    moved = not np.allclose(want, start)  # a first batch whose advantages are all 0 moves nothing
+    if np.allclose(first, start) and moved:
         return (f"{where}: the weights did not change. Hint: loss.backward() then "
                 "optimizer.step().")
-    if np.allclose(first - start, -(want - start), rtol=1e-3, atol=1e-7):
+    if moved and np.allclose(first - start, -(want - start), rtol=1e-3, atol=1e-7):
         return (f"{where}: each step goes the wrong way, making the worse actions likelier. "
                 "Hint: minimise minus the mean of A_t log pi(a_t | s_t).")
     if _same_weights(got, expected):
@@ -278,9 +300,19 @@ def judge_improve_policy(got, expected, case) -> str | None:
                     f"{expected['losses']}. Hint: return loss.item(), the mean over every step "
                     "of the batch.")
         return None
+    if not np.isfinite(first).all():
+        if case.get("balanced"):
+            return (f"{where}: the weights became NaN. Hint: when every episode of a batch fares "
+                    "alike the advantages are all 0 and so is their standard deviation: divide "
+                    "by it only if it is not 0.")
+        return f"{where}: the weights became NaN or infinite after one step."
     for options, hint in _UPDATES:
         if _same_weights(got, call_improve_policy(_step_with(case["gamma"], **options), case)):
             return f"{where}: {hint}"
+    if _same_weights(got, call_improve_policy(_spread_over_n_minus_1(case["gamma"]), case)):
+        return (f"{where}: the advantages are divided by their standard deviation over N - 1 "
+                "(torch's .std()). Hint: numpy's advantages.std(), over N, or "
+                ".std(unbiased=False) on a tensor.")
     if np.allclose(first, want, rtol=1e-3, atol=1e-7):
         return (f"{where}: the first step is right, the second is not. Hint: "
                 "optimizer.zero_grad() before loss.backward(), or the gradients add up.")
@@ -296,17 +328,21 @@ def _same_weights(got: dict, expected: dict) -> bool:
 
 
 def hidden_improve_policy(rng: np.random.Generator) -> list[dict]:
-    """Three cases: two batches of 2 to 5 episodes of 1 to 40 steps (no two of a batch alike,
-    whose returns would leave no advantage), gamma in [0.8, 1), SGD at lr 0.05 to 0.5, a
-    network and made-up steps of their own seeds; the states' spread 1, 3 and 10, the last with
-    a gradient to clip."""
-    return [{"seed": int(rng.integers(0, 2**31)), "init": int(rng.integers(0, 1000)),
-             "scale": scale,
-             "lr": round(float(rng.uniform(0.05, 0.5)), 3),
-             "gamma": round(float(rng.uniform(0.8, 1.0)), 4),
-             "batches": [sorted(rng.choice(np.arange(1, 41), int(rng.integers(2, 6)),
-                                           replace=False).tolist()) for _ in range(2)]}
-            for scale in (1.0, 3.0, 10.0)]
+    """Three cases: two batches of 2 to 5 episodes of 1 to 40 steps (no two of a batch alike),
+    gamma in [0.8, 1), SGD at lr 0.05 to 0.5, a network and made-up steps of their own seeds;
+    the states' spread 1, 3 and 10, the last with a gradient to clip; in the second, a first
+    batch of two episodes alike that both balance, whose advantages are all 0."""
+    cases = []
+    for scale in (1.0, 3.0, 10.0):
+        batches = [sorted(rng.choice(np.arange(1, 41), int(rng.integers(2, 6)),
+                                     replace=False).tolist()) for _ in range(2)]
+        if scale == 3.0:
+            batches[0] = [int(rng.integers(2, 41))] * 2
+        cases.append({"seed": int(rng.integers(0, 2**31)), "init": int(rng.integers(0, 1000)),
+                      "scale": scale, "lr": round(float(rng.uniform(0.05, 0.5)), 3),
+                      "gamma": round(float(rng.uniform(0.8, 1.0)), 4), "batches": batches,
+                      "balanced": scale == 3.0})
+    return cases
 
 
 declare(
@@ -315,7 +351,9 @@ declare(
     shown=[{"seed": 1, "init": 0, "scale": 1.0, "lr": 0.2, "gamma": 0.9,
             "batches": [[30, 12, 25], [8, 40]]},
            {"seed": 2, "init": 3, "scale": 10.0, "lr": 0.1, "gamma": 0.98,
-            "batches": [[1, 20], [15, 15, 3]]}],
+            "batches": [[1, 20], [15, 15, 3]]},
+           {"seed": 3, "init": 1, "scale": 1.0, "lr": 0.1, "gamma": 0.9,
+            "batches": [[10, 10], [7, 12]], "balanced": True}],
     hidden=hidden_improve_policy, references=("improve_policy", "reinforce_step"),
     passed="improve_policy: one step down -mean A_t log pi(a_t | s_t), A_t = (g_t - B_t) / std, "
            "the gradient clipped to norm 1, as sbrlib's improve_policy takes it.")
@@ -381,15 +419,16 @@ def judge_train_policy(got, expected, case) -> str | None:
 
 
 def hidden_train_policy(rng: np.random.Generator) -> list[dict]:
-    """Two short runs: batches of 2 or 3 episodes of the harder robot of at most 20 to 32 steps
+    """Two short runs of batches of 2 or 3 episodes of the harder robot of at most 25 to 32 steps
     (a new network falls after some 20 to 40), from seeds in :data:`sbrlib.core.seeds.GRADING`,
-    a streak of 2 to 4, at most 12 episodes."""
+    at most 12 episodes: the first with a streak of 2 to 4, the second with a streak of 13,
+    which 12 episodes cannot reach, so that it makes every update."""
     return [{"seed": int(rng.integers(seeds.GRADING.start, seeds.GRADING.stop - 100)),
-             "steps": int(rng.integers(20, 33)), "init": int(rng.integers(0, 1000)),
+             "steps": int(rng.integers(25, 33)), "init": int(rng.integers(0, 1000)),
              "draws": int(rng.integers(0, 2**31)), "gamma": 0.95,
              "lr": round(float(rng.uniform(0.005, 0.05)), 4),
              "batch_episodes": int(rng.integers(2, 4)), "max_episodes": 12,
-             "success_streak": int(rng.integers(2, 5))} for _ in range(2)]
+             "success_streak": streak} for streak in (int(rng.integers(2, 5)), 13)]
 
 
 declare(
