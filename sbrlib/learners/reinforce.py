@@ -398,12 +398,18 @@ def improve_policy(net: Net, optimizer: torch.optim.Optimizer, batch) -> float:
     """
     if not batch or any(len(episode) == 0 for episode in batch):
         raise ValueError("improve_policy needs a batch of episodes of at least one step each")
-    baseline = batch_baseline(batch)
-    advantages = np.concatenate([[g - baseline[t] for t, (g, *_) in enumerate(episode)]
-                                 for episode in batch])
     steps = [step for episode in batch for step in episode]
     return _gradient_step(net, optimizer, np.array([s for _, s, _, _ in steps]),
-                          [a for _, _, a, _ in steps], _normalised(advantages), 1.0, 1.0)
+                          [a for _, _, a, _ in steps], _normalised(batch_advantages(batch)),
+                          1.0, 1.0)
+
+
+def batch_advantages(batch) -> np.ndarray:
+    """g_t - B_t (:func:`batch_baseline`) for every step of a batch of :func:`play_episode`
+    episodes, concatenated episode after episode, before any normalising: float (N,)."""
+    baseline = batch_baseline(batch)
+    return np.concatenate([[g - baseline[t] for t, (g, *_) in enumerate(episode)]
+                           for episode in batch])
 
 
 def balanced(episode) -> bool:

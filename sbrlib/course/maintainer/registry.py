@@ -52,8 +52,9 @@ class RegisteredEnv:
     env_id: str
     kwargs: Mapping = field(default_factory=dict)
 
-    def make(self) -> gymnasium.Env:
-        return gymnasium.make(self.env_id, **self.kwargs)
+    def make(self, **overrides) -> gymnasium.Env:
+        """The env, with ``overrides`` (``max_episode_steps=5``, say) over the kwargs."""
+        return gymnasium.make(self.env_id, **{**self.kwargs, **overrides})
 
     def sizes(self) -> tuple[int, int]:
         """(observation size, number of actions) of the env: what a network for it maps."""

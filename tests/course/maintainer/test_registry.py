@@ -56,3 +56,14 @@ def test_an_env_knows_the_sizes_a_network_for_it_maps():
     assert RegisteredEnv("CartPole-v1").sizes() == (4, 2)
     assert RECIPES["ballchase-network"].trained_on.sizes() == (4, 27)
     assert RECIPES["robot-dqn"].trained_on.sizes() == (4, 23)
+
+
+def test_a_registered_env_is_made_with_overrides_over_its_kwargs():
+    from sbrlib.course.maintainer.registry import HARDER_FEATURES
+
+    env = HARDER_FEATURES.make(max_episode_steps=3)
+    observation, _ = env.reset(seed=0)
+    assert observation.shape == (4,)  # still the features, still the harder robot's
+    assert env.unwrapped.harder
+    truncated = [env.step(11)[3] for _ in range(3)]
+    assert truncated == [False, False, True]

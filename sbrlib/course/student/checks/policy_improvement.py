@@ -257,17 +257,15 @@ def _spread_over_n_minus_1(gamma: float):
     """The update with the advantages divided by their sample standard deviation (over N - 1,
     torch's ``.std()``) instead of numpy's: as :func:`~sbrlib.learners.reinforce.reinforce_step`
     makes it unnormalised from returns and a baseline scaled by 1 / that spread."""
-    from sbrlib.learners.reinforce import batch_baseline
+    from sbrlib.learners.reinforce import batch_advantages, batch_baseline
 
     def improve(net, optimizer, batch):
-        baseline = batch_baseline(batch)
-        advantages = np.concatenate([[g - baseline[t] for t, (g, *_) in enumerate(e)]
-                                     for e in batch])
+        advantages = batch_advantages(batch)
         spread = advantages.std(ddof=1) if len(advantages) > 1 else 0.0
         scale = 1.0 / spread if spread > 0 else 1.0
         scaled = [[(g, s, a, r * scale) for g, s, a, r in e] for e in batch]
-        return _step_with(gamma, normalise=False, baseline=baseline * scale)(net, optimizer,
-                                                                             scaled)
+        return _step_with(gamma, normalise=False, baseline=batch_baseline(batch) * scale)(
+            net, optimizer, scaled)
     return improve
 
 
