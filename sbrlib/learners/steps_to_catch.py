@@ -18,6 +18,7 @@ pi to -pi) and the ball's x, y, each standardised with the training rows' mean a
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -112,9 +113,11 @@ class StepsRegressor:
         self.losses: list[float] = []
 
     def fit(self, x: np.ndarray, steps: np.ndarray, epochs: int = EPOCHS, batch: int = BATCH,
-            lr: float = LEARNING_RATE, progress: bool = True) -> StepsRegressor:
-        """Minimise the mean squared error (on standardised steps) with Adam, in shuffled
-        mini-batches; ``losses`` records each epoch's mean."""
+            lr: float = LEARNING_RATE, progress: bool = True, loop=None) -> StepsRegressor:
+        """Standardise the inputs and the steps with these rows' mean and spread and fit the
+        network to them by ``loop`` (default :func:`fit_network`, which shows ``progress``;
+        Chapter 6's student writes one of their own with its arguments), seeded by ``seed``;
+        ``losses`` records each epoch's mean."""
         epochs, batch = require_count("epochs", epochs), require_count("batch", batch)
         lr = require_number("lr", lr, 0.0, include_low=False)
         x, steps = np.asarray(x, dtype=float), np.asarray(steps, dtype=float)
@@ -125,19 +128,9 @@ class StepsRegressor:
         self.y_mean, self.y_std = steps.mean(), steps.std() + 1e-9
         inputs = torch.from_numpy(((x - self.x_mean) / self.x_std).astype(np.float32))
         targets = torch.from_numpy(((steps - self.y_mean) / self.y_std).astype(np.float32))
-        optimizer = torch.optim.Adam(self.net.parameters(), lr=lr)
-        generator = torch.Generator().manual_seed(self.seed)
-        for _ in tqdm(range(epochs), desc="epochs", disable=not progress):
-            order = torch.randperm(len(inputs), generator=generator)
-            total = 0.0
-            for start in range(0, len(order), batch):
-                rows = order[start:start + batch]
-                loss = ((self.net(inputs[rows])[:, 0] - targets[rows]) ** 2).mean()
-                optimizer.zero_grad()
-                loss.backward()
-                optimizer.step()
-                total += float(loss.detach()) * len(rows)
-            self.losses.append(total / len(order))
+        loop = loop or functools.partial(fit_network, progress=progress)
+        self.losses = [float(loss) for loss in loop(
+            self.net, inputs, targets, epochs, batch, lr, torch.Generator().manual_seed(self.seed))]
         return self
 
     def predict(self, x: np.ndarray) -> np.ndarray:
@@ -145,6 +138,30 @@ class StepsRegressor:
                                   .astype(np.float32))
         with torch.no_grad():
             return self.net(inputs)[:, 0].numpy() * self.y_std + self.y_mean
+
+
+def fit_network(net: nn.Module, inputs: torch.Tensor, targets: torch.Tensor, epochs: int,
+                batch: int, lr: float, generator: torch.Generator, *,
+                progress: bool = True) -> list[float]:
+    """Fit ``net`` (inputs (N, d) -> (N, 1)) to ``targets`` (N,) by the mean squared error with
+    one Adam optimizer at ``lr``: every epoch visits the rows in the order
+    ``torch.randperm(N, generator=generator)``, in minibatches of ``batch`` rows (the last may be
+    smaller), one gradient step each. Returns each epoch's loss, the mean over its rows of the
+    squared errors before each step (a minibatch's loss weighted by its rows)."""
+    optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+    losses = []
+    for _ in tqdm(range(epochs), desc="fitting steps to the catch", disable=not progress):
+        order = torch.randperm(len(inputs), generator=generator)
+        total = 0.0
+        for start in range(0, len(order), batch):
+            rows = order[start:start + batch]
+            loss = ((net(inputs[rows])[:, 0] - targets[rows]) ** 2).mean()
+            optimizer.zero_grad()
+            loss.backward()
+            optimizer.step()
+            total += float(loss.detach()) * len(rows)
+        losses.append(total / len(order))
+    return losses
 
 
 def errors(predicted, actual) -> tuple[float, float]:

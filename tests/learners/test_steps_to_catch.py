@@ -10,7 +10,14 @@ import torch
 
 from sbrlib import load_policy
 from sbrlib.core.episode import run_env_episode
-from sbrlib.learners.steps_to_catch import StepsRegressor, collect, errors, features, split
+from sbrlib.learners.steps_to_catch import (
+    StepsRegressor,
+    collect,
+    errors,
+    features,
+    fit_network,
+    split,
+)
 
 
 def test_collect_records_each_start_and_its_steps():
@@ -70,3 +77,29 @@ def test_the_regressor_seeds_its_weights_without_touching_torchs_generator():
     assert torch.equal(torch.rand(3), expected)
     assert all(torch.equal(a, b) for a, b in zip(first.net.parameters(),
                                                  second.net.parameters(), strict=True))
+
+
+def test_an_epoch_s_loss_is_the_mean_squared_error_over_its_rows():
+    # at lr 0 nothing moves, so every epoch's loss is the plain mean over all 10 rows of the
+    # squared errors, whatever the minibatches (4, 4 and 2 rows): worked out without the loop
+    net = torch.nn.Linear(6, 1)
+    inputs, targets = torch.randn(10, 6), torch.randn(10)
+    losses = fit_network(net, inputs, targets, 2, 4, 0.0, torch.Generator().manual_seed(0),
+                         progress=False)
+    with torch.no_grad():
+        by_hand = float(((net(inputs)[:, 0] - targets) ** 2).mean())
+    assert losses == pytest.approx([by_hand, by_hand], rel=1e-6)
+
+
+def test_a_loop_of_the_student_s_fits_the_regressor_in_place_of_sbrlib_s():
+    seen = {}
+
+    def loop(net, inputs, targets, epochs, batch, lr, generator):
+        seen.update(shape=tuple(inputs.shape), epochs=epochs, batch=batch, lr=lr)
+        return [1.5] * epochs
+
+    x = np.random.default_rng(0).normal(size=(20, 6))
+    regressor = StepsRegressor(seed=1).fit(x, np.arange(20.0), epochs=3, batch=8, lr=0.01,
+                                           loop=loop)
+    assert seen == {"shape": (20, 6), "epochs": 3, "batch": 8, "lr": 0.01}
+    assert regressor.losses == [1.5, 1.5, 1.5]

@@ -16,7 +16,7 @@ from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
-from sbrlib.learners import reinforce
+from sbrlib.learners import qlearning, reinforce
 from sbrlib.learners.imitation import LabelledStates, collect, fit
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.pid import Pid
@@ -705,6 +705,128 @@ def _returns_a_copy(q, s, a, r, s2, terminated, alpha, gamma):
 def test_q_update_checker_hints(wrong, hint):
     with pytest.raises(AssertionError, match=hint):
         checks.check("q_update", wrong)
+
+
+# --- Chapter 6: the report's Q-learning loop, in steps -------------------------------------------
+def _explorer(reversed_epsilon=False, last_of_ties=False, random_first=False):
+    """A student's epsilon_greedy, right or with one typical mistake."""
+
+    def epsilon_greedy(q_row, epsilon, rng):
+        if random_first:  # the random action drawn every time, before u
+            random_action = int(rng.integers(len(q_row)))
+            return random_action if rng.random() < epsilon else int(np.argmax(q_row))
+        explore = rng.random() > epsilon if reversed_epsilon else rng.random() < epsilon
+        if explore:
+            return int(rng.integers(len(q_row)))
+        if last_of_ties:
+            return len(q_row) - 1 - int(np.argmax(q_row[::-1]))
+        return int(np.argmax(q_row))
+
+    return epsilon_greedy
+
+
+def test_the_exploration_checker_accepts_the_draw_and_names_each_mistake():
+    checks.check("epsilon_greedy", _explorer())
+    for mistake, hint in (({"reversed_epsilon": True}, "every action is the greedy one"),
+                          ({"last_of_ties": True}, "take the first, as np.argmax does"),
+                          ({"random_first": True}, "draw u = rng.random\\(\\) first")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("epsilon_greedy", _explorer(**mistake))
+
+
+def test_an_epsilon_greedy_draw_worked_out_by_hand():
+    # default_rng(0).random() is 0.637 and its next integers(3) is 1: epsilon 0.7 explores,
+    # epsilon 0.5 does not; so the first action is 1 at 0.7 and the greedy 2 at 0.5
+    rng = np.random.default_rng(0)
+    assert round(float(rng.random()), 3) == 0.637 and int(rng.integers(3)) == 1
+    cases = [{"q_row": [0.0, 1.0, 5.0], "epsilon": epsilon, "seed": 0, "draws": 1}
+             for epsilon in (0.7, 0.5)]
+    assert [EXERCISES["epsilon_greedy"].expect(case) for case in cases] == [[1], [2]]
+
+
+def _table_trainer(truncated_is_terminal=False, no_decay=False, unseeded=False):
+    """A student's train_table, right or with one typical mistake."""
+
+    def train_table(env, config):
+        states = config.discretiser
+        q = np.zeros((states.n_states, env.action_space.n))
+        rng = np.random.default_rng(config.seed)
+        epsilon, lengths = config.epsilon_start, []
+        for i in range(config.episodes):
+            state = states(env.reset(seed=None if unseeded and i else config.seed + i)[0])
+            terminated, truncated, steps = False, False, 0
+            while not (terminated or truncated):
+                action = qlearning.epsilon_greedy(q[state], epsilon, rng)
+                observation, reward, terminated, truncated, _ = env.step(action)
+                next_state = states(observation)
+                ended = terminated or (truncated and truncated_is_terminal)
+                qlearning.q_update(q, state, action, reward, next_state, ended, config.lr,
+                                   config.gamma)
+                state, steps = next_state, steps + 1
+            lengths.append(steps)
+            if not no_decay:
+                epsilon = max(config.epsilon_decay * epsilon, config.epsilon_min)
+        return q, lengths
+
+    return train_table
+
+
+def test_the_q_learning_loop_checker_accepts_the_loop_and_names_each_mistake():
+    checks.check("train_table", _table_trainer())
+    for mistake, hint in (({"truncated_is_terminal": True}, "truncated, is not terminal"),
+                          ({"no_decay": True}, "an epsilon that never decays"),
+                          ({"unseeded": True}, "config.seed \\+ i|differs")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("train_table", _table_trainer(**mistake))
+
+
+def _regression_loop(summed=False, broadcast=False, new_optimizers=False):
+    """A student's train_regressor, right or with one typical mistake."""
+
+    def train_regressor(net, inputs, targets, epochs, batch, lr, generator):
+        optimizer, losses = torch.optim.Adam(net.parameters(), lr=lr), []
+        for _ in range(epochs):
+            if new_optimizers:
+                optimizer = torch.optim.Adam(net.parameters(), lr=lr)
+            order, total = torch.randperm(len(inputs), generator=generator), 0.0
+            for start in range(0, len(order), batch):
+                rows = order[start:start + batch]
+                predicted = net(inputs[rows]) if broadcast else net(inputs[rows])[:, 0]
+                squared = (predicted - targets[rows]) ** 2
+                loss = squared.sum() if summed else squared.mean()
+                optimizer.zero_grad()
+                loss.backward()
+                optimizer.step()
+                total += float(loss.detach()) * (1 if summed else len(rows))
+            losses.append(total / len(order))
+        return losses
+
+    return train_regressor
+
+
+def test_the_regression_loop_checker_accepts_the_loop_and_names_each_mistake():
+    checks.check("train_regressor", _regression_loop())
+    for mistake in ({"summed": True}, {"broadcast": True}, {"new_optimizers": True}):
+        with pytest.raises(CheckFailed, match="torch.randperm\\(len\\(inputs\\)"):
+            checks.check("train_regressor", _regression_loop(**mistake))
+
+
+@pytest.mark.parametrize(("name", "right", "wrong"), [
+    ("epsilon_greedy", _explorer(), _explorer(reversed_epsilon=True)),
+    ("epsilon_greedy", _explorer(), _explorer(last_of_ties=True)),
+    ("train_table", _table_trainer(),
+     _table_trainer(truncated_is_terminal=True)),
+    ("train_table", _table_trainer(),
+     _table_trainer(no_decay=True)),
+    ("train_regressor", _regression_loop(), _regression_loop(new_optimizers=True)),
+])
+def test_chapter_6_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
+    exercise = EXERCISES[name]
+    for seed in range(3):  # grading runs of three seeds
+        cases = exercise.hidden(np.random.default_rng(seed))
+        for function, result in ((right, "passed"), (wrong, "wrong")):
+            found = [answer(exercise.call, function, case) for case in cases]
+            assert verdict(exercise, cases, found).result == result, (seed, result)
 
 
 # --- Chapter 7 -------------------------------------------------------------------------------

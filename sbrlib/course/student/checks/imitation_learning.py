@@ -1,7 +1,7 @@
 """Chapter 4's exercises: the imitation network's class, the expert's command turned into the
 index of the nearest of the network's actions, the expert's labelled states collected, and the
 trained network the chapter saves, scored on the normal robot
-(:mod:`sbrlib.course.student.checks.saved_networks`).
+(:mod:`sbrlib.course.student.checks.handed_in`).
 
 sbrlib's torch-backed references are imported by the functions that use them, so that importing
 the checks (every chapter does) loads no torch."""
@@ -16,7 +16,7 @@ import numpy as np
 from sbrlib.core import seeds
 from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import Raised, declare
-from sbrlib.course.student.checks.saved_networks import declare_saved_network
+from sbrlib.course.student.checks.handed_in import declare_saved_network
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
 from sbrlib.envs.sensing import Features

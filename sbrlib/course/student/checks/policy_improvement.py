@@ -1,7 +1,7 @@
 """Chapter 5's exercises: the homework's REINFORCE loop in its four steps (an episode played and
 scored as its steps' (g_t, s_t, a_t, r_t), the batch's baseline, the update, the loop), and the
 improved network the chapter saves, scored on the harder robot
-(:mod:`sbrlib.course.student.checks.saved_networks`).
+(:mod:`sbrlib.course.student.checks.handed_in`).
 
 The discounted returns themselves are Chapter 1's exercise (``run_returns``); here they come from
 ``sbrlib.discounted_returns``, the same sums. The references, in ``sbrlib.learners.reinforce``
@@ -19,7 +19,7 @@ from sbrlib.core.episode import Episode
 from sbrlib.core.returns import discounted_returns
 from sbrlib.course.student.checks.compare import close
 from sbrlib.course.student.checks.exercise import declare
-from sbrlib.course.student.checks.saved_networks import declare_saved_network
+from sbrlib.course.student.checks.handed_in import declare_saved_network
 
 CHAPTER = "05_policy_improvement"
 

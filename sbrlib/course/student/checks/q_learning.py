@@ -1,12 +1,22 @@
-"""Chapter 6's exercises: the omni robot's body velocity from its wheel speeds, and one step of
-Q-learning on a table."""
+"""Chapter 6's exercises: the omni robot's body velocity from its wheel speeds; the report's
+Q-learning in steps (one update, an epsilon-greedy action, the loop around them) and the table it
+trains, handed in; and the training loop of the steps-to-catch regression."""
 
 from __future__ import annotations
 
+import io
+
 import numpy as np
 
+from sbrlib.core.episode import evaluate
+from sbrlib.course.student.checks.compare import preview
 from sbrlib.course.student.checks.exercise import declare
+from sbrlib.course.student.checks.handed_in import declare_handed_in
+from sbrlib.learners.qlearning import Config
+from sbrlib.learners.qlearning import epsilon_greedy as reference_epsilon_greedy
 from sbrlib.learners.qlearning import q_update as reference_q_update
+from sbrlib.policies.tables import TablePolicy
+from sbrlib.registration import BALL_CHASE_ID
 from sbrlib.worlds.omni import ACTIONS, PARAMS
 from sbrlib.worlds.omni import body_velocity as reference_body_velocity
 
@@ -145,3 +155,270 @@ declare(
     hidden=lambda rng: _random_updates(rng, 30), references=("q_update",),
     passed=("q_update agrees with sbrlib.learners.qlearning.q_update on {cases} updates, "
             "terminal steps included."))
+
+
+# --- the epsilon-greedy action -------------------------------------------------------------------
+def call_epsilon_greedy(epsilon_greedy, case):
+    """``case["draws"]`` actions of ``epsilon_greedy(q_row, epsilon, rng)``, one generator
+    ``numpy.random.default_rng(case["seed"])`` for all of them."""
+    import numpy as np
+
+    rng, q_row = np.random.default_rng(case["seed"]), np.array(case["q_row"], dtype=float)
+    return [int(epsilon_greedy(q_row, case["epsilon"], rng)) for _ in range(case["draws"])]
+
+
+def expect_epsilon_greedy(case) -> list[int]:
+    return call_epsilon_greedy(reference_epsilon_greedy, case)
+
+
+def judge_epsilon_greedy(got, expected, case) -> str | None:
+    if got == expected:
+        return None
+    q_row, epsilon = np.array(case["q_row"]), case["epsilon"]
+    where = (f"q_row = {np.round(q_row, 3).tolist()}, epsilon = {epsilon}, "
+             f"{case['draws']} draws from rng = np.random.default_rng({case['seed']})")
+    greedy = int(q_row.argmax())
+    share = np.mean([action == greedy for action in got])
+    if any(not 0 <= action < len(q_row) for action in got):
+        hint = f"an action index must be in [0, {len(q_row) - 1}]"
+    elif epsilon == 0 and len(set(got)) == 1 and q_row[got[0]] == q_row.max():
+        hint = ("of the tied best actions take the first, as np.argmax does (the chapter's "
+                "tables start at zeros, all tied)")
+    elif epsilon == 0:
+        hint = "with epsilon 0 every action is the greedy one, the largest Q: q_row.argmax()"
+    elif epsilon < 0.5 and share < 0.5:
+        hint = ("the random action comes with probability epsilon (rng.random() < epsilon), "
+                "the greedy one with 1 - epsilon")
+    else:
+        hint = ("draw u = rng.random() first; if u < epsilon the action is "
+                "rng.integers(len(q_row)), any of them, else q_row.argmax(): the draws in "
+                "that order make your table the same as sbrlib's")
+    return (f"with {where}: expected the actions {preview(expected)}, got {preview(got)}. "
+            f"Hint: {hint}.")
+
+
+def _exploration_cases(rng: np.random.Generator, count: int) -> list[dict]:
+    """``count`` runs of 100 draws on rows of 2 to 27 values, epsilon 0, 1 or in (0, 0.5),
+    every third row with its largest value tied (a fresh table is all ties)."""
+    cases = []
+    for k in range(count):
+        q_row = np.round(rng.normal(size=int(rng.integers(2, 28))), 3)
+        if k % 3 == 0:
+            q_row[rng.choice(len(q_row), 2, replace=False)] = q_row.max() + 1
+        cases.append({"q_row": q_row.tolist(), "seed": int(rng.integers(0, 2**31)),
+                      "epsilon": round(float(rng.choice([0.0, rng.uniform(0.01, 0.5), 1.0])),
+                                       3), "draws": 100})
+    return cases
+
+
+declare(
+    name="epsilon_greedy", chapter=CHAPTER,
+    call=call_epsilon_greedy, expect=expect_epsilon_greedy, judge=judge_epsilon_greedy,
+    shown=[{"q_row": [0.0, 2.0, 1.0], "epsilon": 0.0, "seed": 0, "draws": 20},
+           {"q_row": [0.0] * 27, "epsilon": 0.0, "seed": 0, "draws": 20},
+           {"q_row": [0.5, -1.0, 3.0, 3.0], "epsilon": 0.1, "seed": 1, "draws": 200},
+           {"q_row": [0.0] * 27, "epsilon": 1.0, "seed": 2, "draws": 200},
+           *_exploration_cases(np.random.default_rng(3), 6)],
+    hidden=lambda rng: _exploration_cases(rng, 8), references=("epsilon_greedy",),
+    passed=("epsilon_greedy draws the same actions as sbrlib.learners.qlearning.epsilon_greedy "
+            "in {cases} runs, epsilon 0 and 1 and ties included."))
+
+
+# --- the Q-learning loop -------------------------------------------------------------------------
+def call_train_table(train_table, case):
+    """``train_table(env, config)`` on the fixed ball, episodes cut at ``case["steps"]`` steps
+    (a bearing grid of ``case["bearings"]`` sectors, near or far): the table it returns and its
+    episodes' lengths."""
+    import gymnasium
+    import numpy as np
+
+    import sbrlib  # noqa: F401 - registers the ball chase
+    from sbrlib.learners.qlearning import Config
+    from sbrlib.policies.discretisers import BearingDistance
+
+    env = gymnasium.make("sbrlib/BallChase-v0", max_episode_steps=case["steps"])
+    config = Config(BearingDistance(bearings=case["bearings"], distance_edges=(0.5,)),
+                    episodes=case["episodes"], seed=case["seed"], lr=case["lr"],
+                    gamma=case["gamma"], epsilon_decay=case["decay"])
+    q, lengths = train_table(env, config)
+    return {"q": np.asarray(q, dtype=float), "lengths": [int(n) for n in lengths]}
+
+
+def expect_train_table(case) -> dict:
+    from sbrlib.learners.qlearning import train
+
+    def reference(env, config):
+        policy, log = train(lambda: env, config, progress=False)
+        return policy.q, log.lengths
+
+    return call_train_table(reference, case)
+
+
+def judge_train_table(got, expected, case) -> str | None:
+    q, want = np.array(got["q"], dtype=float), np.array(expected["q"])
+    lengths, want_lengths = got["lengths"], expected["lengths"]
+    where = (f"{case['episodes']} episodes of at most {case['steps']} steps from config.seed "
+             f"{case['seed']}, alpha {case['lr']}, gamma {case['gamma']}, epsilon decay "
+             f"{case['decay']}")
+    if q.shape != want.shape:
+        return (f"{where}: the table has shape {q.shape}, expected {want.shape} (states x "
+                "actions). Hint: np.zeros((config.discretiser.n_states, env.action_space.n)).")
+    if lengths == want_lengths and np.allclose(q, want, atol=1e-9):
+        return None
+    if len(lengths) != len(want_lengths):
+        return (f"{where}: {len(lengths)} episode lengths, expected one per episode, "
+                f"{len(want_lengths)}.")
+    if not q.any():
+        return f"{where}: the table is all zeros. Hint: call updater on every step."
+    if lengths[0] != want_lengths[0]:
+        return (f"{where}: the first episode lasts {lengths[0]} steps, expected "
+                f"{want_lengths[0]}. Hint: episode i starts from env.reset(seed=config.seed + "
+                "i); one rng = np.random.default_rng(config.seed), made before the loop, for "
+                "every explorer(q[state], epsilon, rng); epsilon starts at "
+                "config.epsilon_start.")
+    if np.allclose(q, expect_train_table({**case, "decay": 1.0})["q"], atol=1e-9):
+        return (f"{where}: your table is the one of an epsilon that never decays. Hint: after "
+                "every episode epsilon = max(config.epsilon_decay * epsilon, "
+                "config.epsilon_min).")
+    return (f"{where}: the table differs from sbrlib's by up to {np.abs(q - want).max():.3g}"
+            + ("" if lengths == want_lengths else
+               f", the episodes last {preview(lengths)} steps, expected {preview(want_lengths)}")
+            + ". Hint: updater(q, state, action, reward, next_state, terminated, config.lr, "
+            "config.gamma) after every step, with terminated alone (an episode cut off at its "
+            "time limit, truncated, is not terminal: the ball is still there), then state = "
+            "next_state; after every episode epsilon = max(config.epsilon_decay * epsilon, "
+            "config.epsilon_min).")
+
+
+def hidden_train_table(rng: np.random.Generator) -> list[dict]:
+    """Three runs of 4 to 8 episodes cut at 40 to 150 steps, on 4 to 12 bearing sectors, from
+    seeds of their own, epsilon decaying by 0.3 to 0.9 a episode."""
+    return [{"steps": int(rng.integers(40, 151)), "bearings": int(rng.choice([4, 8, 12])),
+             "episodes": int(rng.integers(4, 9)), "seed": int(rng.integers(0, 2**31)),
+             "lr": round(float(rng.uniform(0.05, 0.9)), 3),
+             "gamma": round(float(rng.uniform(0.8, 0.999)), 3),
+             "decay": round(float(rng.uniform(0.3, 0.9)), 3)} for _ in range(3)]
+
+
+declare(
+    name="train_table", chapter=CHAPTER,
+    call=call_train_table, expect=expect_train_table, judge=judge_train_table,
+    shown=[{"steps": 60, "bearings": 4, "episodes": 5, "seed": 7, "lr": 0.5, "gamma": 0.9,
+            "decay": 0.5},
+           {"steps": 150, "bearings": 12, "episodes": 8, "seed": 7, "lr": 0.5,
+            "gamma": 0.9, "decay": 0.5},
+           {"steps": 300, "bearings": 12, "episodes": 4, "seed": 11, "lr": 0.1,
+            "gamma": 0.99, "decay": 0.7}],
+    hidden=hidden_train_table, references=("train",), seconds=60.0,
+    passed=("train_table: the same episodes and the same table as "
+            "sbrlib.learners.qlearning.train in {cases} short runs."))
+
+
+# --- the table, handed in ------------------------------------------------------------------------
+#: the file Chapter 6 saves the table of its fixed ball to, beside the notebook
+TABLE_FILE = "ball_table.npy"
+#: the chapter's test episodes of the fixed ball (never trained on) that its check shows
+TABLE_SEEDS = range(20)
+#: of 20 fixed-ball episodes, how many the handed-in table must catch
+TABLE_CATCHES = 18
+
+
+def read_table(data: bytes, file: str) -> TablePolicy:
+    """The greedy policy of the Q table a ``numpy.save`` file's bytes hold, over the chapter's 24
+    states (``qlearning.Config()``'s discretiser); a ValueError for anything else."""
+    states = Config().discretiser
+    try:
+        q = np.load(io.BytesIO(data), allow_pickle=False)
+    except (ValueError, OSError, EOFError) as error:
+        raise ValueError(f"not a table saved by np.save ({error})"[:300]) from None
+    if not isinstance(q, np.ndarray) or q.shape != (states.n_states, len(ACTIONS)):
+        raise ValueError(f"a table of {states.n_states} states x {len(ACTIONS)} actions is "
+                         f"needed, it holds shape {getattr(q, 'shape', None)}")
+    return TablePolicy(q, states)
+
+
+declare_handed_in(
+    name="ball_table", chapter=CHAPTER, file=TABLE_FILE, read=read_table,
+    score=lambda policy, episodes: evaluate(policy, BALL_CHASE_ID, episodes).success_count,
+    at_least=TABLE_CATCHES, measured=lambda count, episodes: (
+        f"catches the fixed ball in {count} of {episodes} episodes"),
+    needed=f"{TABLE_CATCHES} catches", shown_seeds=TABLE_SEEDS, thing="Q table",
+    hint="train it with your train_table on the chapter's 24 states and save it.")
+
+
+# --- the regression's training loop -------------------------------------------------------------
+def call_train_regressor(train_regressor, case):
+    """``train_regressor(net, inputs, targets, epochs, batch, lr, generator)`` on made-up rows
+    of 6 inputs and a seeded network of ``case["hidden"]`` units: the losses it returns and the
+    weights after it, flat."""
+    import numpy as np
+    import torch
+
+    from sbrlib.learners.steps_to_catch import StepsRegressor
+
+    data = np.random.default_rng(case["data"])
+    inputs = data.normal(size=(case["rows"], 6))
+    targets = inputs @ data.normal(size=6) + 0.3 * data.normal(size=case["rows"])
+    net = StepsRegressor(hidden=(case["hidden"],), seed=case["init"]).net
+    losses = train_regressor(net, torch.tensor(inputs, dtype=torch.float32),
+                             torch.tensor(targets, dtype=torch.float32), case["epochs"],
+                             case["batch"], case["lr"],
+                             torch.Generator().manual_seed(case["order"]))
+    return {"losses": [float(loss) for loss in losses],
+            "weights": torch.cat([p.detach().reshape(-1) for p in net.parameters()]).tolist()}
+
+
+def expect_train_regressor(case) -> dict:
+    import functools
+
+    from sbrlib.learners.steps_to_catch import fit_network
+
+    return call_train_regressor(functools.partial(fit_network, progress=False), case)
+
+
+def judge_train_regressor(got, expected, case) -> str | None:
+    losses, want = np.array(got["losses"], dtype=float), np.array(expected["losses"])
+    where = (f"{case['rows']} rows in batches of {case['batch']}, {case['epochs']} epochs, "
+             f"lr {case['lr']}")
+    if losses.shape != want.shape:
+        return (f"{where}: {losses.size} losses, expected one per epoch, {want.size}. Hint: "
+                "return the list of every epoch's mean loss.")
+    if np.allclose(losses, want, rtol=1e-4, atol=1e-6):
+        if np.allclose(got["weights"], expected["weights"], rtol=1e-3, atol=1e-5):
+            return None
+        return (f"{where}: the losses are right but the weights after training are not. Hint: "
+                "the last minibatch's step counts too.")
+    hint = ("the rows of each epoch in the order torch.randperm(len(inputs), "
+            "generator=generator), in minibatches of batch rows (the last one smaller); each "
+            "minibatch's loss ((net(inputs[rows])[:, 0] - targets[rows]) ** 2).mean(), one Adam "
+            "step (made once, before the loop, at lr; zero_grad before every backward); an "
+            "epoch's loss the mean over its rows, each minibatch's loss weighted by its rows")
+    if not np.isclose(losses[0], want[0], rtol=1e-4):
+        ratio = losses[0] / want[0] if want[0] else 0.0
+        if case["batch"] >= 8 and case["batch"] / 3 < ratio < case["batch"] * 3:
+            hint = "a minibatch's loss is the mean of its squared errors, not their sum; " + hint
+        hint += (". net(x) has shape (B, 1): take [:, 0] before subtracting the targets (B,), "
+                 "or broadcasting compares every prediction with every target")
+    return (f"{where}: the epochs' losses are {preview(np.round(losses, 4))}, expected "
+            f"{preview(np.round(want, 4))}. Hint: {hint}.")
+
+
+def hidden_train_regressor(rng: np.random.Generator) -> list[dict]:
+    """Two fits of 40 to 120 rows in batches of 8 to 32 (the last smaller), 2 to 4 epochs."""
+    return [{"data": int(rng.integers(0, 2**31)), "rows": int(rng.integers(40, 121)),
+             "hidden": int(rng.integers(4, 17)), "init": int(rng.integers(0, 1000)),
+             "epochs": int(rng.integers(2, 5)), "batch": int(rng.choice([8, 13, 32])),
+             "lr": round(float(rng.uniform(1e-3, 2e-2)), 4),
+             "order": int(rng.integers(0, 2**31))} for _ in range(2)]
+
+
+declare(
+    name="train_regressor", chapter=CHAPTER,
+    call=call_train_regressor, expect=expect_train_regressor, judge=judge_train_regressor,
+    shown=[{"data": 0, "rows": 50, "hidden": 8, "init": 0, "epochs": 3, "batch": 16,
+            "lr": 0.01, "order": 1},
+           {"data": 1, "rows": 37, "hidden": 5, "init": 2, "epochs": 2, "batch": 37,
+            "lr": 0.005, "order": 2}],
+    hidden=hidden_train_regressor, references=("fit_network", "fit"),
+    passed=("train_regressor: the same epoch losses and weights as "
+            "sbrlib.learners.steps_to_catch.fit_network in {cases} fits."))

@@ -9,6 +9,7 @@ import json
 import shutil
 
 import nbformat
+import numpy as np
 import pytest
 
 from sbrlib.course.contract import PASSED, SOLUTION_TAG
@@ -17,15 +18,18 @@ from sbrlib.course.instructor.grading.probe import probe_source
 from sbrlib.course.maintainer.registry import MODELS, RECIPES
 from sbrlib.course.student.checks import EXERCISES, exercises_of
 from sbrlib.course.student.checks.exercise import verdict
+from sbrlib.course.student.checks.q_learning import TABLE_FILE
+from sbrlib.policies.tables import TablePolicy
 
 from .made import CHAPTERS
 
 #: the names a chapter's cells give the student's functions once they are written, which a
 #: later solution calls (Chapter 4's dagger_round collects and trains with them, Chapter 5's update
-#: and loop take the baseline, play and update with them)
+#: and loop take the baseline, play and update with them, Chapter 6's loop explores and updates
+#: with them)
 CHOSEN = {"collector": "collect_expert_data", "trainer": "train_network",
           "episode_player": "play_episode", "baseline_of": "batch_baseline",
-          "improver": "improve_policy"}
+          "improver": "improve_policy", "updater": "q_update", "explorer": "epsilon_greedy"}
 
 
 def _solutions(chapter: str) -> dict:
@@ -55,8 +59,18 @@ def _probe(source: str, namespace: dict) -> str:
     return eval(last, namespace)
 
 
-#: the shipped model that stands for the network a chapter trains and saves, by its file
-SAVED = {"imitation_net.pt": "imitation", "improved_net.pt": "improved"}
+#: the shipped model that stands for what a chapter trains and saves, by its file
+SAVED = {"imitation_net.pt": "imitation", "improved_net.pt": "improved",
+         TABLE_FILE: "ballchase-fixed"}
+
+
+def _hand_in(file: str) -> None:
+    """Save in the working folder, as the chapter would, the shipped model that stands for it."""
+    shipped = MODELS / RECIPES[SAVED[file]].file
+    if file == TABLE_FILE:  # the chapter saves its table alone, np.save's file
+        np.save(file, TablePolicy.load(shipped).q)
+    else:
+        shutil.copy(shipped, file)
 
 
 @pytest.mark.parametrize("chapter", sorted({e.chapter for e in EXERCISES.values()}))
@@ -67,7 +81,7 @@ def test_the_reference_solutions_pass_every_hidden_case_through_the_probe(chapte
     monkeypatch.chdir(tmp_path)  # the notebook's folder, where it saved its networks
     for exercise in exercises:
         if exercise.file is not None:
-            shutil.copy(MODELS / RECIPES[SAVED[exercise.file]].file, exercise.file)
+            _hand_in(exercise.file)
     cases = hidden_cases(seed, exercises)
     answers = json.loads(_probe(probe_source(exercises, cases), _solutions(chapter)))
     for exercise in exercises:

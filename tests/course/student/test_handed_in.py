@@ -1,6 +1,7 @@
-"""Networks handed in as files: saved as weights alone, read back as sbrlib's Net without the
-student's code, and every way a file can be wrong named; Chapter 4's network scored on the robot,
-Chapter 5's on the harder robot."""
+"""What a chapter hands in as a file: networks saved as weights alone and read back as sbrlib's
+Net without the student's code, a Q table read as data; every way a file can be wrong named;
+Chapter 4's network scored on the robot, Chapter 5's on the harder robot, Chapter 6's table on
+the fixed ball."""
 
 import base64
 import shutil
@@ -15,15 +16,17 @@ from sbrlib.course.maintainer.registry import MODELS, RECIPES
 from sbrlib.course.student.checks import EXERCISES, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
-from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE
-from sbrlib.course.student.checks.policy_improvement import IMPROVED_FILE
-from sbrlib.course.student.checks.saved_networks import (
+from sbrlib.course.student.checks.handed_in import (
     MOST_BYTES,
-    call_saved_network,
+    call_saved_file,
     read_saved_network,
     save_network,
 )
+from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE
+from sbrlib.course.student.checks.policy_improvement import IMPROVED_FILE
+from sbrlib.course.student.checks.q_learning import TABLE_FILE
 from sbrlib.policies.networks import Net
+from sbrlib.policies.tables import TablePolicy
 
 
 class _StudentNet(torch.nn.Module):
@@ -38,7 +41,7 @@ class _StudentNet(torch.nn.Module):
 
 
 def _answer(path) -> dict:
-    return call_saved_network(str(path), {"most": MOST_BYTES})
+    return call_saved_file(str(path), {"most": MOST_BYTES})
 
 
 def test_a_saved_student_network_reads_back_as_its_weights_in_a_net(tmp_path):
@@ -138,6 +141,50 @@ def test_chapter_5s_network_passes_on_the_harder_robot_and_the_imitation_network
 def test_grading_scores_chapter_5s_network_on_harder_episodes_of_its_own(in_a_workspace):
     exercise = EXERCISES["improved_net"]
     shutil.copy(MODELS / RECIPES["improved"].file, IMPROVED_FILE)
+    cases = exercise.hidden(np.random.default_rng(4))
+    assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
+    found = [answer(exercise.call, exercise.file, case) for case in cases]
+    assert verdict(exercise, cases, found).result == "passed"
+
+
+def _shipped_table() -> np.ndarray:
+    return TablePolicy.load(MODELS / RECIPES["ballchase-fixed"].file).q
+
+
+def test_chapter_6s_table_passes_when_it_catches_and_fails_with_its_count(in_a_workspace):
+    np.save(TABLE_FILE, _shipped_table())
+    checks.check("ball_table")
+    np.save(TABLE_FILE, np.zeros((24, 27)))  # untrained: it spins on the spot, catching nothing
+    with pytest.raises(CheckFailed, match="catches the fixed ball in 0 of 20 episodes; at least "
+                                          "18 catches"):
+        checks.check("ball_table")
+
+
+def test_a_table_that_is_not_the_chapter_s_is_named_and_a_pickle_is_refused_unrun(
+        in_a_workspace):
+    np.save(TABLE_FILE, np.zeros((4, 27)))
+    with pytest.raises(CheckFailed, match="24 states x 27 actions is needed, it holds shape "
+                                          "\\(4, 27\\)"):
+        checks.check("ball_table")
+    (in_a_workspace / "victim").mkdir()
+
+    class Payload:
+        def __reduce__(self):
+            return (shutil.rmtree, (str(in_a_workspace / "victim"),))
+
+    np.save(TABLE_FILE, np.array([Payload()], dtype=object), allow_pickle=True)
+    with pytest.raises(CheckFailed, match="is not a Q table sbrlib can load: not a table saved "
+                                          "by np.save"):
+        checks.check("ball_table")
+    assert (in_a_workspace / "victim").is_dir()
+    (in_a_workspace / TABLE_FILE).write_bytes(b"\x93NUMPY damaged")
+    with pytest.raises(CheckFailed, match="is not a Q table sbrlib can load"):
+        checks.check("ball_table")
+
+
+def test_grading_scores_chapter_6s_table_on_episodes_of_its_own(in_a_workspace):
+    exercise = EXERCISES["ball_table"]
+    np.save(TABLE_FILE, _shipped_table())
     cases = exercise.hidden(np.random.default_rng(4))
     assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
     found = [answer(exercise.call, exercise.file, case) for case in cases]
