@@ -2,7 +2,7 @@
 one DQN, for any gymnasium env with ``Discrete`` actions and a flat ``Box`` observation.
 
 The module reads top to bottom like CleanRL's ``dqn.py``: the hyperparameters, the epsilon
-schedule, the replay buffer, the TD target and its loss, the training loop.
+schedule, the replay buffer and its minibatches, the TD target and its loss, the training loop.
 
 A Q-network Q(s, .) (:class:`~sbrlib.policies.networks.QNet`) estimates, for every action a, the
 discounted return of taking a in state s and acting greedily afterwards. Bellman's equation Q(s, a)
@@ -160,8 +160,8 @@ class Batch:
 
 
 class ReplayBuffer:
-    """The last ``capacity`` transitions in a ring of numpy arrays; ``sample`` draws uniformly
-    (with replacement) among those stored.
+    """The last ``capacity`` transitions in a ring of numpy arrays, ``len(buffer)`` of them
+    stored so far; :func:`sample_batch` draws a minibatch from them.
 
     Args:
         capacity: transitions kept; when full, each new one overwrites the oldest.
@@ -193,13 +193,22 @@ class ReplayBuffer:
         self.position = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
-    def sample(self, batch_size: int, rng: np.random.Generator) -> Batch:
-        if self.size == 0:
-            raise ValueError("the replay buffer is empty: add transitions before sampling")
-        rows = rng.integers(0, self.size, size=batch_size)
-        return Batch(*(torch.from_numpy(a[rows]) for a in (
-            self.observations, self.actions, self.rewards, self.next_observations,
-            self.terminated)))
+
+
+def sample_batch(buffer: ReplayBuffer, batch_size: int, rng: np.random.Generator) -> Batch:
+    """``batch_size`` transitions drawn uniformly, with replacement, among those ``buffer``
+    stores: the rows ``rng.integers(0, len(buffer), size=batch_size)`` of its arrays, as a
+    :class:`Batch` of tensors.
+
+    Raises:
+        ValueError: the buffer is empty.
+    """
+    if len(buffer) == 0:
+        raise ValueError("the replay buffer is empty: add transitions before sampling")
+    rows = rng.integers(0, len(buffer), size=batch_size)
+    return Batch(*(torch.from_numpy(a[rows]) for a in (
+        buffer.observations, buffer.actions, buffer.rewards, buffer.next_observations,
+        buffer.terminated)))
 
 
 # --- TD target ------------------------------------------------------------------------------
@@ -245,10 +254,14 @@ class TrainingLog(BaseLog):
                 f"{self.best_step} of {self.timesteps}")
 
 
-def train(make_env, config: Config = Config(), *,
+def train(make_env, config: Config = Config(), *, sample=sample_batch, loss=dqn_loss,
           progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
     """Train a Q-network with DQN on envs from ``make_env()`` as the module docstring says;
     returns (the greedy policy of the best network, log).
+
+    Each gradient step minimises ``loss(q_net, target_net, sample(buffer, batch_size, rng),
+    gamma)`` (:func:`dqn_loss` on a minibatch of :func:`sample_batch`, or Chapter 7's
+    student's own of the same arguments).
 
     The progress bar counts environment steps and shows the mean total reward of the last 20
     training episodes and epsilon; it ends finished when training stops early.
@@ -304,10 +317,10 @@ def train(make_env, config: Config = Config(), *,
         if global_step >= config.learning_starts:
             if global_step % config.train_frequency == 0:
                 for _ in range(config.gradient_steps):
-                    loss = dqn_loss(q_net, target_net if config.target_network else q_net,
-                                    buffer.sample(config.batch_size, rng), config.gamma)
+                    minimised = loss(q_net, target_net if config.target_network else q_net,
+                                     sample(buffer, config.batch_size, rng), config.gamma)
                     optimizer.zero_grad()
-                    loss.backward()
+                    minimised.backward()
                     torch.nn.utils.clip_grad_norm_(q_net.parameters(), config.max_grad_norm)
                     optimizer.step()
             if global_step % config.target_network_frequency == 0:

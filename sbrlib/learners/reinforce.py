@@ -123,7 +123,7 @@ def mean_by_step(returns) -> np.ndarray:
 
 def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: float, *,
                    baseline="batch_mean", normalise: bool = True, temperature: float = 1.0,
-                   max_grad_norm: float | None = 1.0) -> float:
+                   max_grad_norm: float | None = 1.0, loss=None) -> float:
     """One REINFORCE step over a batch: theta += alpha * mean_t A_t grad log pi(a_t | s_t).
 
     A baseline B_t may depend on the step but not on the action without biasing the gradient,
@@ -142,6 +142,9 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
         normalise: divide the advantages by their standard deviation (if it is not 0).
         temperature: the sampling temperature the actions were drawn with (> 0).
         max_grad_norm: clip the gradient's norm to this (None: no clipping).
+        loss: ``loss(log_probabilities (N, actions), actions (N,), advantages (N,))``, the
+            scalar tensor minimised (default :func:`policy_loss`; Chapter 7's student writes
+            one of their own with its arguments).
 
     Returns:
         The loss minimised, -mean_t A_t log pi(a_t | s_t).
@@ -190,7 +193,8 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
         raise ValueError("the advantages overflow: the returns or the baseline are too large")
     inputs = np.concatenate([e.observations[:-1] for e in episodes])
     actions = np.concatenate([e.actions for e in episodes])
-    return _gradient_step(net, optimizer, inputs, actions, advantages, temperature, max_grad_norm)
+    return _gradient_step(net, optimizer, inputs, actions, advantages, temperature, max_grad_norm,
+                          loss or policy_loss)
 
 
 def _normalised(advantages: np.ndarray) -> np.ndarray:
@@ -200,14 +204,24 @@ def _normalised(advantages: np.ndarray) -> np.ndarray:
     return advantages / spread if spread > 0 else advantages
 
 
+def policy_loss(log_probabilities: torch.Tensor, actions: torch.Tensor,
+                advantages: torch.Tensor) -> torch.Tensor:
+    """REINFORCE's loss, -mean_t A_t log pi(a_t | s_t): log-probabilities (N, actions) of the
+    steps' states, the actions taken (N,) int64 and their advantages (N,) float; a scalar whose
+    gradient is minus the policy gradient's estimate. (The lecture's form: the cross-entropy of
+    the sampled action taken as the label, weighted by its normalised value.)"""
+    chosen = log_probabilities.gather(1, actions[:, None])[:, 0]
+    return -(advantages * chosen).mean()
+
+
 def _gradient_step(net: Net, optimizer: torch.optim.Optimizer, inputs, actions, advantages,
-                   temperature: float, max_grad_norm: float | None) -> float:
-    """Minimise -mean_t A_t log pi(a_t | s_t) by one step of ``optimizer``: inputs (N, in_size),
-    action indices (N,), advantages (N,); returns the loss."""
+                   temperature: float, max_grad_norm: float | None, loss=policy_loss) -> float:
+    """Minimise ``loss`` (see :func:`reinforce_step`) by one step of ``optimizer``: inputs (N,
+    in_size), action indices (N,), advantages (N,); returns the loss."""
     inputs = torch.from_numpy(np.asarray(inputs, dtype=np.float32))
     actions = torch.from_numpy(np.asarray(actions).astype(np.int64))
-    chosen = net.log_probabilities(inputs, temperature).gather(1, actions[:, None])[:, 0]
-    loss = -(torch.from_numpy(np.asarray(advantages)).float() * chosen).mean()
+    loss = loss(net.log_probabilities(inputs, temperature), actions,
+                torch.from_numpy(np.asarray(advantages)).float())
     optimizer.zero_grad()
     loss.backward()
     if max_grad_norm is not None:
@@ -278,7 +292,7 @@ def sampled_actions(net: Net, temperature: float, generator: torch.Generator):
     return act
 
 
-def train(make_env, config: Config = Config(), *, net: Net | None = None,
+def train(make_env, config: Config = Config(), *, net: Net | None = None, loss=None,
           progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
     """REINFORCE on envs from ``make_env()`` until ``config.success_streak`` successes in a row,
     or for ``config.max_episodes`` episodes; returns (the greedy policy of the network, log).
@@ -296,8 +310,9 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None,
     CartPole-v1 ran its 500 steps). The streak counts episodes in seed order, so it may span two
     batches; training stops at the end of the batch in which it is reached, or after
     ``max_episodes`` (rounded up to whole batches). ``success_streak=None`` never stops early: a
-    fixed budget of ``max_episodes``, and ``solved`` stays False. The progress bar shows the mean
-    length of the last 100 episodes and the current streak.
+    fixed budget of ``max_episodes``, and ``solved`` stays False. ``loss`` is the loss each step
+    minimises (see :func:`reinforce_step`; default :func:`policy_loss`). The progress bar shows
+    the mean length of the last 100 episodes and the current streak.
 
     Raises:
         TypeError: a config that is not a :class:`Config`, or a network that is not a
@@ -335,7 +350,7 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None,
         if streak < target:
             reinforce_step(net, optimizer, batch, config.gamma, baseline=config.baseline,
                            normalise=config.normalise, temperature=config.temperature,
-                           max_grad_norm=config.max_grad_norm)
+                           max_grad_norm=config.max_grad_norm, loss=loss)
     finish_early(bar)
     for env in envs:
         env.close()

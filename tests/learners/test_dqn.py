@@ -15,6 +15,7 @@ from sbrlib.learners.dqn import (
     ReplayBuffer,
     dqn_loss,
     linear_schedule,
+    sample_batch,
     td_target,
     train,
 )
@@ -66,13 +67,13 @@ def test_epsilon_schedule_values():
         pytest.approx(0.52)
 
 
-def test_replay_buffer_keeps_the_last_transitions_and_samples_among_them():
+def test_replay_buffer_keeps_the_last_transitions_and_minibatches_are_drawn_among_them():
     buffer = ReplayBuffer(capacity=3, observation_size=2)
     for i in range(5):
         buffer.add([i, -i], i % 2, float(i), [i + 1, -i - 1], terminated=i == 4)
     assert len(buffer) == 3
     np.testing.assert_array_equal(buffer.observations[:, 0], [3, 4, 2])  # 0 and 1 overwritten
-    batch = buffer.sample(300, np.random.default_rng(0))
+    batch = sample_batch(buffer, 300, np.random.default_rng(0))
     seen = batch.observations[:, 0]
     assert set(seen.tolist()) == {2.0, 3.0, 4.0}
     # every sampled row is one whole transition
@@ -81,10 +82,10 @@ def test_replay_buffer_keeps_the_last_transitions_and_samples_among_them():
     torch.testing.assert_close(batch.actions, (seen.long() % 2))
     torch.testing.assert_close(batch.terminated, (seen == 4).float())
     assert batch.actions.dtype == torch.int64 and batch.observations.dtype == torch.float32
-    again = buffer.sample(300, np.random.default_rng(0))
+    again = sample_batch(buffer, 300, np.random.default_rng(0))
     torch.testing.assert_close(again.observations, batch.observations)
     with pytest.raises(ValueError, match="empty"):
-        ReplayBuffer(4, 2).sample(1, np.random.default_rng(0))
+        sample_batch(ReplayBuffer(4, 2), 1, np.random.default_rng(0))
     with pytest.raises(ValueError, match="capacity must be an integer >= 1"):
         ReplayBuffer(0, 2)
 
@@ -184,3 +185,23 @@ def test_the_ablation_without_a_target_network_takes_targets_from_the_q_network(
     with_target, _ = train(chain, short, progress=False)
     without, _ = train(chain, dataclasses.replace(short, target_network=False), progress=False)
     assert not with_target.net.same_weights(without.net)
+
+
+def test_each_gradient_step_minimises_the_loss_given_on_the_minibatch_given():
+    # steps 100, 102, ..., 698 train (learning_starts 100, train_frequency 2): 300 rounds of one
+    # gradient step, each on one minibatch of 32 drawn by the sample given
+    short = dataclasses.replace(CHAIN, stop_total_reward=None)
+    drawn, minimised = [], []
+
+    def sample(buffer, batch_size, rng):
+        drawn.append(batch_size)
+        return sample_batch(buffer, batch_size, rng)
+
+    def loss(q_net, target_net, batch, gamma):
+        minimised.append(len(batch.actions))
+        return dqn_loss(q_net, target_net, batch, gamma)
+
+    mine, _ = train(chain, short, sample=sample, loss=loss, progress=False)
+    theirs, _ = train(chain, short, progress=False)
+    assert drawn == [32] * 300 and minimised == [32] * 300
+    assert mine.net.same_weights(theirs.net)  # the same steps as the defaults'

@@ -19,6 +19,7 @@ from sbrlib.learners.reinforce import (
     greedy_action,
     greedy_actions,
     play_episode,
+    policy_loss,
     reinforce_step,
     sample_action,
     sampled_actions,
@@ -391,3 +392,24 @@ def test_train_refuses_a_network_of_other_sizes_and_a_config_of_another_kind():
         train(make, config, net=Net(3, 2, 8, 1), progress=False)
     with pytest.raises(TypeError, match="config must be a sbrlib.learners.reinforce.Config"):
         train(make, {"lr": 0.01}, progress=False)
+
+
+def test_the_policy_loss_worked_out_by_hand():
+    # log pi(a_t | s_t) of the actions taken: log 0.5 and log 0.25; weights 2 and -1:
+    # -(2 log 0.5 - log 0.25) / 2 = -(-2 log 2 + 2 log 2) / 2 = 0
+    log_probabilities = torch.log(torch.tensor([[0.5, 0.5], [0.25, 0.75]]))
+    loss = policy_loss(log_probabilities, torch.tensor([1, 0]), torch.tensor([2.0, -1.0]))
+    assert float(loss) == pytest.approx(0.0, abs=1e-7)
+    loss = policy_loss(log_probabilities, torch.tensor([0, 0]), torch.tensor([1.0, 1.0]))
+    assert float(loss) == pytest.approx((np.log(2) + np.log(4)) / 2)
+
+
+def test_train_minimises_the_loss_it_is_given():
+    # a loss of zero moves no weight: the network comes out as it went in
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    before = {key: value.clone() for key, value in net.state_dict().items()}
+    _, log = train(normal_robot, Config(success_streak=None, batch_episodes=2, max_episodes=2),
+                   net=net, loss=lambda log_probabilities, actions, advantages:
+                   0.0 * log_probabilities.sum(), progress=False)
+    assert log.episodes == 2
+    assert all(torch.equal(before[key], value) for key, value in net.state_dict().items())

@@ -11,8 +11,8 @@ reward) and the least value a retrained model must reach. A chapter loads a mode
 and scores them.
 
 Seeds. Training, validation and imitation start where :mod:`sbrlib.core.seeds` says; the held-out
-ranges below are disjoint from all of them (a test checks it): no recipe trains, selects or tunes
-on them.
+ranges (:mod:`sbrlib.course.maintainer.held_out`, read here) are disjoint from all of them (a test
+checks it): no recipe trains, selects or tunes on them.
 """
 
 from __future__ import annotations
@@ -23,6 +23,12 @@ from pathlib import Path
 
 import gymnasium
 
+from sbrlib.course.maintainer.held_out import (  # noqa: F401 - the chapters read them here too
+    BALLCHASE_TEST,
+    CARTPOLE_HELD_OUT,
+    CARTPOLE_V1,
+    ROBOT_HELD_OUT,
+)
 from sbrlib.learners import dqn, imitation, qlearning, reinforce
 from sbrlib.policies.network_policies import GreedyPolicy, NetworkPolicy
 from sbrlib.policies.networks import Net, QNet
@@ -32,17 +38,8 @@ from sbrlib.registration import DISCRETE_ROBOT_ID as DISCRETE_ROBOT
 from sbrlib.registration import ROBOT_ID as ROBOT
 from sbrlib.worlds.omni import relative_view
 
-CARTPOLE_V1 = "CartPole-v1"
 #: the shipped models' files
 MODELS = Path(__file__).resolve().parents[2] / "models"
-
-#: The robot's held-out episodes: five ranges of 50 seeds (250 in all).
-ROBOT_HELD_OUT = tuple(range(start, start + 50)
-                       for start in (10_000, 20_000, 30_000, 40_000, 50_000))
-#: The 100 held-out CartPole-v1 episodes (CartPole-v1 counts as solved at a mean of 475).
-CARTPOLE_HELD_OUT = range(10_000, 10_100)
-#: The ball chase's 50 test episodes, the size of the student report's test.
-BALLCHASE_TEST = range(50)
 
 
 @dataclass(frozen=True)

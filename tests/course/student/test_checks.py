@@ -16,7 +16,7 @@ from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
 from sbrlib.course.student.checks.answers import answer
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
-from sbrlib.learners import qlearning, reinforce
+from sbrlib.learners import dqn, qlearning, reinforce
 from sbrlib.learners.imitation import LabelledStates, collect, fit
 from sbrlib.policies.network_policies import NetworkPolicy
 from sbrlib.policies.pid import Pid
@@ -862,6 +862,102 @@ def test_check_td_target_passes_a_torch_and_a_numpy_answer(capsys):
     checks.check("td_target", lambda r, q, t, g: r + g * (1 - t) * q.max(dim=1).values)
     assert capsys.readouterr().out.startswith("✓ td_target")
     checks.check("td_target", lambda r, q, t, g: (r + g * (1 - t) * q.max(dim=1).values).numpy())
+
+
+# --- Chapter 7: the lecture's REINFORCE loss, DQN's minibatch and loss -------------------------
+def _reinforce_loss(flipped=False, summed=False, probabilities=False):
+    """A student's reinforce_loss, right or with one typical mistake."""
+
+    def reinforce_loss(log_probabilities, actions, weights):
+        taken = log_probabilities.gather(1, actions[:, None])[:, 0]
+        taken = taken.exp() if probabilities else taken
+        weighted = weights * taken
+        loss = weighted.sum() if summed else weighted.mean()
+        return loss if flipped else -loss
+
+    return reinforce_loss
+
+
+def test_the_reinforce_loss_checker_accepts_the_loss_and_names_each_mistake():
+    checks.check("reinforce_loss", _reinforce_loss())
+    for mistake, hint in (({"flipped": True}, "The sign is flipped"),
+                          ({"summed": True}, "mean over the steps, not the sum"),
+                          ({"probabilities": True}, "not the probabilities")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("reinforce_loss", _reinforce_loss(**mistake))
+    with pytest.raises(CheckFailed, match="not a float, not a detached tensor"):
+        checks.check("reinforce_loss", lambda lp, a, w: _reinforce_loss()(lp, a, w).item())
+
+
+def test_the_lecture_s_loss_worked_out_by_hand():
+    # two steps of two actions, log pi = log 0.5 for both: -(1 * log 0.5 + 3 * log 0.5) / 2
+    case = {"scores": [[0.0, 0.0], [2.0, 2.0]], "actions": [0, 1], "weights": [1.0, 3.0]}
+    expected = EXERCISES["reinforce_loss"].expect(case)
+    assert expected["loss"] == pytest.approx(2 * math.log(2), rel=1e-6)
+
+
+def _sampler(capacity=False, separate_draws=False):
+    """A student's sample_batch, right or with one typical mistake."""
+
+    def sample_batch(buffer, batch_size, rng):
+        filled = buffer.capacity if capacity else len(buffer)
+        fields = (buffer.observations, buffer.actions, buffer.rewards, buffer.next_observations,
+                  buffer.terminated)
+        rows = rng.integers(0, filled, size=batch_size)
+        return dqn.Batch(*(torch.from_numpy(
+            field[rng.integers(0, filled, size=batch_size) if separate_draws else rows])
+            for field in fields))
+
+    return sample_batch
+
+
+def test_the_minibatch_checker_accepts_the_draw_and_names_each_mistake():
+    checks.check("sample_batch", _sampler())
+    for mistake, hint in (({"capacity": True}, "only len\\(buffer\\) rows are filled"),
+                          ({"separate_draws": True}, "must come from the same row")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("sample_batch", _sampler(**mistake))
+
+
+def _dqn_loss(squared=False, own_targets=False, into_target=False, best=False):
+    """A student's dqn_loss, right or with one typical mistake."""
+
+    def dqn_loss(q_net, target_net, batch, gamma):
+        source = q_net if own_targets else target_net
+        next_q = source(batch.next_observations)
+        targets = dqn.td_target(batch.rewards, next_q if into_target else next_q.detach(),
+                                batch.terminated, gamma)
+        q = q_net(batch.observations)
+        taken = q.max(dim=1).values if best else q.gather(1, batch.actions[:, None])[:, 0]
+        return (torch.nn.functional.mse_loss if squared else
+                torch.nn.functional.smooth_l1_loss)(taken, targets)
+
+    return dqn_loss
+
+
+def test_the_dqn_loss_checker_accepts_the_loss_and_names_each_mistake():
+    checks.check("dqn_loss", _dqn_loss())
+    for mistake, hint in (({"squared": True}, "the Huber loss"),
+                          ({"own_targets": True}, "come from target_net, not from q_net"),
+                          ({"into_target": True}, "reaches the target network"),
+                          ({"best": True}, "the value of the action taken")):
+        with pytest.raises(CheckFailed, match=hint):
+            checks.check("dqn_loss", _dqn_loss(**mistake))
+
+
+@pytest.mark.parametrize(("name", "right", "wrong"), [
+    ("reinforce_loss", _reinforce_loss(), _reinforce_loss(summed=True)),
+    ("sample_batch", _sampler(), _sampler(capacity=True)),
+    ("dqn_loss", _dqn_loss(), _dqn_loss(squared=True)),
+    ("dqn_loss", _dqn_loss(), _dqn_loss(own_targets=True)),
+])
+def test_chapter_7_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
+    exercise = EXERCISES[name]
+    for seed in range(3):  # grading runs of three seeds
+        cases = exercise.hidden(np.random.default_rng(seed))
+        for function, result in ((right, "passed"), (wrong, "wrong")):
+            found = [answer(exercise.call, function, case) for case in cases]
+            assert verdict(exercise, cases, found).result == result, (seed, result)
 
 
 def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():

@@ -15,6 +15,7 @@ from sbrlib.course.instructor.grading.grade import MAX_REPORT
 from sbrlib.course.maintainer.registry import MODELS, RECIPES
 from sbrlib.course.student.checks import EXERCISES, CheckFailed
 from sbrlib.course.student.checks.answers import answer
+from sbrlib.course.student.checks.deep_rl_cartpole import DQN_FILE, REINFORCE_FILE
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.handed_in import (
     MOST_BYTES,
@@ -189,3 +190,20 @@ def test_grading_scores_chapter_6s_table_on_episodes_of_its_own(in_a_workspace):
     assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
     found = [answer(exercise.call, exercise.file, case) for case in cases]
     assert verdict(exercise, cases, found).result == "passed"
+
+
+@pytest.mark.parametrize(("name", "file", "shipped"), [
+    ("cartpole_reinforce", REINFORCE_FILE, "cartpole-reinforce"),
+    ("cartpole_dqn", DQN_FILE, "cartpole-dqn")])
+def test_chapter_7s_networks_pass_when_they_balance_the_pole_and_fail_with_their_mean(
+        name, file, shipped, in_a_workspace):
+    shutil.copy(MODELS / RECIPES[shipped].file, file)
+    checks.check(name)
+    Net(4, 2, 8, 1, seed=0).save(file)  # untrained: the pole falls within some tens of steps
+    with pytest.raises(CheckFailed, match="keeps the pole up for a mean of [0-9.]+ steps over "
+                                          "20 episodes; at least a mean of"):
+        checks.check(name)
+    Net(4, 23).save(file)  # the robot's network, not CartPole's
+    with pytest.raises(CheckFailed, match="is not a network sbrlib can load: .*23 outputs, 2 "
+                                          "are needed"):
+        checks.check(name)

@@ -17,6 +17,7 @@ from sbrlib.course.instructor.grading.grade import hidden_cases
 from sbrlib.course.instructor.grading.probe import probe_source
 from sbrlib.course.maintainer.registry import MODELS, RECIPES
 from sbrlib.course.student.checks import EXERCISES, exercises_of
+from sbrlib.course.student.checks.deep_rl_cartpole import DQN_FILE, REINFORCE_FILE
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.q_learning import TABLE_FILE
 from sbrlib.policies.tables import TablePolicy
@@ -26,10 +27,11 @@ from .made import CHAPTERS
 #: the names a chapter's cells give the student's functions once they are written, which a
 #: later solution calls (Chapter 4's dagger_round collects and trains with them, Chapter 5's update
 #: and loop take the baseline, play and update with them, Chapter 6's loop explores and updates
-#: with them)
+#: with them, Chapter 7's DQN loss takes its targets with one)
 CHOSEN = {"collector": "collect_expert_data", "trainer": "train_network",
           "episode_player": "play_episode", "baseline_of": "batch_baseline",
-          "improver": "improve_policy", "updater": "q_update", "explorer": "epsilon_greedy"}
+          "improver": "improve_policy", "updater": "q_update", "explorer": "epsilon_greedy",
+          "loss_of": "reinforce_loss", "target_of": "td_target"}
 
 
 def _solutions(chapter: str) -> dict:
@@ -61,7 +63,8 @@ def _probe(source: str, namespace: dict) -> str:
 
 #: the shipped model that stands for what a chapter trains and saves, by its file
 SAVED = {"imitation_net.pt": "imitation", "improved_net.pt": "improved",
-         TABLE_FILE: "ballchase-fixed"}
+         TABLE_FILE: "ballchase-fixed", REINFORCE_FILE: "cartpole-reinforce",
+         DQN_FILE: "cartpole-dqn"}
 
 
 def _hand_in(file: str) -> None:
