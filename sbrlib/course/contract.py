@@ -11,6 +11,9 @@ read a chapter notebook.
 - A check's output carries ``metadata[METADATA_KEY] = {EXERCISE_KEY: name, RESULT_KEY: result}``,
   the result one of :data:`RESULTS`: what the notebook showed, read by the benchmarks that count
   unwritten exercises. Grading never reads it (it computes its own verdicts).
+- A concept question's radio buttons carry the CSS classes :data:`CONCEPT_CLASS` and
+  ``CONCEPT_CLASS-NAME``, ``NAME`` the question's: grading finds the answer saved in the notebook's
+  widget state by them (:mod:`sbrlib.course.student.concepts`).
 """
 
 SOLUTION_TAG = "solution"
@@ -22,6 +25,7 @@ CHAPTER_KEY = "chapter"
 QUESTION_KEY = "question"
 EXERCISE_KEY = "exercise"
 RESULT_KEY = "result"
+CONCEPT_CLASS = "sbrlib-concept"
 
 PASSED, WRONG, NOT_WRITTEN = "passed", "wrong", "not written"
 #: every result an exercise can have where its function was called

@@ -25,7 +25,10 @@ in code cell N``, ``not a notebook: ...``, ``holds chapter ...``, ``not a chapte
 ...``, ``names no chapter of the course``, ``not handed in``, ``grading failed: ...``), seconds,
 exercises passed ("k of n"); for each exercise its name, result (``passed``, ``wrong``, ``not
 written``, ``not run``) and hint; the flags; the answers written ("k of n") and for each question
-whether its answer cell holds text (``yes``, ``no``, ``no cell``); the first error a cell showed;
+whether its answer cell holds text (``yes``, ``no``, ``no cell``); the concept questions answered
+right ("k of n") and for each its name and the answer the file saved (``right``, ``wrong``, ``not
+answered``: :func:`sbrlib.course.student.concepts.answers_in`, read from the file as it was handed
+in, before anything runs); the first error a cell showed;
 and the student's other files of the chapter, not graded. Text from a notebook is cut to
 :data:`CUT` characters. Beside it, ``NAME_summary.csv`` counts, per chapter and exercise, how many
 handed-in notebooks had each result and how many were flagged; it is also printed.
@@ -81,6 +84,7 @@ from sbrlib.course.instructor.grading.submissions import (
 from sbrlib.course.instructor.student_edition import answer_written
 from sbrlib.course.student.checks import EXERCISES, exercises_of
 from sbrlib.course.student.checks.exercise import Exercise, verdict
+from sbrlib.course.student.concepts import NOT_ANSWERED, RIGHT, answers_in
 
 TIME_LIMIT = 600.0  # seconds a notebook, by default
 NOT_RUN = "not run"
@@ -108,6 +112,7 @@ class Grade:
     results: dict[str, tuple[str, str]] = field(default_factory=dict)  # exercise -> result, hint
     flags: list[str] = field(default_factory=list)
     answers: dict[int, str] = field(default_factory=dict)  # question number -> yes/no
+    concepts: dict[str, str] = field(default_factory=dict)  # concept question -> its answer
     errors: list[tuple[int, str]] = field(default_factory=list)  # (code cell, error) in order
     not_graded: list[str] = field(default_factory=list)  # more files of the chapter, ignored
 
@@ -270,6 +275,7 @@ def grade_notebook(grade: Grade, path: Path, chapters: dict[str, Chapter], cases
             number = sbrlib_metadata(cell).get(QUESTION_KEY)
             if YOUR_ANSWER_TAG in tags(cell) and isinstance(number, int):
                 grade.answers[number] = "yes" if answer_written(cell) else "no"
+        grade.concepts = answers_in(nb, holds)
         probe = probe_source(exercises, cases)
         run = (run_here(nb, probe, time_limit, probe_seconds(exercises)) if limits is None else
                run_sandboxed(nb, probe, time_limit, probe_seconds(exercises), limits))
@@ -288,10 +294,14 @@ def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
     """The CSV's header and rows."""
     exercises = max((len(g.chapter.exercises) for g in grades), default=0)
     questions = max((g.chapter.questions for g in grades), default=0)
+    concepts = max((len(g.chapter.concepts) for g in grades), default=0)
     header = ["student", "chapter", "outcome", "seconds", "exercises passed"]
     for number in range(1, exercises + 1):
         header += [f"exercise {number}", f"result {number}", f"hint {number}"]
     header += ["flags", "answers written"] + [f"question {n}" for n in range(1, questions + 1)]
+    header += ["concepts right"]
+    for number in range(1, concepts + 1):
+        header += [f"concept {number}", f"concept answer {number}"]
     header += ["first error", "not graded"]
     table = []
     for grade in grades:
@@ -309,6 +319,11 @@ def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
         answers = [grade.answers.get(n, "no cell") for n in range(1, chapter.questions + 1)]
         row += ["; ".join(grade.flags), f"{answers.count('yes')} of {len(answers)}"]
         row += answers + [""] * (questions - len(answers))
+        chosen = [grade.concepts.get(name, NOT_ANSWERED) for name in chapter.concepts]
+        row += [f"{chosen.count(RIGHT)} of {len(chosen)}"]
+        for number in range(concepts):
+            row += ([chapter.concepts[number], chosen[number]] if number < len(chosen) else
+                    ["", ""])
         row += [grade.error, "; ".join(grade.not_graded)]
         table.append(row)
     return header, table
@@ -453,6 +468,8 @@ def main(argv: list[str] | None = None) -> None:
         for exercise in grade.chapter.exercises:
             result, hint = grade.result(exercise)
             print(f"  {exercise}: {result}" + (f" ({hint})" if hint else ""))
+        for name in grade.chapter.concepts:
+            print(f"  concept question {name}: {grade.concepts.get(name, NOT_ANSWERED)}")
         for flag in grade.flags:
             print(f"  flag: {flag}")
         return

@@ -14,16 +14,19 @@ from sbrlib.course.contract import CHAPTER_KEY, sbrlib_metadata
 from sbrlib.course.instructor.student_edition import is_question
 from sbrlib.course.maintainer.chapters import chapter_notebooks
 from sbrlib.course.student.checks import exercises_of
+from sbrlib.course.student.concepts import concepts_of
 
 
 @dataclass(frozen=True)
 class Chapter:
-    """What grading expects of a chapter: its file stem, title, exercises and questions."""
+    """What grading expects of a chapter: its file stem, title, exercises, free-text questions
+    and concept questions."""
 
     stem: str
     title: str
     exercises: tuple[str, ...]
     questions: int
+    concepts: tuple[str, ...] = ()
 
     @classmethod
     def of(cls, path: Path) -> Chapter:
@@ -31,7 +34,7 @@ class Chapter:
         its stem."""
         nb = nbformat.read(path, as_version=4)
         return cls(path.stem, title(nb), tuple(e.name for e in exercises_of(path.stem)),
-                   sum(map(is_question, nb.cells)))
+                   sum(map(is_question, nb.cells)), tuple(c.name for c in concepts_of(path.stem)))
 
 
 def course_chapters() -> dict[str, Chapter]:

@@ -14,6 +14,8 @@ one line as the cell's output:
   student edition's stub; the cells after it then use sbrlib's reference (see :func:`is_written`).
 
 So a chapter runs top to bottom under JupyterLab's Run All whatever state its exercises are in.
+``ask("NAME")`` shows one of the chapter's concept questions, which the same modules declare
+(:mod:`sbrlib.course.student.concepts`).
 The book build and nbval run the solution edition with the environment variable ``SBRLIB_CHECKS``
 set to ``strict``: there a check that does not pass raises :class:`CheckFailed` instead, and the
 build fails, so the reference solutions stay checked.
@@ -55,9 +57,10 @@ from sbrlib.course.student.checks.exercise import (
     exercises_of,
     verdict,
 )
+from sbrlib.course.student.concepts import ask
 
 __all__ = ["EXERCISES", "NOT_WRITTEN", "PASSED", "RESULTS", "STRICT", "STRICT_VARIABLE", "WRONG",
-           "CheckFailed", "CheckResult", "Exercise", "check", "exercises_of", "is_written",
+           "CheckFailed", "CheckResult", "Exercise", "ask", "check", "exercises_of", "is_written",
            "shown_result"]
 
 #: the environment variable, and its value, under which a check that does not pass raises

@@ -17,6 +17,7 @@ from sbrlib.course.student.checks.compare import (
 )
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.checks.handed_in import declare_handed_in, network_reader
+from sbrlib.course.student.concepts import declare_concept
 
 CHAPTER = "07_deep_rl_cartpole"
 
@@ -379,3 +380,50 @@ for _name, _file, _kind, _mean, _hint in (
         score=_mean_return, at_least=_mean, measured=_kept_up,
         needed=f"a mean of {_mean:g} steps", shown_seeds=CARTPOLE_HELD_OUT[:20],
         thing="network", hint=_hint)
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="negative_weight", chapter=CHAPTER,
+    question=("Minimising the lecture's loss -w log pi(a | s) for a step whose normalised value "
+              "w is negative does what to that action?"),
+    choices=[
+        ("Makes it less probable in that state.", True,
+         "With w < 0 the loss falls as log pi(a | s) falls: the step pushes the probability "
+         "of an action worse than the batch's usual down."),
+        ("Makes it more probable, since it was taken.", False,
+         "Being taken is the label; the sign of w decides the direction."),
+        ("Nothing: negative steps are left out.", False,
+         "Every step counts, with its weight; normalised values are negative for about half."),
+    ])
+
+declare_concept(
+    name="truncated_target", chapter=CHAPTER,
+    question=("CartPole-v1 truncates at 500 steps with the pole still up. What TD target does "
+              "DQN use for that last transition?"),
+    choices=[
+        ("r + gamma max over a' of Q_target(s', a').", True,
+         "The pole was up: its future still counts. Only a terminated transition (the pole fell "
+         "or the cart left the track) drops the bootstrap term."),
+        ("r alone.", False,
+         "That is the target of a fall. Treating the limit as one would teach the network that "
+         "the states of long episodes are worth 1."),
+        ("0.", False,
+         "The step's own reward of +1 is paid whatever follows."),
+    ])
+
+declare_concept(
+    name="order_not_size", chapter=CHAPTER,
+    question=("The full DQN's largest Q-value at the start states is far below the discounted "
+              "return of its held-out episodes, yet it balances them. How?"),
+    choices=[
+        ("The greedy policy needs only which action's value is larger, not how large.", True,
+         "Few training rounds had passed when its network was kept, so its values had climbed "
+         "only part of the way; their order at each state was already right."),
+        ("The Q-values are returns of a single step.", False,
+         "They estimate discounted returns, which for a long episode come close to "
+         "1 / (1 - gamma); the network's are simply still low."),
+        ("The target network makes the values small on purpose.", False,
+         "A target network holds the targets still for a round; it slows the values' climb, and "
+         "without it they run away, but it does not pin them low."),
+    ])

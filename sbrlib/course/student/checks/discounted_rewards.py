@@ -12,6 +12,7 @@ from sbrlib.course.student.checks.compare import (
     judge_returns,
 )
 from sbrlib.course.student.checks.exercise import declare
+from sbrlib.course.student.concepts import declare_concept
 from sbrlib.worlds.gridworld import GridWorld
 
 CHAPTER = "01_discounted_rewards"
@@ -70,3 +71,50 @@ declare(
            {"rewards": [4.0, -1.0], "gamma": 0.0}],
     hidden=hidden_returns, references=("discounted_returns",),
     passed="run_returns agrees with sbrlib.discounted_returns on {cases} episodes.")
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="recorded_run_below_value", chapter=CHAPTER,
+    question="The recorded run's return g_0 is lower than V(4), the value of its start. Why?",
+    choices=[
+        ("It took more steps than the shortest way to the goal.", True,
+         "V(4) is the return of the best way from the start; every step beyond it costs another "
+         "discounted -1 (the cell above counts both and checks that g_0 < V(4))."),
+        ("V ignores the discount factor.", False,
+         "Value iteration discounts V(s') by the same gamma: V(4) and g_0 are both discounted "
+         "returns."),
+        ("Bumping into a wall is punished more than an ordinary step.", False,
+         "A bump pays -1, like every step that does not reach the goal; the bumps cost because "
+         "they are steps that bring the robot no closer."),
+    ])
+
+declare_concept(
+    name="returns_against_gamma", chapter=CHAPTER,
+    question="In the plot, what do g_0 and V(4) do as gamma grows from 0 to 1?",
+    choices=[
+        ("Both fall.", True,
+         "Every reward until the goal is -1, so a larger gamma counts more of the costs ahead; "
+         "the cell under the plot checks that both curves fall."),
+        ("Both rise, because a larger gamma values the future more.", False,
+         "Valuing the future more pays only where the future pays; here every step of it costs "
+         "-1."),
+        ("Neither changes: the run's rewards are the same for every gamma.", False,
+         "The rewards are the same, but g_0 weighs the reward k steps ahead by gamma^k."),
+    ])
+
+declare_concept(
+    name="walled_off_goal", chapter=CHAPTER,
+    question=("With the goal walled off, the robot walks at random for 2000 steps. What does the "
+              "return g_0 do for gamma < 1, and for gamma = 1?"),
+    choices=[
+        ("For gamma < 1 it levels off at -1 / (1 - gamma); for gamma = 1 it falls without "
+         "limit.", True,
+         "The costs k steps ahead weigh gamma^k, a geometric series that sums to at most "
+         "1 / (1 - gamma); undiscounted, every step adds -1 (the plot's dotted bounds)."),
+        ("It falls without limit for every gamma.", False,
+         "Discounted costs shrink geometrically: their sum stays above -1 / (1 - gamma) however "
+         "long the walk."),
+        ("It stays at 0, since the goal is never reached.", False,
+         "Every step that does not reach the goal pays -1, so g_0 only falls."),
+    ])

@@ -17,6 +17,7 @@ from sbrlib.core import seeds
 from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import Raised, declare
 from sbrlib.course.student.checks.handed_in import declare_saved_network
+from sbrlib.course.student.concepts import declare_concept
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.actions import nearest_action as reference_nearest_action
 from sbrlib.envs.sensing import Features
@@ -608,3 +609,37 @@ AT_LEAST = 16
 declare_saved_network(
     name="imitation_net", chapter=CHAPTER, file=IMITATION_FILE, harder=False, at_least=AT_LEAST,
     shown_seeds=EVAL_SEEDS, hint="train it with DAgger's rounds, and save the trained network.")
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="geometric_commands", chapter=CHAPTER,
+    question=("Why are the 23 motor commands spaced geometrically, not evenly over "
+              "[-70, 70]?"),
+    choices=[
+        ("The expert's commands span several decades: mostly tiny corrections, and commands "
+         "more than a hundred times larger while it catches the first lean.", True,
+         "Evenly spaced commands would label nearly every state 0 (the table's middle column), "
+         "and the labels would not say what the expert does; geometric steps are fine near 0 and "
+         "still reach 70."),
+        ("The motor accepts only those speeds.", False,
+         "The motor takes any speed in [-70, 70]; the list is the classifier's choice."),
+        ("Fewer commands make the network smaller.", False,
+         "Both lists have 23 commands: the spacing, not the count, is the difference."),
+    ])
+
+declare_concept(
+    name="judged_by_balancing", chapter=CHAPTER,
+    question="A network's training loss is low. How does the chapter judge whether it is good?",
+    choices=[
+        ("By how many episodes it balances on seeds no training used.", True,
+         "The loss is measured on the expert's states; the network drives into states of its "
+         "own, and balancing for 800 steps there is the goal (evaluate's success_count on "
+         "EVAL_SEEDS)."),
+        ("By its loss on the training data: below 0.3 it balances.", False,
+         "A loss is not a balance: the network with the lower loss need not balance more "
+         "episodes, and the chapter scores every network by its episodes."),
+        ("By how close its weights are to the expert's gains.", False,
+         "The network's weights and the PID's gains are different things; only what the robot "
+         "does can compare them."),
+    ])

@@ -17,6 +17,7 @@ import numpy as np
 
 from sbrlib.core import seeds
 from sbrlib.course.student.checks.exercise import declare
+from sbrlib.course.student.concepts import declare_concept
 from sbrlib.envs.robot_episode import Steadiness, steadiness
 from sbrlib.envs.sensing import SpeedMemory
 from sbrlib.policies.pid import Pid
@@ -295,3 +296,36 @@ declare(
     call=call_harder_gains, expect=expect_harder_gains, judge=judge_harder_gains,
     shown=[{"seeds": list(TUNING_SEEDS)}],
     hidden=hidden_harder_gains, references=(), passed=passed_harder_gains)
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="p_only_slows_the_fall", chapter=CHAPTER,
+    question=("The P controller (command = k_p e) only slows the fall. Why would a larger k_p "
+              "not make it balance?"),
+    choices=[
+        ("The motor is speed-controlled: a command proportional to the tilt holds a speed for a "
+         "lean, and stopping a fall needs the wheel to accelerate under the chassis.", True,
+         "For a steady lean the wheel rolls at a steady speed and never catches up; what is "
+         "missing is a push that grows while the lean lasts."),
+        ("The sensors are too noisy for a P term.", False,
+         "The normal robot's sensors have no noise; the P controller falls there too."),
+        ("k_p is too small: any k_p large enough balances.", False,
+         "A larger k_p gives a larger speed for the same lean, still a speed: the fall is slower, "
+         "not stopped."),
+    ])
+
+declare_concept(
+    name="integral_catches_the_fall", chapter=CHAPTER,
+    question="Which term turns the falling PD controller into one that balances?",
+    choices=[
+        ("The I term.", True,
+         "It adds up the error for as long as the robot leans, so the wheel speeds up until it "
+         "is under the chassis: the PID run balances, the PD run before it falls."),
+        ("A larger D term.", False,
+         "D reacts to how fast the lean changes; a robot that leans steadily gets no push from "
+         "it, which is why the PD run falls."),
+        ("The encoder term.", False,
+         "The encoder term keeps the robot near home; the chapter's run without it balances too, "
+         "it only wanders further."),
+    ])

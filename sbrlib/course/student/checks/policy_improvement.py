@@ -20,6 +20,7 @@ from sbrlib.core.returns import discounted_returns
 from sbrlib.course.student.checks.compare import close
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.checks.handed_in import declare_saved_network
+from sbrlib.course.student.concepts import declare_concept
 
 CHAPTER = "05_policy_improvement"
 
@@ -453,3 +454,53 @@ AT_LEAST = 12
 declare_saved_network(
     name="improved_net", chapter=CHAPTER, file=IMPROVED_FILE, harder=True, at_least=AT_LEAST,
     shown_seeds=EVAL_SEEDS, hint="train it with your train_policy until its streak, and save it.")
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="baseline_changes_the_noise", chapter=CHAPTER,
+    question="What does subtracting the baseline B_t from g_t change in the REINFORCE update?",
+    choices=[
+        ("Only the noise of the estimate, not its expected direction.", True,
+         "E over a ~ pi of grad log pi(a | s) is 0, so anything that does not depend on the "
+         "action can be subtracted without moving the expected gradient; it shrinks the spread "
+         "of the steps. (The batch's own mean includes the episode itself, a small bias the "
+         "chapter states.)"),
+        ("It removes a bias: without a baseline the gradient points the wrong way.", False,
+         "Without a baseline the estimate is unbiased too, only much noisier: every advantage "
+         "of the robot's positive returns is positive."),
+        ("It makes every advantage positive.", False,
+         "The opposite: about half the steps get a negative advantage, the worse-than-usual "
+         "ones, whose actions become less probable."),
+    ])
+
+declare_concept(
+    name="zero_spread_batch", chapter=CHAPTER,
+    question=("A batch's episodes all balance, and all its advantages are 0. What must the "
+              "update do before dividing by their standard deviation?"),
+    choices=[
+        ("Leave them as they are: a spread of 0 is not divided by.", True,
+         "0 / 0 is NaN, and one NaN advantage turns every weight NaN; with all advantages 0 the "
+         "step changes nothing, which is right for a batch with nothing to prefer."),
+        ("Divide anyway: torch handles it.", False,
+         "torch gives NaN for 0 / 0, and the check's case of two episodes alike shows the "
+         "weights turning NaN."),
+        ("Add 1 to every advantage first.", False,
+         "That would make every action of the batch more probable: a push no return asked "
+         "for."),
+    ])
+
+declare_concept(
+    name="sampled_actions", chapter=CHAPTER,
+    question="Why must REINFORCE sample its actions from pi instead of taking the most probable?",
+    choices=[
+        ("The update is an estimate of the return's gradient only for actions drawn from pi.",
+         True,
+         "The derivation's expectation E over a ~ pi turns into the sum over the steps only when "
+         "a_t is a draw from pi; the greedy action is not, so its sum estimates nothing."),
+        ("Greedy actions take longer to compute.", False,
+         "An argmax is no slower than a draw; the reason is what the update means."),
+        ("Sampled episodes are always longer.", False,
+         "Sampling adds random commands; it makes no episode longer, and the chapter's "
+         "comparison does not say which of its changes matters."),
+    ])

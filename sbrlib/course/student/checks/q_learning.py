@@ -12,6 +12,7 @@ from sbrlib.core.episode import evaluate
 from sbrlib.course.student.checks.compare import preview
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.checks.handed_in import declare_handed_in
+from sbrlib.course.student.concepts import declare_concept
 from sbrlib.learners.qlearning import Config
 from sbrlib.learners.qlearning import epsilon_greedy as reference_epsilon_greedy
 from sbrlib.learners.qlearning import q_update as reference_q_update
@@ -422,3 +423,55 @@ declare(
     hidden=hidden_train_regressor, references=("fit_network", "fit"),
     passed=("train_regressor: the same epoch losses and weights as "
             "sbrlib.learners.steps_to_catch.fit_network in {cases} fits."))
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="truncation_is_not_the_end", chapter=CHAPTER,
+    question=("An episode is cut off at its time limit (truncated) with the ball not caught. "
+              "What target does the update use for its last step?"),
+    choices=[
+        ("r + gamma max Q[s', a']: the ball is still there, and so is the robot's future.",
+         True,
+         "Only the catch ends what the robot can earn (terminated); the cut-off is the test's "
+         "clock. Treating it as the end would teach the table that the states near the limit "
+         "are worth their last reward alone."),
+        ("r alone, as at the catch.", False,
+         "Nothing in the arena ended: the same state one episode later has a future, and the "
+         "check of train_table shows the table that treats it as the end differ."),
+        ("None: the last step is skipped.", False,
+         "Its reward and next state are experience like any other step's."),
+    ])
+
+declare_concept(
+    name="shaping_pays_for_not_catching", chapter=CHAPTER,
+    question=("Trained with the report's shaping, every Q value of the printed table is "
+              "positive, though it hardly ever catches. Why?"),
+    choices=[
+        ("The bonus pays for not catching: +0.1 a step closer and -0.01 a step back, up to "
+         "about 45 in 1000 steps, far more than the +10 of a catch.", True,
+         "Dithering near the ball earns more than catching it, which ends the income; shaping "
+         "that cannot change the best policy must be a difference of potentials."),
+        ("Q-learning overestimates every value.", False,
+         "The max in the target can overestimate, but not into values the rewards cannot pay: "
+         "these rewards pay that much."),
+        ("The table was trained too briefly.", False,
+         "Every state was visited more than 10,000 times; longer training would fit the same "
+         "shaped rewards better."),
+    ])
+
+declare_concept(
+    name="a_policy_must_see_the_ball", chapter=CHAPTER,
+    question=("A table over the robot's (x, y) alone catches fewer balls than random actions. "
+              "Why?"),
+    choices=[
+        ("It cannot see the ball: it learns one action per place, one path through the arena "
+         "for every ball.", True,
+         "A fixed path passes near the ball only for some starts, while random actions at least "
+         "wander; the network that sees only (x, y) does as badly."),
+        ("64 states are too many to learn in 150 episodes.", False,
+         "The network over the same input, with no states to fill, does worse than random too: "
+         "the input lacks the ball."),
+        ("Its grid is too coarse.", False,
+         "No grid over the robot's position says where the ball is."),
+    ])

@@ -7,6 +7,7 @@ import numpy as np
 
 from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import declare
+from sbrlib.course.student.concepts import declare_concept
 from sbrlib.worlds.reward_design import fire_map, preferred_path
 
 CHAPTER = "02_reward_design"
@@ -80,3 +81,51 @@ declare(
     shown=[{"gamma": gamma, "slip": slip} for gamma in (0.9, 0.95, 0.99) for slip in (0.0, 0.2)],
     hidden=hidden_my_rewards, references=(),
     passed=passed_my_rewards)
+
+
+# --- concept questions ---------------------------------------------------------------------------
+declare_concept(
+    name="fire_no_worse_than_floor", chapter=CHAPTER,
+    question=("With -1 a step, 0 for the goal and fire paying what floor pays, which path does "
+              "the robot prefer?"),
+    choices=[
+        ("A, straight through the fire.", True,
+         "Nothing in these rewards says fire is bad, so the shortest path wins: 6 steps against "
+         "B's 8 and C's 10 (the cell checks it)."),
+        ("B, the gap beside the fire.", False,
+         "B is 2 steps longer than A and these rewards pay nothing for avoiding the fire."),
+        ("C, the detour along the top.", False,
+         "C is 4 steps longer than A, and each step costs -1."),
+    ])
+
+declare_concept(
+    name="slip_makes_c_worth_it", chapter=CHAPTER,
+    question=("With fire at -10 the robot takes B on a dry floor and C on a slippery one. "
+              "Why?"),
+    choices=[
+        ("On a slippery floor each step beside the fire can slide into it, and the expected "
+         "cost of that outweighs C's extra steps.", True,
+         "Each of B's three steps beside the fire lands in it with probability slip / 2; C never "
+         "passes the fire, so only its length counts."),
+        ("Slip makes every path longer by the same amount.", False,
+         "Slip matters where a slide leads somewhere costly: beside the fire, not along C."),
+        ("C is shorter than B on a slippery floor.", False,
+         "C is 10 steps and B 8 whatever the floor; what changes is B's risk."),
+    ])
+
+declare_concept(
+    name="living_bonus", chapter=CHAPTER,
+    question=("A colleague sets step_reward = +0.1 \"so that the robot is rewarded for driving "
+              "safely\". What does the robot that plans with it do?"),
+    choices=[
+        ("It never reaches the goal.", True,
+         "Parked against a wall it earns 0.1 a step forever, 0.1 / (1 - gamma) = 2 at gamma "
+         "0.95, more than any run that ends at the goal, where the income stops (the cell "
+         "checks it)."),
+        ("It drives around the fire more carefully.", False,
+         "The bonus pays every step the same, near the fire or not: it pays for staying out, "
+         "not for care."),
+        ("It reaches the goal sooner.", False,
+         "Sooner means fewer paid steps: with a bonus a step, the longer it stays the more it "
+         "earns."),
+    ])

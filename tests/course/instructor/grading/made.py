@@ -3,6 +3,7 @@ Chapter 1 by their recorded chapter."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import nbformat
@@ -41,3 +42,28 @@ def write(nb, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     nbformat.write(nb, path)
     return path
+
+
+def with_concept_answers(nb, chosen: dict):
+    """``nb`` as JupyterLab saves it after its concept questions were shown and clicked: the cell
+    ``checks.ask(NAME)`` of each name in ``chosen`` with its widget's output, the radio buttons
+    at the index ``chosen[NAME]`` (None: not clicked), and the widget state in the metadata."""
+    from ipywidgets.embed import dependency_state, embed_data
+
+    from sbrlib.course.student.concepts import STATE_MIME, VIEW_MIME, ask
+
+    boxes = []
+    for cell in nb.cells:
+        name = next((n for n in chosen if cell.source == f'checks.ask("{n}")'), None)
+        if name is None:
+            continue
+        box = ask(name)
+        box.children[1].index = chosen[name]
+        boxes.append(box)
+        cell.outputs = [nbformat.v4.new_output(
+            "display_data", data={"text/plain": "VBox(...)", VIEW_MIME: {
+                "version_major": 2, "version_minor": 0, "model_id": box.model_id}})]
+        cell.execution_count = 1
+    saved = embed_data(views=boxes, state=dependency_state(boxes))["manager_state"]
+    nb.metadata["widgets"] = {STATE_MIME: json.loads(json.dumps(saved))}
+    return nb

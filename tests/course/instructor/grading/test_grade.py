@@ -22,6 +22,7 @@ from sbrlib.course.instructor.grading.grade import (
 )
 from sbrlib.course.instructor.student_edition import ANSWER_PROMPT, make_student_notebook
 from sbrlib.course.student.checks import EXERCISES
+from sbrlib.course.student.concepts import concepts_of
 
 from .made import (
     CHAPTER,
@@ -31,6 +32,7 @@ from .made import (
     small,
     solution,
     student,
+    with_concept_answers,
     write,
 )
 
@@ -45,8 +47,14 @@ DISPLAY_PASS = ("from IPython.display import display\n"
 
 
 def _half_done():
-    """The student edition with run_rewards written, run_returns wrong, the question answered."""
-    nb = student()
+    """The student edition with run_rewards written, run_returns wrong, the question answered, and
+    of its concept questions the first answered right, the second wrong, the third not
+    clicked."""
+    first, second, third = concepts_of(CHAPTER)
+    nb = with_concept_answers(student(), {first.name: first.right_index,
+                                          second.name: (second.right_index + 1)
+                                          % len(second.choices),
+                                          third.name: None})
     for cell in nb.cells:
         if cell.source.startswith("def run_rewards"):
             cell.source = RUN_REWARDS
@@ -172,6 +180,11 @@ def test_the_two_editions_and_a_half_done_one(graded):
     assert "Hint: work backwards" in half["hint 2"]
     assert half["exercises passed"] == "1 of 2" and half["question 1"] == "yes"
     assert half["outcome"] == "ran" and 0 < float(half["seconds"])  # within its time limit
+    names = [c.name for c in concepts_of(CHAPTER)]
+    assert half["concepts right"] == "1 of 3" and untouched["concepts right"] == "0 of 3"
+    assert [half[f"concept {n}"] for n in (1, 2, 3)] == names
+    assert [half[f"concept answer {n}"] for n in (1, 2, 3)] == ["right", "wrong", "not answered"]
+    assert untouched["concept answer 1"] == solutions["concept answer 1"] == "not answered"
     assert all(row["flags"] == "" for row in (untouched, solutions, half))
 
 
