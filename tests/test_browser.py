@@ -232,6 +232,26 @@ def test_the_page_fits_every_screen_and_its_toggles_work(visit):
         page.set_viewport_size({"width": 1280, "height": 900})
 
 
+def test_a_concept_question_explains_each_choice_when_it_is_clicked(visit):
+    # every choice of every question, clicked in turn: its own explanation shows, and only it
+    questions = visit.page.locator(".sbrlib-concept")
+    for i in range(questions.count()):
+        buttons = questions.nth(i)
+        box = buttons.locator("xpath=ancestor::div[contains(@class,'widget-vbox')][1]")
+        stack = box.locator("xpath=./div[3]")  # the question, its buttons, the explanations
+        assert not stack.evaluate(SHOWN), f"question {i} explains a choice before any is clicked"
+        choices = buttons.locator("input[type=radio]")
+        assert choices.count() >= 2, f"question {i} offers {choices.count()} choices"
+        shown = []
+        for k in range(choices.count()):
+            choices.nth(k).click()
+            visit.page.wait_for_timeout(100)
+            shown.append(stack.evaluate(SHOWN))
+            assert shown[-1].startswith(("✓ Right.", "✗ Not this one.")), (i, k, shown[-1])
+        assert len(set(shown)) == len(shown), f"question {i} explains two choices alike"
+        assert sum(text.startswith("✓") for text in shown) == 1, f"question {i}: {shown}"
+
+
 def test_moving_a_slider_changes_what_it_labels(visit):
     page = visit.page
     sliders = page.locator(".widget-slider")

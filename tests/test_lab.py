@@ -6,7 +6,9 @@ model answer, and the solution edition's model answers are collapsed dropdowns. 
 workspace, as ``make lab`` starts it (``sbrlib.course.instructor.workspace``, its settings): Run All
 on the untouched Chapter 1 and on a robot chapter gives every code cell an execution count and no
 error output, and shows the "not written yet" lines; a model answer typed into an exercise turns its
-check to ✓; a saved chapter, opened again with no kernel, shows its slider. Needs Debian's
+check to ✓; a concept question clicked, saved and opened again with no kernel shows the answer
+and its explanation, and grading reads that answer from the file; a saved chapter, opened again
+with no kernel, shows its slider. Needs Debian's
 ``/usr/bin/chromium`` and the ``playwright`` package (which downloads no browser).
 """
 
@@ -21,6 +23,7 @@ import pytest
 
 from sbrlib.course.instructor.student_edition import STUB_LINE
 from sbrlib.course.instructor.workspace import SETTINGS_DIR, serve_lab, update_workspace
+from sbrlib.course.student.concepts import RIGHT, answers_in, concepts_of
 
 pytestmark = pytest.mark.browser
 
@@ -208,6 +211,13 @@ def test_chapter_1_runs_through_takes_a_typed_answer_and_reopens_with_its_slider
             timeout=30_000)
         check = page.evaluate(NOTEBOOK_STATE)["cells"][stub + 1]
         assert _shown_text([check]).startswith("✓ run_rewards"), check
+        first, *_ = concepts_of(notebook.removesuffix(".ipynb"))
+        question = page.locator(f".sbrlib-concept-{first.name}")
+        question.locator("input[type=radio]").nth(first.right_index).click()
+        page.wait_for_function(  # the click reaches the kernel's model, and the explanation shows
+            "() => [...document.querySelectorAll('.jp-OutputArea .widget-html-content')]"
+            ".some(e => e.offsetParent !== null && e.innerText.startsWith('✓ Right.'))",
+            timeout=30_000)
         page.evaluate("() => window.jupyterapp.commands.execute('docmanager:save')")
         page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model"
                                ".dirty", timeout=30_000)
@@ -216,6 +226,7 @@ def test_chapter_1_runs_through_takes_a_typed_answer_and_reopens_with_its_slider
         page.close()
     saved = json.loads((workspace / notebook).read_text())
     assert "application/vnd.jupyter.widget-state+json" in saved["metadata"]["widgets"]
+    assert answers_in(saved, notebook.removesuffix(".ipynb"))[first.name] == RIGHT  # grading's
     assert json.load(urllib.request.urlopen(base + "api/kernels")) == []  # reopened cold
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     try:
@@ -225,5 +236,10 @@ def test_chapter_1_runs_through_takes_a_typed_answer_and_reopens_with_its_slider
         shown = page.locator(".jp-Notebook .jp-OutputArea").all_inner_texts()
         assert not any("Error displaying widget" in text for text in shown)
         assert page.locator(".jp-Notebook .widget-slider").first.is_visible()
+        # the answer clicked before the save, shown again with its explanation, no kernel
+        question = page.locator(f".sbrlib-concept-{first.name}")
+        assert question.locator("input[type=radio]").nth(first.right_index).is_checked()
+        box = question.locator("xpath=ancestor::div[contains(@class,'widget-vbox')][1]")
+        assert box.inner_text().count("✓ Right.") == 1
     finally:
         page.close()

@@ -29,6 +29,11 @@ from sbrlib.course.contract import CONCEPT_CLASS
 VIEW_MIME = "application/vnd.jupyter.widget-view+json"
 STATE_MIME = "application/vnd.jupyter.widget-state+json"
 RIGHT, WRONG_CHOICE, NOT_ANSWERED = "right", "wrong", "not answered"
+#: the radio buttons' labels are one fixed line high in ipywidgets' CSS; a choice that wraps
+#: would lie under the next one. The question's HTML brings this rule along, so that it holds in
+#: JupyterLab and on the static site alike.
+WRAPPING_CHOICES = (f"<style>.{CONCEPT_CLASS} .widget-radio-box label {{height: auto; "
+                    "line-height: 1.4; margin-bottom: 0.4em;}</style>")
 
 
 @dataclass(frozen=True)
@@ -104,7 +109,8 @@ def ask(name: str):
         raise ValueError(f"no concept question is called {name!r}; the course's are "
                          f"{', '.join(CONCEPTS)}")
     concept = CONCEPTS[name]
-    question = widgets.HTML(f"<p><strong>Concept check.</strong> {_html(concept.question)}</p>")
+    question = widgets.HTML(f"{WRAPPING_CHOICES}<p><strong>Concept check.</strong> "
+                            f"{_html(concept.question)}</p>")
     buttons = widgets.RadioButtons(options=[c.text for c in concept.choices], index=None,
                                    layout=widgets.Layout(width="auto"))
     buttons.add_class(CONCEPT_CLASS)
