@@ -202,9 +202,9 @@ def _loaded_names(source: str) -> set[str]:
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
     """So that Run All on the untouched edition never reaches a stub: outside its check, an
-    exercise is used only in a cell that first asks ``checks.is_written`` about it (the browser
-    tests and ``benchmarks/chapter_times.py --student`` run the chapters themselves), or
-    in a function of that cell which that cell passes to ``checks.is_written``."""
+    exercise is used only in a cell that first asks ``checks.is_written`` or ``checks.passes``
+    about it (the browser tests and ``benchmarks/chapter_times.py --student`` run the chapters
+    themselves), or in a function of that cell which that cell passes to one of them."""
     original = nbformat.read(path, as_version=4)
     exercises = set().union(*(defined_names(c.source) for c in original.cells
                               if "solution" in c.metadata.get("tags", [])))
@@ -217,8 +217,9 @@ def test_no_cell_but_its_check_calls_an_exercise_unguarded(path):
         for name in sorted(_loaded_names(cell.source) & exercises):
             checked = re.search(rf'checks\.check\("{name}", {name}\)', cell.source)
             guards = [name] + [tried for tried, used in tries.items() if name in used]
-            if not checked and not any(re.search(rf"is_written\(\s*{g}\b", cell.source)
-                                       for g in guards):
+            if not checked and not any(
+                    re.search(rf'is_written\(\s*{g}\b|passes\(\s*"{g}", {g}\b', cell.source)
+                    for g in guards):
                 unguarded.append(f"cell {index} uses {name}")
     assert unguarded == []
 

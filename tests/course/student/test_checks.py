@@ -960,6 +960,18 @@ def test_chapter_7_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right
             assert verdict(exercise, cases, found).result == result, (seed, result)
 
 
+def test_later_cells_use_the_students_code_only_where_it_passes_its_check(capsys):
+    assert checks.passes("run_rewards", lambda states, maze: [
+        0.0 if s == maze.goal else -1.0 for s in states[1:]])
+    assert not checks.passes("run_rewards", _stub)  # not written: nothing to say
+    assert capsys.readouterr().out == ""
+    assert not checks.passes("run_rewards", _all_zero)  # runs, but wrong: one line says so
+    assert capsys.readouterr().out == ("run_rewards does not pass its check yet; the cells below "
+                                       "use sbrlib's reference\n")
+    with pytest.raises(ValueError, match="no exercise is called 'nope'"):
+        checks.passes("nope", _stub)
+
+
 def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
     output = {"output_type": "display_data", "data": {"text/plain": "✗ run_rewards: Hint: ..."},
               "metadata": {"sbrlib": {"exercise": "run_rewards", "result": "wrong"}}}

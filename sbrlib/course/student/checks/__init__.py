@@ -11,7 +11,8 @@ one line as the cell's output:
 - ``✗ ...`` and a hint naming the first case that differs (or, when the student's code raised,
   the error and the student's own lines of its traceback, none of sbrlib's);
 - ``○ NAME is not written yet ...`` when the function still raises ``NotImplementedError``, the
-  student edition's stub; the cells after it then use sbrlib's reference (see :func:`is_written`).
+  student edition's stub; the cells after it then use sbrlib's reference (see :func:`is_written`,
+  and :func:`passes`, which also falls back on it for code that does not pass its check yet).
 
 So a chapter runs top to bottom under JupyterLab's Run All whatever state its exercises are in.
 ``ask("NAME")`` shows one of the chapter's concept questions, which the same modules declare
@@ -61,6 +62,7 @@ from sbrlib.course.student.concepts import ask
 
 __all__ = ["EXERCISES", "NOT_WRITTEN", "PASSED", "RESULTS", "STRICT", "STRICT_VARIABLE", "WRONG",
            "CheckFailed", "CheckResult", "Exercise", "ask", "check", "exercises_of", "is_written",
+           "passes",
            "shown_result"]
 
 #: the environment variable, and its value, under which a check that does not pass raises
@@ -104,6 +106,24 @@ def outcome(exercise: Exercise, answer_given) -> CheckResult:
             f"({type(answer_given).__name__})."[:400]))
     answers = [answer(exercise.call, answer_given, case) for case in exercise.shown]
     return verdict(exercise, exercise.shown, answers)
+
+
+def passes(name: str, answer_given) -> bool:
+    """True when the student's ``answer_given`` passes the check of the exercise ``name`` (its
+    shown cases): later cells run on the student's code where it passes, on sbrlib's reference
+    where not, so that a mistake the check names stops no later cell. One printed line says so
+    for code that is written but does not pass yet.
+
+    Raises:
+        ValueError: no exercise is called ``name``.
+    """
+    if name not in EXERCISES:
+        raise ValueError(f"no exercise is called {name!r}; the course's are "
+                         f"{', '.join(EXERCISES)}")
+    found = outcome(EXERCISES[name], answer_given)
+    if found.result == WRONG:
+        print(f"{name} does not pass its check yet; the cells below use sbrlib's reference")
+    return found.result == PASSED
 
 
 def is_written(function, *example_args) -> bool:
