@@ -628,23 +628,6 @@ def test_the_loop_checker_accepts_the_loop_and_names_each_mistake():
             checks.check("train_policy", _policy_trainer(**mistake))
 
 
-@pytest.mark.parametrize(("name", "right", "wrong"), [
-    ("play_episode", _player(), _player(after=True)),
-    ("batch_baseline", _baseline(), _baseline(all_episodes=True)),
-    ("improve_policy", _improver(), _improver(clip=False)),
-    ("improve_policy", _improver(), _improver(guard=False)),
-    ("train_policy", _policy_trainer(), _policy_trainer(no_update=True)),
-    ("train_policy", _policy_trainer(), _policy_trainer(new_optimizers=True)),
-])
-def test_chapter_5_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
-    exercise = EXERCISES[name]
-    for seed in range(4):  # grading runs of four seeds
-        cases = exercise.hidden(np.random.default_rng(seed))
-        for function, result in ((right, "passed"), (wrong, "wrong")):
-            found = [answer(exercise.call, function, case) for case in cases]
-            assert verdict(exercise, cases, found).result == result, (seed, result)
-
-
 # --- Chapter 6: kinematics and the Q-learning update --------------------------------------------
 def _good_body_velocity(u):
     s, length = 2.0, 0.12
@@ -811,24 +794,6 @@ def test_the_regression_loop_checker_accepts_the_loop_and_names_each_mistake():
             checks.check("train_regressor", _regression_loop(**mistake))
 
 
-@pytest.mark.parametrize(("name", "right", "wrong"), [
-    ("epsilon_greedy", _explorer(), _explorer(reversed_epsilon=True)),
-    ("epsilon_greedy", _explorer(), _explorer(last_of_ties=True)),
-    ("train_table", _table_trainer(),
-     _table_trainer(truncated_is_terminal=True)),
-    ("train_table", _table_trainer(),
-     _table_trainer(no_decay=True)),
-    ("train_regressor", _regression_loop(), _regression_loop(new_optimizers=True)),
-])
-def test_chapter_6_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
-    exercise = EXERCISES[name]
-    for seed in range(3):  # grading runs of three seeds
-        cases = exercise.hidden(np.random.default_rng(seed))
-        for function, result in ((right, "passed"), (wrong, "wrong")):
-            found = [answer(exercise.call, function, case) for case in cases]
-            assert verdict(exercise, cases, found).result == result, (seed, result)
-
-
 # --- Chapter 7 -------------------------------------------------------------------------------
 def _action_values_by_hand(rewards, gamma):
     # the lecture's recursion, written out: V(A_i) = r_i + gamma V(A_(i+1)), from the last step
@@ -945,13 +910,27 @@ def test_the_dqn_loss_checker_accepts_the_loss_and_names_each_mistake():
             checks.check("dqn_loss", _dqn_loss(**mistake))
 
 
+# --- every chapter: grading's hidden cases --------------------------------------------------------
 @pytest.mark.parametrize(("name", "right", "wrong"), [
+    ("play_episode", _player(), _player(after=True)),
+    ("batch_baseline", _baseline(), _baseline(all_episodes=True)),
+    ("improve_policy", _improver(), _improver(clip=False)),
+    ("improve_policy", _improver(), _improver(guard=False)),
+    ("train_policy", _policy_trainer(), _policy_trainer(no_update=True)),
+    ("train_policy", _policy_trainer(), _policy_trainer(new_optimizers=True)),
+    ("epsilon_greedy", _explorer(), _explorer(reversed_epsilon=True)),
+    ("epsilon_greedy", _explorer(), _explorer(last_of_ties=True)),
+    ("train_table", _table_trainer(),
+     _table_trainer(truncated_is_terminal=True)),
+    ("train_table", _table_trainer(),
+     _table_trainer(no_decay=True)),
+    ("train_regressor", _regression_loop(), _regression_loop(new_optimizers=True)),
     ("reinforce_loss", _reinforce_loss(), _reinforce_loss(summed=True)),
     ("sample_batch", _sampler(), _sampler(capacity=True)),
     ("dqn_loss", _dqn_loss(), _dqn_loss(squared=True)),
     ("dqn_loss", _dqn_loss(), _dqn_loss(own_targets=True)),
 ])
-def test_chapter_7_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
+def test_grading_s_hidden_cases_tell_a_right_step_from_a_wrong_one(name, right, wrong):
     exercise = EXERCISES[name]
     for seed in range(3):  # grading runs of three seeds
         cases = exercise.hidden(np.random.default_rng(seed))
