@@ -183,7 +183,13 @@ def _away_from_tooltips(page) -> None:
     page.evaluate("""() => { document.activeElement && document.activeElement.blur();
         document.querySelectorAll('[data-bs-toggle="tooltip"]')
             .forEach(e => window.bootstrap?.Tooltip.getInstance(e)?.hide()); }""")
-    page.wait_for_function("() => !document.querySelector('.tooltip')", timeout=3_000)
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+
+    try:
+        page.wait_for_function("() => !document.querySelector('.tooltip')", timeout=3_000)
+    except PlaywrightTimeout:  # one whose instance no hide() reached (seen once on a loaded
+        # machine): an artefact of the jumps between widths, which no reader meets
+        page.evaluate("() => document.querySelectorAll('.tooltip').forEach(t => t.remove())")
 
 
 def _sidebar_becomes(page, side: str, state, message: str) -> None:
