@@ -194,7 +194,6 @@ class ReplayBuffer:
         self.size = min(self.size + 1, self.capacity)
 
 
-
 def sample_batch(buffer: ReplayBuffer, batch_size: int, rng: np.random.Generator) -> Batch:
     """``batch_size`` transitions drawn uniformly, with replacement, among those ``buffer``
     stores: the rows ``rng.integers(0, len(buffer), size=batch_size)`` of its arrays, as a

@@ -121,9 +121,19 @@ def mean_by_step(returns) -> np.ndarray:
     return total / running
 
 
+def policy_loss(log_probabilities: torch.Tensor, actions: torch.Tensor,
+                advantages: torch.Tensor) -> torch.Tensor:
+    """REINFORCE's loss, -mean_t A_t log pi(a_t | s_t): log-probabilities (N, actions) of the
+    steps' states, the actions taken (N,) int64 and their advantages (N,) float; a scalar whose
+    gradient is minus the policy gradient's estimate. (The lecture's form: the cross-entropy of
+    the sampled action taken as the label, weighted by its normalised value.)"""
+    chosen = log_probabilities.gather(1, actions[:, None])[:, 0]
+    return -(advantages * chosen).mean()
+
+
 def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: float, *,
                    baseline="batch_mean", normalise: bool = True, temperature: float = 1.0,
-                   max_grad_norm: float | None = 1.0, loss=None) -> float:
+                   max_grad_norm: float | None = 1.0, loss=policy_loss) -> float:
     """One REINFORCE step over a batch: theta += alpha * mean_t A_t grad log pi(a_t | s_t).
 
     A baseline B_t may depend on the step but not on the action without biasing the gradient,
@@ -194,7 +204,7 @@ def reinforce_step(net: Net, optimizer: torch.optim.Optimizer, episodes, gamma: 
     inputs = np.concatenate([e.observations[:-1] for e in episodes])
     actions = np.concatenate([e.actions for e in episodes])
     return _gradient_step(net, optimizer, inputs, actions, advantages, temperature, max_grad_norm,
-                          loss or policy_loss)
+                          loss)
 
 
 def _normalised(advantages: np.ndarray) -> np.ndarray:
@@ -204,30 +214,20 @@ def _normalised(advantages: np.ndarray) -> np.ndarray:
     return advantages / spread if spread > 0 else advantages
 
 
-def policy_loss(log_probabilities: torch.Tensor, actions: torch.Tensor,
-                advantages: torch.Tensor) -> torch.Tensor:
-    """REINFORCE's loss, -mean_t A_t log pi(a_t | s_t): log-probabilities (N, actions) of the
-    steps' states, the actions taken (N,) int64 and their advantages (N,) float; a scalar whose
-    gradient is minus the policy gradient's estimate. (The lecture's form: the cross-entropy of
-    the sampled action taken as the label, weighted by its normalised value.)"""
-    chosen = log_probabilities.gather(1, actions[:, None])[:, 0]
-    return -(advantages * chosen).mean()
-
-
 def _gradient_step(net: Net, optimizer: torch.optim.Optimizer, inputs, actions, advantages,
                    temperature: float, max_grad_norm: float | None, loss=policy_loss) -> float:
     """Minimise ``loss`` (see :func:`reinforce_step`) by one step of ``optimizer``: inputs (N,
     in_size), action indices (N,), advantages (N,); returns the loss."""
     inputs = torch.from_numpy(np.asarray(inputs, dtype=np.float32))
     actions = torch.from_numpy(np.asarray(actions).astype(np.int64))
-    loss = loss(net.log_probabilities(inputs, temperature), actions,
-                torch.from_numpy(np.asarray(advantages)).float())
+    minimised = loss(net.log_probabilities(inputs, temperature), actions,
+                     torch.from_numpy(np.asarray(advantages)).float())
     optimizer.zero_grad()
-    loss.backward()
+    minimised.backward()
     if max_grad_norm is not None:
         torch.nn.utils.clip_grad_norm_(net.parameters(), max_grad_norm)
     optimizer.step()
-    return float(loss.detach())
+    return float(minimised.detach())
 
 
 def _baseline_per_step(baseline, episodes, returns, gamma: float) -> np.ndarray:
@@ -292,7 +292,7 @@ def sampled_actions(net: Net, temperature: float, generator: torch.Generator):
     return act
 
 
-def train(make_env, config: Config = Config(), *, net: Net | None = None, loss=None,
+def train(make_env, config: Config = Config(), *, net: Net | None = None, loss=policy_loss,
           progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
     """REINFORCE on envs from ``make_env()`` until ``config.success_streak`` successes in a row,
     or for ``config.max_episodes`` episodes; returns (the greedy policy of the network, log).

@@ -20,7 +20,8 @@ from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.handed_in import (
     MOST_BYTES,
     call_saved_file,
-    read_saved_network,
+    read_handed_in,
+    read_robot_network,
     save_network,
 )
 from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE
@@ -41,6 +42,11 @@ class _StudentNet(torch.nn.Module):
         return torch.log_softmax(self.output(x), dim=-1)
 
 
+def _read(got, file: str):
+    """The robot's network in a handed-in file's answer, or what is wrong with the file."""
+    return read_handed_in(got, file, read_robot_network, "network")
+
+
 def _answer(path) -> dict:
     return call_saved_file(str(path), {"most": MOST_BYTES})
 
@@ -51,7 +57,7 @@ def test_a_saved_student_network_reads_back_as_its_weights_in_a_net(tmp_path):
     path = save_network(student, tmp_path / "net.pt")
     got = _answer(path)
     assert base64.b64decode(got["bytes"]) == path.read_bytes()
-    net = read_saved_network(got, "net.pt")
+    net = _read(got, "net.pt")
     inputs = torch.randn(9, 4)
     torch.testing.assert_close(net(inputs), student(inputs))
 
@@ -67,15 +73,15 @@ def test_every_wrong_file_is_named(tmp_path):
         _answer(tmp_path / "net.pt")
     (tmp_path / "big.pt").write_bytes(b"x" * (MOST_BYTES + 1))
     assert _answer(tmp_path / "big.pt") == {"too_large": MOST_BYTES + 1}
-    assert "more than the 2000000" in read_saved_network(_answer(tmp_path / "big.pt"), "big.pt")
+    assert "more than the 2000000" in _read(_answer(tmp_path / "big.pt"), "big.pt")
     (tmp_path / "cut.pt").write_bytes(save_network(Net(4, 23), tmp_path / "whole.pt")
                                       .read_bytes()[:500])
-    found = read_saved_network(_answer(tmp_path / "cut.pt"), "cut.pt")
+    found = _read(_answer(tmp_path / "cut.pt"), "cut.pt")
     assert found.startswith("cut.pt is not a network sbrlib can load")
     assert str(tmp_path) not in found
     Net(4, 5).save(tmp_path / "other.pt")
-    assert "5 outputs" in read_saved_network(_answer(tmp_path / "other.pt"), "other.pt")
-    assert "could not read" in read_saved_network({"bytes": "not base64!"}, "net.pt")
+    assert "5 outputs" in _read(_answer(tmp_path / "other.pt"), "other.pt")
+    assert "could not read" in _read({"bytes": "not base64!"}, "net.pt")
 
 
 def test_a_pickle_that_runs_code_is_refused_unrun(tmp_path):
@@ -85,7 +91,7 @@ def test_a_pickle_that_runs_code_is_refused_unrun(tmp_path):
 
     (tmp_path / "victim").mkdir()
     torch.save({"layers.0.weight": Payload()}, tmp_path / "evil.pt")
-    assert "is not a network sbrlib can load" in read_saved_network(
+    assert "is not a network sbrlib can load" in _read(
         _answer(tmp_path / "evil.pt"), "evil.pt")
     assert (tmp_path / "victim").is_dir()
 

@@ -83,10 +83,7 @@ def check(name: str, answer_given=None) -> None:
         ValueError: no exercise is called ``name``.
         CheckFailed: under ``SBRLIB_CHECKS=strict``, the exercise did not pass.
     """
-    if name not in EXERCISES:
-        raise ValueError(f"no exercise is called {name!r}; the course's are "
-                         f"{', '.join(EXERCISES)}")
-    exercise = EXERCISES[name]
+    exercise = _exercise(name)
     found = outcome(exercise, answer_given if exercise.file is None else exercise.file)
     if found.result != PASSED and os.environ.get(STRICT_VARIABLE) == STRICT:
         if found.result == NOT_WRITTEN:
@@ -94,6 +91,18 @@ def check(name: str, answer_given=None) -> None:
                               f"{STRICT_VARIABLE}={STRICT} every exercise is written")
         raise CheckFailed(found.message)
     _show(found)
+
+
+def _exercise(name: str) -> Exercise:
+    """The exercise called ``name``.
+
+    Raises:
+        ValueError: no exercise is called ``name``.
+    """
+    if name not in EXERCISES:
+        raise ValueError(f"no exercise is called {name!r}; the course's are "
+                         f"{', '.join(EXERCISES)}")
+    return EXERCISES[name]
 
 
 def outcome(exercise: Exercise, answer_given) -> CheckResult:
@@ -117,10 +126,7 @@ def passes(name: str, answer_given) -> bool:
     Raises:
         ValueError: no exercise is called ``name``.
     """
-    if name not in EXERCISES:
-        raise ValueError(f"no exercise is called {name!r}; the course's are "
-                         f"{', '.join(EXERCISES)}")
-    found = outcome(EXERCISES[name], answer_given)
+    found = outcome(_exercise(name), answer_given)
     if found.result == WRONG:
         print(f"{name} does not pass its check yet; the cells below use sbrlib's reference")
     return found.result == PASSED

@@ -279,28 +279,26 @@ def expect_dqn_loss(case) -> dict:
     return call_dqn_loss(dqn_loss, case)
 
 
-def _dqn_loss_variants(case) -> dict[str, float]:
-    """The losses of the typical mistakes on the case, by name."""
+def _mistaken_dqn_loss(mistake: str):
+    """``dqn_loss`` with one typical mistake: the squared error (``"mse"``), the targets from the
+    Q-network (``"own_targets"``), the largest Q-value of each row in place of the action
+    taken's (``"best_not_taken"``)."""
     import torch
     import torch.nn.functional as F
 
-    from sbrlib.learners.dqn import Batch, td_target
-    from sbrlib.policies.networks import QNet
+    from sbrlib.learners.dqn import td_target
 
-    q_net, target_net = (QNet(4, 2, 8, 1, seed=case[key]) for key in ("q_init", "target_init"))
-    batch = Batch(*(torch.tensor(case[key], dtype=dtype) for key, dtype in (
-        ("observations", torch.float32), ("actions", torch.int64), ("rewards", torch.float32),
-        ("next_observations", torch.float32), ("terminated", torch.float32))))
-    with torch.no_grad():
+    def dqn_loss(q_net, target_net, batch, gamma):
+        with torch.no_grad():
+            source = q_net if mistake == "own_targets" else target_net
+            target = td_target(batch.rewards, source(batch.next_observations),
+                               batch.terminated, gamma)
         q = q_net(batch.observations)
-        taken = q.gather(1, batch.actions[:, None])[:, 0]
-        target = td_target(batch.rewards, target_net(batch.next_observations), batch.terminated,
-                           case["gamma"])
-        own = td_target(batch.rewards, q_net(batch.next_observations), batch.terminated,
-                        case["gamma"])
-        return {"mse": float(F.mse_loss(taken, target)),
-                "own_targets": float(F.smooth_l1_loss(taken, own)),
-                "best_not_taken": float(F.smooth_l1_loss(q.max(dim=1).values, target))}
+        taken = (q.max(dim=1).values if mistake == "best_not_taken" else
+                 q.gather(1, batch.actions[:, None])[:, 0])
+        return (F.mse_loss if mistake == "mse" else F.smooth_l1_loss)(taken, target)
+
+    return dqn_loss
 
 
 def judge_dqn_loss(got, expected, case) -> str | None:
@@ -323,9 +321,10 @@ def judge_dqn_loss(got, expected, case) -> str | None:
              "own_targets": "The targets come from target_net, not from q_net.",
              "best_not_taken": "Q(s_t, a_t) is the value of the action taken, batch.actions, "
                                "picked with gather, not the largest of the row."}
-    for mistake, value in _dqn_loss_variants(case).items():
+    for mistake, said in named.items():
+        value = call_dqn_loss(_mistaken_dqn_loss(mistake), case)["loss"]
         if not np.isclose(value, want, rtol=1e-5) and np.isclose(loss, value, rtol=1e-5):
-            hint = named[mistake]
+            hint = said
     return f"{where}: expected the loss {want:.6g}, got {loss:.6g}. {hint}"
 
 

@@ -113,16 +113,17 @@ def read_robot_network(data: bytes, file: str):
     return network_reader("Net", Features.size, len(MOTOR_COMMANDS))(data, file)
 
 
-def read_saved_network(got, file: str):
-    """The robot's ``Net`` that :func:`call_saved_file`'s answer holds, or what is wrong with
-    the file, in a sentence: too large, damaged, or not the robot's network."""
+def read_handed_in(got, file: str, read, thing: str):
+    """What ``read(data, file)`` makes of the bytes :func:`call_saved_file`'s answer holds, or
+    what is wrong with the file, in a sentence: too large, damaged, or not a ``thing`` that
+    ``read`` accepts."""
     data = saved_bytes(got, file)
     if isinstance(data, str):
         return data
     try:
-        return read_robot_network(data, file)
+        return read(data, file)
     except ValueError as error:
-        return f"{file} is not a network sbrlib can load: {error}"
+        return f"{file} is not a {thing} sbrlib can load: {error}"
 
 
 def declare_handed_in(*, name: str, chapter: str, file: str, read, score, at_least: float,
@@ -145,14 +146,8 @@ def declare_handed_in(*, name: str, chapter: str, file: str, read, score, at_lea
     """
     @functools.lru_cache(maxsize=16)
     def scored(saved: str, episodes: tuple[int, ...]) -> float | str:
-        data = saved_bytes({"bytes": saved}, file)
-        if isinstance(data, str):
-            return data
-        try:
-            policy = read(data, file)
-        except ValueError as error:
-            return f"{file} is not a {thing} sbrlib can load: {error}"
-        return score(policy, list(episodes))
+        policy = read_handed_in({"bytes": saved}, file, read, thing)
+        return policy if isinstance(policy, str) else score(policy, list(episodes))
 
     def judge(got, expected, case) -> str | None:
         if not isinstance(got, dict) or "bytes" not in got:
