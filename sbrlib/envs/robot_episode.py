@@ -80,11 +80,14 @@ def run_episode(policy, harder: bool = False, seed: int = 0, render: bool = Fals
 class Steadiness:
     """How well a policy held the robot up over seeded episodes: ``balanced`` of ``episodes``
     lasted all 800 steps; ``mean_abs_tilt`` is the mean over the episodes of each one's mean
-    absolute tilt in degrees (a fall's steps counted up to the fall)."""
+    absolute tilt in degrees, and ``mean_command_change`` of each one's mean absolute change of
+    the motor command from one step to the next, in motor units (how hard the motor is jerked;
+    a fall's steps counted up to the fall)."""
 
     balanced: int
     episodes: int
     mean_abs_tilt: float
+    mean_command_change: float
 
 
 def steadiness(policy, seeds, harder: bool = False) -> Steadiness:
@@ -99,4 +102,7 @@ def steadiness(policy, seeds, harder: bool = False) -> Steadiness:
         raise ValueError("steadiness needs at least one seed")
     episodes = [run_episode(policy, harder=harder, seed=seed) for seed in seeds]
     return Steadiness(sum(episode.balanced for episode in episodes), len(episodes),
-                      float(np.mean([np.mean(np.abs(episode.tilts)) for episode in episodes])))
+                      float(np.mean([np.mean(np.abs(episode.tilts)) for episode in episodes])),
+                      float(np.mean([np.mean(np.abs(np.diff(episode.actions)))
+                                     if len(episode.actions) > 1 else 0.0
+                                     for episode in episodes])))

@@ -59,23 +59,31 @@ def test_a_policy_that_answers_a_bool_is_refused():
         run_episode(lambda observation: True)
 
 
-def _mean_abs_tilt_by_hand(policy, seed, harder):
-    """The episode's mean absolute tilt in degrees, stepping the world itself."""
+def _steadiness_by_hand(policy, seed, harder):
+    """The episode's mean absolute tilt in degrees, whether it balanced, and the mean absolute
+    change of the policy's command from step to step, stepping the world itself."""
     robot = Robot(harder)
     observation, tilts = robot.reset(np.random.default_rng(seed)), [abs(robot.tilt)]
     policy.reset()
+    changes, last = [], None
     while not robot.done:
-        observation, _ = robot.step(policy(observation))
+        command = float(policy(observation))
+        if last is not None:
+            changes.append(abs(command - last))
+        last = command
+        observation, _ = robot.step(command)
         tilts.append(abs(robot.tilt))
-    return np.degrees(np.mean(tilts)), not robot.fallen
+    return np.degrees(np.mean(tilts)), not robot.fallen, np.mean(changes)
 
 
 @pytest.mark.parametrize("harder", [False, True])
 def test_steadiness_counts_the_balanced_episodes_and_averages_their_tilt(harder):
-    by_hand = [_mean_abs_tilt_by_hand(Pid(), seed, harder) for seed in (3, 4, 5)]
+    by_hand = [_steadiness_by_hand(Pid(), seed, harder) for seed in (3, 4, 5)]
     found = steadiness(Pid(), [3, 4, 5], harder=harder)
-    assert (found.balanced, found.episodes) == (sum(up for _, up in by_hand), 3) == (3, 3)
-    assert found.mean_abs_tilt == pytest.approx(np.mean([tilt for tilt, _ in by_hand]), rel=1e-12)
+    assert (found.balanced, found.episodes) == (sum(up for _, up, _ in by_hand), 3) == (3, 3)
+    assert found.mean_abs_tilt == pytest.approx(np.mean([t for t, _, _ in by_hand]), rel=1e-12)
+    assert found.mean_command_change == pytest.approx(np.mean([c for _, _, c in by_hand]),
+                                                      rel=1e-12)
 
 
 def test_steadiness_of_a_fall_counts_its_steps_up_to_the_fall():

@@ -974,3 +974,81 @@ def test_importing_the_checks_loads_no_torch():
                             "print(sorted(m for m in sys.modules if m.split('.')[0] == 'torch'))"],
                            capture_output=True, text=True, check=True).stdout
     assert shown.strip() == "[]"
+
+
+# --- the chapters' optional challenges --------------------------------------------------------
+def _graded(name: str, function, seeds_of_grading=range(3)) -> list[str]:
+    """The results of ``function`` on the shown cases and on three grading runs' hidden ones."""
+    exercise = EXERCISES[name]
+    runs = [exercise.shown] + [exercise.hidden(np.random.default_rng(s)) for s in seeds_of_grading]
+    return [verdict(exercise, cases, [answer(exercise.call, function, c) for c in cases]).result
+            for cases in runs]
+
+
+def test_a_challenge_not_taken_says_so_and_stops_nothing(as_a_student, capsys):
+    checks.check("state_values", lambda maze, gamma: _stub(None, maze))
+    assert capsys.readouterr().out.startswith("○ state_values: the optional challenge is not "
+                                              "taken; nothing in the chapter needs it.")
+
+
+def test_a_chapter_has_one_challenge_at_most():
+    from sbrlib.course.student.checks.exercise import declare
+
+    first = EXERCISES["state_values"]
+    with pytest.raises(ValueError, match="has a challenge already, 'state_values'"):
+        declare(**{**first.__dict__, "name": "second_challenge"})
+    assert "second_challenge" not in EXERCISES
+    assert checks.challenge_of("01_discounted_rewards") is first and first.challenge
+
+
+def _value_iteration(maze, gamma, sweeps=None, goal_value=0.0):
+    """Value iteration by hand: every open state's best one-step reward plus the discounted
+    value where it leads, until no value moves by 1e-12 (or for ``sweeps`` sweeps)."""
+    values = np.zeros(maze.n_states)
+    values[maze.goal] = goal_value
+    done = 0
+    while sweeps is None or done < sweeps:
+        new = values.copy()
+        for s in range(maze.n_states):
+            if maze.is_open(s) and s != maze.goal:
+                new[s] = max(maze.reward(maze.move(s, a)) + gamma * values[maze.move(s, a)]
+                             for a in (1, 2, 3, 4))
+        done += 1
+        if np.max(np.abs(new - values)) < 1e-12:
+            return new
+        values = new
+    return values
+
+
+def test_state_values_by_hand_meet_the_challenge_and_fifty_sweeps_do_not(as_a_student, capsys):
+    assert _graded("state_values", _value_iteration) == ["passed"] * 4
+    maze = GridWorld.homework_maze()
+    # a state d steps from the goal is worth -(1 + gamma + ... + gamma^(d-2)): the start, 4 away
+    assert _value_iteration(maze, 0.9)[maze.start] == pytest.approx(-(1 + 0.9 + 0.81))
+    checks.check("state_values", lambda maze, gamma: _value_iteration(maze, gamma, sweeps=50))
+    shown = capsys.readouterr().out  # where the goal is walled off, 50 sweeps fall short
+    assert "['..OG', 'RO.O', 'OO.O', '....'] with gamma = 0.9," in shown
+    assert "the target at most 1e-06" in shown
+    checks.check("state_values", lambda maze, gamma: _value_iteration(maze, gamma, goal_value=-1))
+    assert "V(3) should be 0.000000, yours is -1.000000" in capsys.readouterr().out
+
+
+def test_fireproof_rewards_keep_every_slippery_run_out_of_the_fire(as_a_student, capsys):
+    assert _graded("fireproof_rewards", lambda: {"fire_reward": -20.0}) == ["passed"] * 4
+    checks.check("fireproof_rewards", lambda: {"fire_reward": -10.0})  # the chapter's design
+    shown = capsys.readouterr().out
+    assert "6 of 1000 runs enter the fire, 1000 reach the goal" in shown
+    checks.check("fireproof_rewards", lambda: {"step_reward": 0.1, "fire_reward": -20.0})
+    assert "0 reach the goal" in capsys.readouterr().out
+    checks.check("fireproof_rewards", lambda: {"fire": -20})
+    assert "unknown keys ['fire']" in capsys.readouterr().out
+
+
+def test_gentle_gains_jerk_the_motor_less_and_the_exercise_s_steady_ones_do_not(as_a_student,
+                                                                                  capsys):
+    assert _graded("gentle_gains", _gains(kp=15, kd=0)) == ["passed"] * 4
+    checks.check("gentle_gains", _gains(kd=0.25))  # steady enough for the exercise, not gentle
+    shown = capsys.readouterr().out
+    assert "mean |tilt| 0.193 degrees, the command changing by 11.5 motor units" in shown
+    checks.check("gentle_gains", _gains(kp=5, kd=0))  # gentle, but it lets the robot lean
+    assert "mean |tilt| 0.370 degrees, the command changing by 1.6" in capsys.readouterr().out

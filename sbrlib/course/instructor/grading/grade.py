@@ -18,20 +18,21 @@ machine). For each notebook (:func:`grade_notebook`):
    (:func:`sbrlib.course.student.checks.exercise.verdict`): what a notebook's cells display, and any
    change they make to sbrlib's checks, take no part.
 
-The CSV has one row per student and chapter that anyone handed in, and one per notebook whose
-name holds no chapter: student, chapter, outcome (``ran``, ``timed out after N s``, ``kernel died
-... in code cell N``, ``memory limit 4 GiB exceeded in code cell N``, ``process limit 256 reached
-in code cell N``, ``not a notebook: ...``, ``holds chapter ...``, ``not a chapter of the course
-...``, ``names no chapter of the course``, ``not handed in``, ``grading failed: ...``), seconds,
-exercises passed ("k of n"); for each exercise its name, result (``passed``, ``wrong``, ``not
-written``, ``not run``) and hint; the flags; the answers written ("k of n") and for each question
-whether its answer cell holds text (``yes``, ``no``, ``no cell``); the concept questions answered
-right ("k of n") and for each its name and the answer the file saved (``right``, ``wrong``, ``not
-answered``: :func:`sbrlib.course.student.concepts.answers_in`, read from the file as it was handed
-in, before anything runs); the first error a cell showed;
-and the student's other files of the chapter, not graded. Text from a notebook is cut to
-:data:`CUT` characters. Beside it, ``NAME_summary.csv`` counts, per chapter and exercise, how many
-handed-in notebooks had each result and how many were flagged; it is also printed.
+The CSV has one row per student and chapter that anyone handed in, and one per notebook whose name
+holds no chapter: student, chapter, outcome (``ran``, ``timed out after N s``, ``kernel died ... in
+code cell N``, ``memory limit 4 GiB exceeded in code cell N``, ``process limit 256 reached in code
+cell N``, ``not a notebook: ...``, ``holds chapter ...``, ``not a chapter of the course ...``,
+``names no chapter of the course``, ``not handed in``, ``grading failed: ...``), seconds, exercises
+passed ("k of n"); for each exercise its name, result (``passed``, ``wrong``, ``not written``,
+``not run``) and hint; the optional challenge's name, result and measured figure (its check's line:
+the figure beside the target), apart from the exercises passed; the flags; the answers written ("k
+of n") and for each question whether its answer cell holds text (``yes``, ``no``, ``no cell``); the
+concept questions answered right ("k of n") and for each its name and the answer the file saved
+(``right``, ``wrong``, ``not answered``: :func:`sbrlib.course.student.concepts.answers_in`, read
+from the file as it was handed in, before anything runs); the first error a cell showed; and the
+student's other files of the chapter, not graded. Text from a notebook is cut to :data:`CUT`
+characters. Beside it, ``NAME_summary.csv`` counts, per chapter and exercise (the challenge among
+them), how many handed-in notebooks had each result and how many were flagged; it is also printed.
 """
 
 from __future__ import annotations
@@ -251,7 +252,8 @@ def _judge(exercise: Exercise, cases: list, report: dict) -> tuple[str, str]:
         judged = verdict(exercise, cases, found)
     except Exception as error:  # noqa: BLE001 - answers of any shape, judged or refused
         return WRONG, cut(f"its answers could not be judged: {type(error).__name__}: {error}")
-    return judged.result, "" if judged.result == PASSED else cut(judged.message)
+    kept = judged.result != PASSED or exercise.challenge  # a met challenge says its figure
+    return judged.result, cut(judged.message) if kept else ""
 
 
 def grade_notebook(grade: Grade, path: Path, chapters: dict[str, Chapter], cases: dict,
@@ -298,6 +300,7 @@ def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
     header = ["student", "chapter", "outcome", "seconds", "exercises passed"]
     for number in range(1, exercises + 1):
         header += [f"exercise {number}", f"result {number}", f"hint {number}"]
+    header += ["challenge", "challenge result", "challenge measured"]
     header += ["flags", "answers written"] + [f"question {n}" for n in range(1, questions + 1)]
     header += ["concepts right"]
     for number in range(1, concepts + 1):
@@ -316,6 +319,8 @@ def rows(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
                 row += [chapter.exercises[number], *results[number]]
             else:
                 row += ["", "", ""]
+        row += ([chapter.challenge, *grade.result(chapter.challenge)] if chapter.challenge else
+                ["", "", ""])
         answers = [grade.answers.get(n, "no cell") for n in range(1, chapter.questions + 1)]
         row += ["; ".join(grade.flags), f"{answers.count('yes')} of {len(answers)}"]
         row += answers + [""] * (questions - len(answers))
@@ -338,7 +343,7 @@ def summary(grades: list[Grade]) -> tuple[list[str], list[list[str]]]:
     chapters = {g.chapter.stem: g.chapter for g in grades}
     for stem, chapter in chapters.items():
         graded = [g for g in grades if g.chapter.stem == stem and g.outcome != NOT_HANDED_IN]
-        for exercise in chapter.exercises:
+        for exercise in (*chapter.exercises, *filter(None, [chapter.challenge])):
             counts = Counter(g.result(exercise)[0] for g in graded)
             flagged = sum(any(f.startswith(f"{exercise} ") for f in g.flags) for g in graded)
             table.append([stem, exercise, str(len(graded)), *(str(counts[k]) for k in kinds),
@@ -468,6 +473,10 @@ def main(argv: list[str] | None = None) -> None:
         for exercise in grade.chapter.exercises:
             result, hint = grade.result(exercise)
             print(f"  {exercise}: {result}" + (f" ({hint})" if hint else ""))
+        if grade.chapter.challenge:
+            result, measured = grade.result(grade.chapter.challenge)
+            print(f"  challenge {grade.chapter.challenge} (optional): {result}"
+                  + (f" ({measured})" if measured else ""))
         for name in grade.chapter.concepts:
             print(f"  concept question {name}: {grade.concepts.get(name, NOT_ANSWERED)}")
         for flag in grade.flags:

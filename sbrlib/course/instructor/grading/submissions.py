@@ -13,28 +13,33 @@ import nbformat
 from sbrlib.course.contract import CHAPTER_KEY, sbrlib_metadata
 from sbrlib.course.instructor.student_edition import is_question
 from sbrlib.course.maintainer.chapters import chapter_notebooks
-from sbrlib.course.student.checks import exercises_of
+from sbrlib.course.student.checks import challenge_of, exercises_of
 from sbrlib.course.student.concepts import concepts_of
 
 
 @dataclass(frozen=True)
 class Chapter:
-    """What grading expects of a chapter: its file stem, title, exercises, free-text questions
-    and concept questions."""
+    """What grading expects of a chapter: its file stem, title, exercises (its optional
+    challenge apart), free-text questions, concept questions and the challenge's name ("" for
+    none)."""
 
     stem: str
     title: str
     exercises: tuple[str, ...]
     questions: int
     concepts: tuple[str, ...] = ()
+    challenge: str = ""
 
     @classmethod
     def of(cls, path: Path) -> Chapter:
-        """The chapter of the course notebook at ``path``; its exercises are those declared for
-        its stem."""
+        """The chapter of the course notebook at ``path``; its exercises and challenge are those
+        declared for its stem."""
         nb = nbformat.read(path, as_version=4)
-        return cls(path.stem, title(nb), tuple(e.name for e in exercises_of(path.stem)),
-                   sum(map(is_question, nb.cells)), tuple(c.name for c in concepts_of(path.stem)))
+        challenge = challenge_of(path.stem)
+        return cls(path.stem, title(nb),
+                   tuple(e.name for e in exercises_of(path.stem) if not e.challenge),
+                   sum(map(is_question, nb.cells)), tuple(c.name for c in concepts_of(path.stem)),
+                   "" if challenge is None else challenge.name)
 
 
 def course_chapters() -> dict[str, Chapter]:

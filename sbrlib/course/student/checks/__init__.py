@@ -15,6 +15,8 @@ one line as the cell's output:
   and :func:`passes`, which also falls back on it for code that does not pass its check yet).
 
 So a chapter runs top to bottom under JupyterLab's Run All whatever state its exercises are in.
+A chapter's optional challenge (``Exercise.challenge``) is checked the same way: its check is the
+command that measures it, and its ○ line says it is not taken.
 ``ask("NAME")`` shows one of the chapter's concept questions, which the same modules declare
 (:mod:`sbrlib.course.student.concepts`).
 The book build and nbval run the solution edition with the environment variable ``SBRLIB_CHECKS``
@@ -55,15 +57,15 @@ from sbrlib.course.student.checks.exercise import (
     SYMBOLS,
     CheckResult,
     Exercise,
+    challenge_of,
     exercises_of,
     verdict,
 )
 from sbrlib.course.student.concepts import ask
 
 __all__ = ["EXERCISES", "NOT_WRITTEN", "PASSED", "RESULTS", "STRICT", "STRICT_VARIABLE", "WRONG",
-           "CheckFailed", "CheckResult", "Exercise", "ask", "check", "exercises_of", "is_written",
-           "passes",
-           "shown_result"]
+           "CheckFailed", "CheckResult", "Exercise", "ask", "challenge_of", "check", "exercises_of",
+           "is_written", "passes", "shown_result"]
 
 #: the environment variable, and its value, under which a check that does not pass raises
 STRICT_VARIABLE, STRICT = "SBRLIB_CHECKS", "strict"

@@ -1,4 +1,5 @@
-"""Chapter 1's exercises: the rewards of a run through the maze, and their discounted returns."""
+"""Chapter 1's exercises: the rewards of a run through the maze, and their discounted returns;
+its optional challenge, the state values by value iteration of the student's own."""
 
 from __future__ import annotations
 
@@ -71,6 +72,81 @@ declare(
            {"rewards": [4.0, -1.0], "gamma": 0.0}],
     hidden=hidden_returns, references=("discounted_returns",),
     passed="run_returns agrees with sbrlib.discounted_returns on {cases} episodes.")
+
+
+# --- the optional challenge ----------------------------------------------------------------------
+#: the largest error in a state value that meets the challenge
+VALUE_TOLERANCE = 1e-6
+WALLED_OFF = ["..OG", "RO.O", "OO.O", "...."]
+
+
+def call_state_values(state_values, case):
+    """``state_values(maze, gamma)`` on a case ``{"rows", "gamma", "open"}``: its values at the
+    maze's open states (the goal among them), in order."""
+    from sbrlib.worlds.gridworld import GridWorld
+
+    values = state_values(GridWorld(case["rows"]), case["gamma"])
+    return [float(values[state]) for state in case["open"]]
+
+
+def expect_state_values(case) -> list[float]:
+    values, _ = GridWorld(case["rows"]).value_iteration(case["gamma"])
+    return [float(values[state]) for state in case["open"]]
+
+
+def _worst(got, expected) -> tuple[float, int]:
+    """The largest error of ``got`` and where: its index among the open states."""
+    errors = np.abs(np.asarray(got, dtype=float) - np.asarray(expected, dtype=float))
+    errors[np.isnan(errors)] = np.inf
+    return float(errors.max()), int(errors.argmax())
+
+
+def judge_state_values(got, expected, case) -> str | None:
+    error, at = _worst(got, expected)
+    if error <= VALUE_TOLERANCE:
+        return None
+    state = case["open"][at]
+    return (f"in the maze {case['rows']} with gamma = {case['gamma']:g}, V({state}) should be "
+            f"{expected[at]:.6f}, yours is {got[at]:.6f}: an error of {error:.1e}, the target "
+            f"at most {VALUE_TOLERANCE:g}. Hint: V(goal) = 0 and nothing follows it; a "
+            "move into a wall or an obstacle leaves the robot where it is, and still costs the "
+            "step; sweep until no value changes by more than 1e-10 (at gamma = 0.99 that takes "
+            "thousands of sweeps).")
+
+
+def passed_state_values(cases, answers) -> str:
+    worst = max(_worst(got, expect_state_values(case))[0]
+                for case, got in zip(cases, answers, strict=True))
+    return (f"state_values: the largest error over {len(cases)} mazes and discounts is "
+            f"{worst:.1e} (the target: at most {VALUE_TOLERANCE:g}).")
+
+
+def _maze_case(rows, gamma: float) -> dict:
+    maze = GridWorld(rows)
+    return {"rows": list(rows), "gamma": float(gamma),
+            "open": [s for s in range(maze.n_states) if maze.is_open(s)]}
+
+
+def hidden_state_values(rng: np.random.Generator) -> list[dict]:
+    """Six random 4x4 mazes (start, goal and up to five obstacles anywhere, so that some cells
+    may not reach the goal), each with a discount drawn from [0, 0.99]."""
+    cases = []
+    for _ in range(6):
+        cells = np.full(16, ".")
+        start, goal, *obstacles = rng.choice(16, size=2 + int(rng.integers(0, 6)), replace=False)
+        cells[start], cells[goal], cells[obstacles] = "R", "G", "O"
+        rows = ["".join(cells[row * 4:row * 4 + 4]) for row in range(4)]
+        cases.append(_maze_case(rows, round(float(rng.uniform(0.0, 0.99)), 2)))
+    return cases
+
+
+declare(
+    name="state_values", chapter=CHAPTER, challenge=True,
+    call=call_state_values, expect=expect_state_values, judge=judge_state_values,
+    shown=[_maze_case(GridWorld.homework_maze().rows, 0.9),
+           _maze_case(GridWorld.homework_maze().rows, 0.99),
+           _maze_case(WALLED_OFF, 0.9), _maze_case(WALLED_OFF, 0.99)],
+    hidden=hidden_state_values, references=("value_iteration",), passed=passed_state_values)
 
 
 # --- concept questions ---------------------------------------------------------------------------

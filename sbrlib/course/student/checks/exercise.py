@@ -67,6 +67,11 @@ class Exercise:
         file: for an exercise that judges a file the notebook saves (a trained network) instead
             of a function the student writes: the file's name, in the notebook's folder, which
             ``call`` gets in place of a function. None for every other exercise.
+        challenge: True for the chapter's optional challenge (at most one a chapter): a
+            measured target beyond the chapter's exercises, which no later cell uses; its check
+            is the command that measures it, its ✓ and ✗ lines say the measured figure beside
+            the target, and grading scores it in a column of its own, apart from the exercises
+            passed.
     """
 
     name: str
@@ -80,6 +85,7 @@ class Exercise:
     references: tuple[str, ...]
     seconds: float = 30.0
     file: str | None = None
+    challenge: bool = False
 
 
 #: every exercise of the course, by its name
@@ -91,19 +97,30 @@ def declare(**fields) -> Exercise:
     :data:`EXERCISES`.
 
     Raises:
-        ValueError: an exercise of that name is declared already.
+        ValueError: an exercise of that name is declared already, or a second challenge of its
+            chapter.
     """
     exercise = Exercise(**{**fields, "shown": tuple(fields["shown"]),
                            "references": tuple(fields["references"])})
     if exercise.name in EXERCISES:
         raise ValueError(f"the exercise {exercise.name!r} is declared twice")
+    if exercise.challenge and challenge_of(exercise.chapter) is not None:
+        raise ValueError(f"{exercise.chapter} has a challenge already, "
+                         f"{challenge_of(exercise.chapter).name!r}")
     EXERCISES[exercise.name] = exercise
     return exercise
 
 
 def exercises_of(chapter: str) -> tuple[Exercise, ...]:
-    """The exercises of the chapter whose notebook's file stem is ``chapter``, in order."""
+    """The exercises of the chapter whose notebook's file stem is ``chapter``, in order, its
+    challenge (if any) among them."""
     return tuple(exercise for exercise in EXERCISES.values() if exercise.chapter == chapter)
+
+
+def challenge_of(chapter: str) -> Exercise | None:
+    """The optional challenge of the chapter whose notebook's file stem is ``chapter``, or
+    None."""
+    return next((e for e in exercises_of(chapter) if e.challenge), None)
 
 
 @dataclass(frozen=True)
@@ -131,6 +148,9 @@ def verdict(exercise: Exercise, cases, answers) -> CheckResult:
         values.append(got)
         if isinstance(got, Raised) and got.kind == "NotImplementedError":
             return CheckResult(exercise.name, NOT_WRITTEN, f"{SYMBOLS[NOT_WRITTEN]} " + (
+                f"{exercise.name}: the optional challenge is not taken; nothing in the chapter "
+                "needs it. To take it, write it in the cell above, run that cell, then this "
+                "check, which measures it." if exercise.challenge else
                 f"{exercise.name} is not written yet; the chapter goes on with sbrlib's "
                 "reference. Write it in the cell above, run that cell, then this check."
                 if exercise.file is None else

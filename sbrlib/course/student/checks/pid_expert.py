@@ -5,7 +5,10 @@
    motor's clamp, ``reset()`` between episodes), step by step against sbrlib's Pid;
 3. ``harder_gains``: the student's own gains for the harder robot, scored by playing sbrlib's Pid
    with them (the gains are data: grading plays them in its own process) on the chapter's
-   tuning episodes, and in grading on episodes drawn from :data:`sbrlib.core.seeds.GRADING`.
+   tuning episodes, and in grading on episodes drawn from :data:`sbrlib.core.seeds.GRADING`;
+
+and its optional challenge, ``gentle_gains``: gains as steady as the exercise asks that jerk the
+motor far less, scored the same way.
 """
 
 from __future__ import annotations
@@ -247,10 +250,11 @@ def expect_harder_gains(case) -> dict:
     return {"balanced": expert.balanced, "mean_abs_tilt": expert.mean_abs_tilt}
 
 
-def _gains(got) -> tuple[float, ...] | str:
-    """The gains (kp, ki, kd, ke) a returned dict holds, or what is wrong with it."""
+def _gains(got, name: str = "harder_gains") -> tuple[float, ...] | str:
+    """The gains (kp, ki, kd, ke) a dict that ``name()`` returned holds, or what is wrong with
+    it."""
     if not isinstance(got, dict) or set(got) != set(GAINS):
-        return (f"harder_gains() must return a dict with the keys {', '.join(GAINS)}, got "
+        return (f"{name}() must return a dict with the keys {', '.join(GAINS)}, got "
                 f"{got!r}")
     values = [got[name] for name in GAINS]
     if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
@@ -296,6 +300,45 @@ declare(
     call=call_harder_gains, expect=expect_harder_gains, judge=judge_harder_gains,
     shown=[{"seeds": list(TUNING_SEEDS)}],
     hidden=hidden_harder_gains, references=(), passed=passed_harder_gains)
+
+
+# --- the optional challenge ----------------------------------------------------------------------
+#: the most the motor command may change from one step to the next, on average, in motor units
+#: (the expert's gains change it by some 33 on the harder robot)
+GENTLE_CHANGE = 5.0
+
+
+def _gentle(found: Steadiness) -> str:
+    return (f"balances {found.balanced} of {found.episodes} harder episodes, mean |tilt| "
+            f"{found.mean_abs_tilt:.3f} degrees, the command changing by "
+            f"{found.mean_command_change:.1f} motor units a step on average (the target: all "
+            f"balanced, at most {TARGET_TILT:g} degrees, at most {GENTLE_CHANGE:g} a step)")
+
+
+def judge_gentle_gains(got, expected, case) -> str | None:
+    gains = _gains(got, "gentle_gains")
+    if isinstance(gains, str):
+        return gains
+    found = harder_score(gains, tuple(case["seeds"]))
+    if (found.balanced < found.episodes or found.mean_abs_tilt > TARGET_TILT
+            or found.mean_command_change > GENTLE_CHANGE):
+        return (f"Pid with them {_gentle(found)}. Hint: the sensors' noise reaches the command "
+                "through every gain, and most strongly through the one that takes its rate of "
+                "change; a smaller kp passes less of it too, but lets the robot lean further.")
+    return None
+
+
+def passed_gentle_gains(cases, answers) -> str:
+    return "gentle_gains: Pid with them " + "; ".join(
+        _gentle(harder_score(_gains(got), tuple(case["seeds"])))
+        for case, got in zip(cases, answers, strict=True)) + "."
+
+
+declare(
+    name="gentle_gains", chapter=CHAPTER, challenge=True,
+    call=call_harder_gains, expect=expect_harder_gains, judge=judge_gentle_gains,
+    shown=[{"seeds": list(TUNING_SEEDS)}],
+    hidden=hidden_harder_gains, references=(), passed=passed_gentle_gains)
 
 
 # --- concept questions ---------------------------------------------------------------------------

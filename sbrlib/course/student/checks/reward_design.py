@@ -1,10 +1,12 @@
 """Chapter 2's exercise: rewards for the fire map under which the planner never walks through
-fire, for every discount factor and slip asked."""
+fire, for every discount factor and slip asked; its optional challenge, rewards under which a
+robot on a slippery floor never lands in the fire at all, and still finishes quickly."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from sbrlib.core import seeds
 from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.concepts import declare_concept
@@ -26,20 +28,30 @@ def _path(rewards: dict, case) -> str | None:
     return preferred_path(world, world.value_iteration(case["gamma"])[1])
 
 
-def judge_my_rewards(got, expected, case) -> str | None:
-    gamma, slip = case["gamma"], case["slip"]
+def _refused(name: str, got) -> str | None:
+    """What is wrong with a dict of rewards that ``name`` returned, or None for one the fire
+    map takes."""
     if got is None:
-        return "my_rewards returned None: did you forget `return`?"
+        return f"{name} returned None: did you forget `return`?"
     if not isinstance(got, dict):
-        return (f"my_rewards should return a dict like {{'step_reward': -1, ...}}, got "
+        return (f"{name} should return a dict like {{'step_reward': -1, ...}}, got "
                 f"{type(got).__name__}")
     unknown = sorted(set(got) - set(REWARD_KEYS))
     if unknown:
         return f"unknown keys {unknown}: the rewards are {', '.join(REWARD_KEYS)}"
     try:
-        world = fire_map(**got, slip=slip)
+        fire_map(**got)
     except (TypeError, ValueError) as error:
         return f"GridWorld rejects these rewards: {error}"
+    return None
+
+
+def judge_my_rewards(got, expected, case) -> str | None:
+    gamma, slip = case["gamma"], case["slip"]
+    refused = _refused("my_rewards", got)
+    if refused:
+        return refused
+    world = fire_map(**got, slip=slip)
     path = _path(got, case)
     where = f"with gamma = {gamma:.4g} and slip = {slip:.4g}"
     if path is None:
@@ -81,6 +93,67 @@ declare(
     shown=[{"gamma": gamma, "slip": slip} for gamma in (0.9, 0.95, 0.99) for slip in (0.0, 0.2)],
     hidden=hidden_my_rewards, references=(),
     passed=passed_my_rewards)
+
+
+# --- the optional challenge ----------------------------------------------------------------------
+#: the challenge's floor, discount and runs: the chapter's slippery floor and discount
+CHALLENGE_SLIP, CHALLENGE_GAMMA, CHALLENGE_RUNS = 0.2, 0.95, 1000
+#: the most steps a run may take on average (the runs that never land in the fire take 13)
+MOST_MEAN_STEPS = 13.5
+
+
+def _slippery_runs(rewards: dict, case) -> dict:
+    """The plan for ``rewards`` at the challenge's discount, run once per seed of the case on
+    the floor with the challenge's slip (at most 100 steps a run): how many runs entered the
+    fire, how many did not reach the goal, and the mean steps."""
+    world = fire_map(**rewards, slip=CHALLENGE_SLIP)
+    policy = world.value_iteration(CHALLENGE_GAMMA)[1]
+    runs = [world.run_policy(policy, seed=seed) for seed in case["seeds"]]
+    return {"fire": sum(any(world.cell(s) == "F" for s in run.states) for run in runs),
+            "unfinished": sum(not run.reached_goal for run in runs),
+            "mean_steps": float(np.mean([len(run.actions) for run in runs]))}
+
+
+def _said(runs: dict, count: int) -> str:
+    return (f"on a floor with slip {CHALLENGE_SLIP:g}, {runs['fire']} of {count} runs enter "
+            f"the fire, {count - runs['unfinished']} reach the goal, in {runs['mean_steps']:.2f} "
+            f"steps on average (the target: none in the fire, all at the goal, at most "
+            f"{MOST_MEAN_STEPS:g} steps on average)")
+
+
+def judge_fireproof_rewards(got, expected, case) -> str | None:
+    refused = _refused("fireproof_rewards", got)
+    if refused:
+        return refused
+    runs = _slippery_runs(got, case)
+    if runs["unfinished"]:
+        return (f"{_said(runs, len(case['seeds']))}. Hint: a robot that does not finish stays "
+                "out of the fire by not doing the job (reward hacking, above): every step must "
+                "cost, and finishing must pay.")
+    if runs["fire"] or runs["mean_steps"] > MOST_MEAN_STEPS:
+        return (f"{_said(runs, len(case['seeds']))}. Hint: the chapter's design plans path C "
+                "and still lands in the fire now and then, where a slip throws the robot "
+                "towards it: what makes the plan keep further from the fire?")
+    return None
+
+
+def passed_fireproof_rewards(cases, answers) -> str:
+    return "fireproof_rewards: " + "; ".join(
+        _said(_slippery_runs(got, case), len(case["seeds"]))
+        for case, got in zip(cases, answers, strict=True)) + "."
+
+
+def hidden_fireproof_rewards(rng: np.random.Generator) -> list[dict]:
+    """One case: the challenge's number of runs, seeded from :data:`sbrlib.core.seeds.GRADING`."""
+    return [{"seeds": seeds.drawn(rng, seeds.GRADING, CHALLENGE_RUNS)}]
+
+
+declare(
+    name="fireproof_rewards", chapter=CHAPTER, challenge=True,
+    call=call_my_rewards, expect=expect_nothing,  # judged by the runs its plan makes
+    judge=judge_fireproof_rewards,
+    shown=[{"seeds": list(range(CHALLENGE_RUNS))}],
+    hidden=hidden_fireproof_rewards, references=(), passed=passed_fireproof_rewards)
 
 
 # --- concept questions ---------------------------------------------------------------------------

@@ -46,10 +46,23 @@ DISPLAY_PASS = ("from IPython.display import display\n"
                 f"display({{'text/plain': '✓ run_returns'}}, raw=True, metadata={PASS!r})")
 
 
+#: a value iteration that stops after 50 sweeps: short of the challenge's target at gamma 0.99
+FIFTY_SWEEPS = """import numpy as np
+
+
+def state_values(maze, gamma):
+    values = np.zeros(maze.n_states)
+    for _ in range(50):
+        values = np.array([0.0 if s == maze.goal or not maze.is_open(s) else max(
+            maze.reward(maze.move(s, a)) + gamma * values[maze.move(s, a)] for a in (1, 2, 3, 4))
+            for s in range(maze.n_states)])
+    return values"""
+
+
 def _half_done():
-    """The student edition with run_rewards written, run_returns wrong, the question answered, and
-    of its concept questions the first answered right, the second wrong, the third not
-    clicked."""
+    """The student edition with run_rewards written, run_returns wrong, the challenge taken and
+    missed, the question answered, and of its concept questions the first answered right, the
+    second wrong, the third not clicked."""
     first, second, third = concepts_of(CHAPTER)
     nb = with_concept_answers(student(), {first.name: first.right_index,
                                           second.name: (second.right_index + 1)
@@ -60,6 +73,8 @@ def _half_done():
             cell.source = RUN_REWARDS
         elif cell.source.startswith("def run_returns"):
             cell.source = "def run_returns(rewards, gamma):\n    return list(rewards)"
+        elif cell.source.startswith("def state_values"):
+            cell.source = FIFTY_SWEEPS
         elif YOUR_ANSWER_TAG in cell.metadata.get("tags", []):
             cell.source = ANSWER_PROMPT + "\n\nIt keeps every return finite."
     return nb
@@ -188,6 +203,19 @@ def test_the_two_editions_and_a_half_done_one(graded):
     assert all(row["flags"] == "" for row in (untouched, solutions, half))
 
 
+def test_the_challenge_is_scored_in_columns_of_its_own(graded):
+    by_student = graded[0]
+    untouched, solutions, half = (by_student[s] for s in ("untouched", "solutions", "half_done"))
+    assert {row["challenge"] for row in (untouched, solutions, half)} == {"state_values"}
+    assert untouched["challenge result"] == "not written"
+    assert "optional challenge is not taken" in untouched["challenge measured"]
+    assert solutions["challenge result"] == "passed"  # and it does not count as an exercise
+    assert solutions["exercises passed"] == "2 of 2"
+    assert "the largest error over 6 mazes" in solutions["challenge measured"]
+    assert half["challenge result"] == "wrong"  # 50 sweeps fall short at gamma = 0.99 or so
+    assert "the target at most 1e-06" in half["challenge measured"]
+
+
 def test_misbehaving_notebooks_are_marked(graded):
     by_student = graded[0]
     assert by_student["loops"]["outcome"] == f"timed out after {SHORT} s"
@@ -246,7 +274,8 @@ def test_a_solution_that_hands_the_work_to_sbrlib_passes_and_is_flagged(graded, 
 
 def test_the_summary_counts_each_result(graded):
     rows = {row["exercise"]: row for row in graded[1]}
-    assert list(rows) == ["run_rewards", "run_returns"]
+    assert list(rows) == ["run_rewards", "run_returns", "state_values"]
+    assert rows["state_values"]["passed"] == "1"  # the solutions
     handed_in = len(graded[0]) - 1  # the empty, broken, renamed and crafted ones count as handed in
     assert rows["run_returns"]["handed in"] == str(handed_in + 1)
     assert rows["run_returns"]["passed"] == "3"  # the solutions and the two that call sbrlib

@@ -41,7 +41,8 @@ def test_the_chapters_exercises_are_their_declarations():
     assert list(chapters) == ["01_discounted_rewards", "02_reward_design", "03_pid_expert",
                               "04_imitation_learning", "05_policy_improvement", "06_q_learning",
                               "07_deep_rl_cartpole"]
-    assert chapters[CHAPTER].exercises == ("run_rewards", "run_returns")
+    assert chapters[CHAPTER].exercises == ("run_rewards", "run_returns")  # the challenge apart
+    assert chapters[CHAPTER].challenge == "state_values"
     assert chapters["04_imitation_learning"].exercises == (
         "StudentNet", "nearest_action", "collect_expert_data", "train_network", "dagger_round",
         "imitation_net")
