@@ -257,8 +257,10 @@ def problems(original: nbformat.NotebookNode, student: nbformat.NotebookNode,
     expected = set().union(*(defined_names(s) for s in solutions)) if solutions else set()
     if expected - defined:
         found.append(f"no stub left for {sorted(expected - defined)}")
-    written = {name for name in exercises  # an exercise on a saved file has no solution cell
-               if name not in EXERCISES or EXERCISES[name].file is None}
+    # an exercise on a saved file has no solution cell of its own, only the function (if any)
+    # that makes the file
+    written = {EXERCISES[name].made_by if name in EXERCISES and EXERCISES[name].file else name
+               for name in exercises} - {None}
     if expected != written:
         found.append(f"the solution cells define {sorted(expected)}, the chapter's exercises "
                      f"are {sorted(written)}")

@@ -1,7 +1,8 @@
 """What a chapter hands in as a file: networks saved as weights alone and read back as sbrlib's
 Net without the student's code, a Q table read as data; every way a file can be wrong named;
 Chapter 4's network scored on the robot, Chapter 5's on the harder robot, Chapter 6's table on
-the fixed ball."""
+the fixed ball; the challenges' files, Chapter 4's small network and Chapter 6's moving-ball
+table."""
 
 import base64
 import shutil
@@ -20,13 +21,14 @@ from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.handed_in import (
     MOST_BYTES,
     call_saved_file,
+    declare_handed_in,
     read_handed_in,
     read_robot_network,
     save_network,
 )
-from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE
+from sbrlib.course.student.checks.imitation_learning import IMITATION_FILE, SMALL_FILE
 from sbrlib.course.student.checks.policy_improvement import IMPROVED_FILE
-from sbrlib.course.student.checks.q_learning import TABLE_FILE
+from sbrlib.course.student.checks.q_learning import MOVING_TABLE_FILE, TABLE_FILE
 from sbrlib.policies.networks import Net
 from sbrlib.policies.tables import TablePolicy
 
@@ -213,3 +215,50 @@ def test_chapter_7s_networks_pass_when_they_balance_the_pole_and_fail_with_their
     with pytest.raises(CheckFailed, match="is not a network sbrlib can load: .*23 outputs, 2 "
                                           "are needed"):
         checks.check(name)
+
+
+# --- the challenges' files ------------------------------------------------------------------------
+def test_a_file_is_scored_against_one_bound(in_a_workspace):
+    with pytest.raises(ValueError, match="give at_least or at_most, one of them"):
+        declare_handed_in(name="two_bounds", chapter="x", file="x.npy", read=None, score=None,
+                          at_least=1, at_most=2, measured=None, needed="", shown_seeds=(),
+                          thing="", hint="")
+    assert "two_bounds" not in EXERCISES
+
+
+def test_chapter_4s_small_network_is_refused_unplayed_when_too_large(in_a_workspace):
+    shutil.copy(MODELS / RECIPES["imitation"].file, SMALL_FILE)  # 1975 parameters
+    with pytest.raises(CheckFailed, match="is not a network of at most 200 parameters sbrlib can "
+                                          "load: it has 1975 parameters, more than the 200"):
+        checks.check("small_imitation_net")
+    Net(4, 23, 4, 2, seed=0).save(SMALL_FILE)  # 4 * 4 + 4 + 4 * 4 + 4 + 4 * 23 + 23 = 155
+    with pytest.raises(CheckFailed, match="balances 0 of 20 normal episodes; at least 18"):
+        checks.check("small_imitation_net")  # small enough, but untrained
+
+
+def _moving_table(**changes) -> np.ndarray:
+    import dataclasses
+
+    from sbrlib.learners import qlearning
+
+    recipe = RECIPES["ballchase-moving"]
+    config = dataclasses.replace(recipe.config, **changes)
+    policy, _ = qlearning.train(recipe.trained_on.make, config, progress=False)
+    return policy.q
+
+
+def test_chapter_6s_moving_table_passes_when_it_catches_sooner_than_the_chapter_s(
+        in_a_workspace):
+    np.save(MOVING_TABLE_FILE, _moving_table(gamma=0.95))
+    checks.check("moving_table")
+    exercise = EXERCISES["moving_table"]
+    for seed in range(3):  # three grading runs, 500 episodes of their own each
+        cases = exercise.hidden(np.random.default_rng(seed))
+        assert len(cases[0]["seeds"]) == 500
+        assert not set(cases[0]["seeds"]) & set(exercise.shown[0]["seeds"])
+        found = [answer(exercise.call, exercise.file, case) for case in cases]
+        assert verdict(exercise, cases, found).result == "passed"
+    np.save(MOVING_TABLE_FILE, TablePolicy.load(MODELS / RECIPES["ballchase-moving"].file).q)
+    with pytest.raises(CheckFailed, match="catches the moving ball in 2[3-9].[0-9] steps on "
+                                          "average over 500 episodes; at most 22 steps"):
+        checks.check("moving_table")  # the chapter's shipped table: slower

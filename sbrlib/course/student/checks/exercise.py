@@ -67,6 +67,10 @@ class Exercise:
         file: for an exercise that judges a file the notebook saves (a trained network) instead
             of a function the student writes: the file's name, in the notebook's folder, which
             ``call`` gets in place of a function. None for every other exercise.
+        made_by: for an exercise on a ``file``: the function, defined by the chapter's
+            solution cell and written by the student, whose result the notebook saves to the
+            file (its stub is the student edition's); None where the chapter's earlier
+            exercises make the file.
         challenge: True for the chapter's optional challenge (at most one a chapter): a
             measured target beyond the chapter's exercises, which no later cell uses; its check
             is the command that measures it, its ✓ and ✗ lines say the measured figure beside
@@ -85,6 +89,7 @@ class Exercise:
     references: tuple[str, ...]
     seconds: float = 30.0
     file: str | None = None
+    made_by: str | None = None
     challenge: bool = False
 
 

@@ -126,24 +126,42 @@ def read_handed_in(got, file: str, read, thing: str):
         return f"{file} is not a {thing} sbrlib can load: {error}"
 
 
-def declare_handed_in(*, name: str, chapter: str, file: str, read, score, at_least: float,
+def declare_handed_in(*, name: str, chapter: str, file: str, read, score,
+                      at_least: float | None = None, at_most: float | None = None,
                       measured: Callable[[float, int], str], needed: str, shown_seeds,
-                      thing: str, hint: str) -> Exercise:
-    """Declare the exercise that scores the file ``chapter`` saves to ``file``.
+                      thing: str, hint: str, episodes: int = GRADING_EPISODES,
+                      made_by: str | None = None, challenge: bool = False) -> Exercise:
+    """Declare the exercise (or, with ``challenge``, the chapter's optional challenge) that
+    scores the file ``chapter`` saves to ``file``.
 
     Args:
         read: ``read(data, file)``, the policy a file's bytes hold (sbrlib's own object, built
             from data alone); a ValueError says what is wrong with them.
         score: ``score(policy, seeds)``, a number: the policy played on one episode per seed.
-        at_least: the exercise passes when the score is at least this.
+        at_least, at_most: the exercise passes when the score is at least ``at_least`` (or at
+            most ``at_most``: one of the two is given).
         measured: ``measured(score, episodes)``, what the score says ("balances 14 of 20 harder
             episodes").
-        needed: what ``at_least`` asks, after "at least" ("16 must stay up for all 800 steps").
-        shown_seeds: the episodes of the notebook's check; grading scores
-            :data:`GRADING_EPISODES` drawn from :data:`sbrlib.core.seeds.GRADING`.
+        needed: what the bound asks, after "at least" or "at most" ("16 must stay up for all
+            800 steps").
+        shown_seeds: the episodes of the notebook's check; grading scores ``episodes`` drawn
+            from :data:`sbrlib.core.seeds.GRADING`.
         thing: what the file holds ("network", "Q table").
-        hint: ends the line of a file whose score is too low.
+        hint: ends the line of a file whose score misses the bound.
+        episodes: how many episodes grading scores the file on.
+        made_by: the student's function whose result the notebook saves (see
+            :attr:`Exercise.made_by`).
+
+    Raises:
+        ValueError: neither bound is given, or both.
     """
+    if (at_least is None) == (at_most is None):
+        raise ValueError(f"{name}: give at_least or at_most, one of them")
+    bound, word = (at_least, "at least") if at_most is None else (at_most, "at most")
+
+    def meets(found: float) -> bool:
+        return found >= bound if at_most is None else found <= bound
+
     @functools.lru_cache(maxsize=16)
     def scored(saved: str, episodes: tuple[int, ...]) -> float | str:
         policy = read_handed_in({"bytes": saved}, file, read, thing)
@@ -156,8 +174,8 @@ def declare_handed_in(*, name: str, chapter: str, file: str, read, score, at_lea
         found = scored(got["bytes"], tuple(case["seeds"]))
         if isinstance(found, str):
             return found
-        if found < expected["at_least"]:
-            return (f"the {thing} in {file} {measured(found, len(case['seeds']))}; at least "
+        if not meets(found):
+            return (f"the {thing} in {file} {measured(found, len(case['seeds']))}; {word} "
                     f"{needed}. Hint: {hint}")
         return None
 
@@ -165,23 +183,26 @@ def declare_handed_in(*, name: str, chapter: str, file: str, read, score, at_lea
         shown = "; ".join(measured(scored(got["bytes"], tuple(case["seeds"])),
                                    len(case["seeds"]))
                           for case, got in zip(cases, answers, strict=True))
-        return f"{name}: the {thing} in {file} {shown} (at least {needed})."
+        return f"{name}: the {thing} in {file} {shown} ({word} {needed})."
 
     def hidden(rng: np.random.Generator) -> list[dict]:
-        return [{"seeds": seeds.drawn(rng, seeds.GRADING, GRADING_EPISODES),
-                 "most": MOST_BYTES}]
+        return [{"seeds": seeds.drawn(rng, seeds.GRADING, episodes), "most": MOST_BYTES}]
 
     return declare(name=name, chapter=chapter, file=file, call=call_saved_file,
-                   expect=lambda case: {"at_least": at_least}, judge=judge,
+                   expect=lambda case: {word.replace(" ", "_"): bound}, judge=judge,
                    shown=[{"seeds": list(shown_seeds), "most": MOST_BYTES}], hidden=hidden,
-                   references=(), passed=passed, seconds=10.0)
+                   references=(), passed=passed, seconds=10.0, made_by=made_by,
+                   challenge=challenge)
 
 
 def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, at_least: int,
-                          shown_seeds, hint: str) -> Exercise:
-    """Declare the exercise that scores the robot's network ``chapter`` saves to ``file``:
-    played greedily (``NetworkPolicy``) on the robot, ``harder`` or not, it passes when it
-    balances at least ``at_least`` of a case's 20 episodes (see :func:`declare_handed_in`)."""
+                          shown_seeds, hint: str, most_parameters: int | None = None,
+                          made_by: str | None = None, challenge: bool = False) -> Exercise:
+    """Declare the exercise (or the chapter's optional ``challenge``) that scores the robot's
+    network ``chapter`` saves to ``file``: played greedily (``NetworkPolicy``) on the robot,
+    ``harder`` or not, it passes when it balances at least ``at_least`` of a case's 20 episodes
+    (see :func:`declare_handed_in`), and, with ``most_parameters``, when it has at most that
+    many parameters (weights and biases); a larger one is refused unplayed."""
     robot = "harder" if harder else "normal"
 
     def balanced(net, episodes) -> int:
@@ -189,9 +210,18 @@ def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, a
 
         return evaluate(NetworkPolicy(net), ROBOT_ID, episodes, harder=harder).success_count
 
+    def read(data: bytes, file: str):
+        net = read_robot_network(data, file)
+        size = sum(parameter.numel() for parameter in net.parameters())
+        if most_parameters is not None and size > most_parameters:
+            raise ValueError(f"it has {size} parameters, more than the {most_parameters} "
+                             "allowed")
+        return net
+
+    small = "" if most_parameters is None else f" of at most {most_parameters} parameters"
     return declare_handed_in(
-        name=name, chapter=chapter, file=file, read=read_robot_network, score=balanced,
+        name=name, chapter=chapter, file=file, read=read, score=balanced,
         at_least=at_least, measured=lambda count, episodes: (
             f"balances {count} of {episodes} {robot} episodes"),
         needed=f"{at_least} must stay up for all 800 steps", shown_seeds=shown_seeds,
-        thing="network", hint=hint)
+        thing=f"network{small}", hint=hint, made_by=made_by, challenge=challenge)

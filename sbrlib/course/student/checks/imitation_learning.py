@@ -1,7 +1,8 @@
 """Chapter 4's exercises: the imitation network's class, the expert's command turned into the
 index of the nearest of the network's actions, the expert's labelled states collected, and the
 trained network the chapter saves, scored on the normal robot
-(:mod:`sbrlib.course.student.checks.handed_in`).
+(:mod:`sbrlib.course.student.checks.handed_in`); and the optional challenge, a network with a
+tenth of the chapter's parameters that balances as well.
 
 sbrlib's torch-backed references are imported by the functions that use them, so that importing
 the checks (every chapter does) loads no torch."""
@@ -609,6 +610,22 @@ AT_LEAST = 16
 declare_saved_network(
     name="imitation_net", chapter=CHAPTER, file=IMITATION_FILE, harder=False, at_least=AT_LEAST,
     shown_seeds=EVAL_SEEDS, hint="train it with DAgger's rounds, and save the trained network.")
+
+
+# --- the optional challenge --------------------------------------------------------------------
+#: the file of the challenge's network, beside the notebook
+SMALL_FILE = "small_imitation_net.pt"
+#: the most parameters (weights and biases) it may have: a tenth of the chapter's network's 1975
+MOST_PARAMETERS = 200
+#: of a case's 20 normal episodes, how many it must balance
+SMALL_AT_LEAST = 18
+
+declare_saved_network(
+    name="small_imitation_net", chapter=CHAPTER, file=SMALL_FILE, harder=False,
+    at_least=SMALL_AT_LEAST, shown_seeds=EVAL_SEEDS, most_parameters=MOST_PARAMETERS,
+    made_by="small_network", challenge=True,
+    hint="the parameters are mostly the last layer's, one row per command: how narrow can the "
+         "hidden layers be, and what else does a small network need to fit the expert?")
 
 
 # --- concept questions ---------------------------------------------------------------------------

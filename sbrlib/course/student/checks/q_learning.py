@@ -1,6 +1,7 @@
 """Chapter 6's exercises: the omni robot's body velocity from its wheel speeds; the report's
 Q-learning in steps (one update, an epsilon-greedy action, the loop around them) and the table it
-trains, handed in; and the training loop of the steps-to-catch regression."""
+trains, handed in; the training loop of the steps-to-catch regression; and the optional challenge,
+a table of the same states that catches the moving ball faster than the chapter's."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import io
 
 import numpy as np
 
+from sbrlib.core import seeds
 from sbrlib.core.episode import evaluate
 from sbrlib.course.student.checks.compare import preview
 from sbrlib.course.student.checks.exercise import declare
@@ -423,6 +425,30 @@ declare(
     hidden=hidden_train_regressor, references=("fit_network", "fit"),
     passed=("train_regressor: the same epoch losses and weights as "
             "sbrlib.learners.steps_to_catch.fit_network in {cases} fits."))
+
+
+# --- the optional challenge --------------------------------------------------------------------
+#: the file of the challenge's table, beside the notebook
+MOVING_TABLE_FILE = "moving_table.npy"
+#: the moving ball's episodes the challenge is measured on, and grading's count of them
+MOVING_EPISODES = 500
+MOVING_SEEDS = range(seeds.TUNING.start, seeds.TUNING.start + MOVING_EPISODES)
+#: the most steps an episode of the moving ball may take on average (a miss counts all its steps)
+MOVING_MEAN_STEPS = 22.0
+
+
+def _mean_steps(policy, episodes) -> float:
+    return float(np.mean(evaluate(policy, BALL_CHASE_ID, episodes, moving_ball=True).lengths))
+
+
+declare_handed_in(
+    name="moving_table", chapter=CHAPTER, file=MOVING_TABLE_FILE, read=read_table,
+    score=_mean_steps, at_most=MOVING_MEAN_STEPS, measured=lambda steps, episodes: (
+        f"catches the moving ball in {steps:.1f} steps on average over {episodes} episodes"),
+    needed=f"{MOVING_MEAN_STEPS:g} steps", shown_seeds=MOVING_SEEDS, thing="Q table",
+    episodes=MOVING_EPISODES, made_by="moving_ball_config", challenge=True,
+    hint="the states are the chapter's; what in the training decides how far ahead the robot "
+         "plans, and how eagerly it goes for the ball?")
 
 
 # --- concept questions ---------------------------------------------------------------------------

@@ -80,7 +80,9 @@ def _hand_in(file: str) -> None:
 @pytest.mark.parametrize("seed", [0, 7])
 def test_the_reference_solutions_pass_every_hidden_case_through_the_probe(chapter, seed,
                                                                           tmp_path, monkeypatch):
-    exercises = exercises_of(chapter)
+    # a challenge's file has no shipped model to stand for it: test_handed_in scores the files
+    # such a reference makes, and the book's strict build the chapter's own
+    exercises = tuple(e for e in exercises_of(chapter) if e.file is None or e.file in SAVED)
     monkeypatch.chdir(tmp_path)  # the notebook's folder, where it saved its networks
     for exercise in exercises:
         if exercise.file is not None:
