@@ -217,7 +217,7 @@ def test_chapter_7s_networks_pass_when_they_balance_the_pole_and_fail_with_their
         checks.check(name)
 
 
-# --- the challenges' files ------------------------------------------------------------------------
+# --- the challenges' files -----------------------------------------------------------------------
 def test_a_file_is_scored_against_one_bound(in_a_workspace):
     with pytest.raises(ValueError, match="give at_least or at_most, one of them"):
         declare_handed_in(name="two_bounds", chapter="x", file="x.npy", read=None, score=None,
@@ -262,3 +262,54 @@ def test_chapter_6s_moving_table_passes_when_it_catches_sooner_than_the_chapter_
     with pytest.raises(CheckFailed, match="catches the moving ball in 2[3-9].[0-9] steps on "
                                           "average over 500 episodes; at most 22 steps"):
         checks.check("moving_table")  # the chapter's shipped table: slower
+
+
+# --- the challenges on a learner's settings ------------------------------------------------------
+def _verdicts(name: str, settings, grading_seed: int = 4) -> list[str]:
+    """The check's verdict on ``settings`` (a function returning a Config), and grading's on
+    hidden cases of its own: the lines shown."""
+    exercise = EXERCISES[name]
+    runs = [exercise.shown, exercise.hidden(np.random.default_rng(grading_seed))]
+    assert not set(runs[1][0]["seeds"]) & set(runs[0][0]["seeds"])
+    return [verdict(exercise, cases, [answer(exercise.call, settings, c) for c in cases]).message
+            for cases in runs]
+
+
+def test_chapter_5s_settings_reach_the_rule_in_fewer_episodes_and_the_chapter_s_do_not():
+    import dataclasses
+
+    from sbrlib.learners import reinforce
+
+    faster = lambda: dataclasses.replace(reinforce.Config(), lr=3e-3, temperature=1.5)  # noqa: E731
+    shown, graded = _verdicts("fewer_episodes_config", faster)
+    assert shown.startswith("✓ fewer_episodes_config: from the imitation network, the training "
+                            "reached its stopping rule in 704 episodes")
+    assert graded.startswith("✓")
+    cut_short = lambda: reinforce.Config(max_episodes=32)  # noqa: E731 - the rule out of reach
+    assert "did not reach its stopping rule in 32 episodes" in _verdicts(
+        "fewer_episodes_config", cut_short)[0]
+    one_in_a_row = lambda: reinforce.Config(success_streak=1, max_episodes=16)  # noqa: E731
+    assert "keep the chapter's stopping rule, success_streak=10" in _verdicts(
+        "fewer_episodes_config", one_in_a_row)[0]
+    assert "must return a reinforce.Config, got dict" in _verdicts(
+        "fewer_episodes_config", lambda: {"lr": 3e-3})[0]
+
+
+def test_chapter_7s_settings_solve_cartpole_in_fewer_steps_and_a_short_plain_run_does_not():
+    import dataclasses
+
+    from sbrlib.learners import dqn
+
+    chapter = dataclasses.replace(dqn.Config(), total_timesteps=8000, exploration_fraction=1.0,
+                                  stop_total_reward=None)  # the chapter's full DQN
+    faster = lambda: dataclasses.replace(  # noqa: E731
+        chapter, total_timesteps=5000, stop_total_reward=500.0, train_frequency=64,
+        gradient_steps=64, target_network_frequency=64, lr=1e-3, eval_frequency=64)
+    shown, graded = _verdicts("fewer_steps_config", faster)
+    assert shown.startswith("✓ fewer_steps_config: the DQN trained for 2048 environment steps")
+    assert graded.startswith("✓")
+    short = lambda: dataclasses.replace(chapter, total_timesteps=2000)  # noqa: E731
+    assert "the DQN trained for 2000 environment steps, and its network keeps the pole up " \
+        "for a mean of" in _verdicts("fewer_steps_config", short)[0]
+    assert _verdicts("fewer_steps_config", lambda: chapter)[0].startswith(
+        "✗ fewer_steps_config: the DQN trained for 8000 environment steps")

@@ -1,6 +1,7 @@
 """Chapter 7's exercises: the lecture's action values of a CartPole episode and its REINFORCE
-loss; DQN's TD target, its minibatch from the replay memory and its loss; and the two networks
-the chapter trains with them, handed in and scored on CartPole-v1."""
+loss; DQN's TD target, its minibatch from the replay memory and its loss; the two networks the
+chapter trains with them, handed in and scored on CartPole-v1; and the optional challenge, DQN
+settings that solve CartPole-v1 in fewer environment steps."""
 
 from __future__ import annotations
 
@@ -16,7 +17,11 @@ from sbrlib.course.student.checks.compare import (
     preview,
 )
 from sbrlib.course.student.checks.exercise import declare
-from sbrlib.course.student.checks.handed_in import declare_handed_in, network_reader
+from sbrlib.course.student.checks.handed_in import (
+    declare_handed_in,
+    declare_trained_settings,
+    network_reader,
+)
 from sbrlib.course.student.concepts import declare_concept
 
 CHAPTER = "07_deep_rl_cartpole"
@@ -379,6 +384,52 @@ for _name, _file, _kind, _mean, _hint in (
         score=_mean_return, at_least=_mean, measured=_kept_up,
         needed=f"a mean of {_mean:g} steps", shown_seeds=CARTPOLE_HELD_OUT[:20],
         thing="network", hint=_hint)
+
+
+# --- the optional challenge --------------------------------------------------------------------
+#: the most environment steps the challenge's DQN may train for (its validations not counted)
+FEWER_STEPS = 5000
+#: the mean return over 20 CartPole-v1 episodes its network must reach: solved
+SOLVED_MEAN = 475.0
+
+
+def call_fewer_steps(fewer_steps_config, case):
+    """Train sbrlib's DQN on CartPole-v1 with ``fewer_steps_config()``: ``{"bytes": the kept
+    network's checkpoint (base64), "used": the environment steps it trained for}``, or
+    ``{"refused": why}`` for what is no ``dqn.Config``."""
+    import base64
+    import tempfile
+    from pathlib import Path
+
+    import gymnasium
+
+    from sbrlib.learners import dqn
+
+    config = fewer_steps_config()
+    if type(config) is not dqn.Config:
+        return {"refused": "fewer_steps_config() must return a dqn.Config, got "
+                           f"{type(config).__name__}"}
+    policy, log = dqn.train(lambda: gymnasium.make("CartPole-v1"), config)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "dqn.pt"
+        policy.net.save(path)
+        saved = base64.b64encode(path.read_bytes()).decode("ascii")
+    return {"bytes": saved, "used": int(log.timesteps)}
+
+
+def _fewer_steps(got: dict, mean: float, episodes: int) -> str:
+    return (f"the DQN trained for {got.get('used')} environment steps, and its network "
+            f"{_kept_up(mean, episodes)} (the target: at most {FEWER_STEPS} steps, a mean of at "
+            f"least {SOLVED_MEAN:g})")
+
+
+declare_trained_settings(
+    name="fewer_steps_config", chapter=CHAPTER, call=call_fewer_steps,
+    read=network_reader("QNet", 4, 2), score=_mean_return, at_least=SOLVED_MEAN,
+    most_used=FEWER_STEPS, measured=_fewer_steps, shown_seeds=CARTPOLE_HELD_OUT[:20],
+    thing="network",
+    hint="which settings decide how much the network learns from each environment step, and "
+         "when the run stops and keeps its network?")
 
 
 # --- concept questions ---------------------------------------------------------------------------

@@ -225,3 +225,62 @@ def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, a
             f"balances {count} of {episodes} {robot} episodes"),
         needed=f"{at_least} must stay up for all 800 steps", shown_seeds=shown_seeds,
         thing=f"network{small}", hint=hint, made_by=made_by, challenge=challenge)
+
+
+def declare_trained_settings(*, name: str, chapter: str, call, read, score, at_least: float,
+                             most_used: int, measured: Callable[[dict, float, int], str],
+                             shown_seeds, thing: str, hint: str,
+                             refuse: Callable[[dict], str | None] = lambda got: None
+                             ) -> Exercise:
+    """Declare a chapter's optional challenge on the settings of one of sbrlib's learners:
+    ``name()``, the student's function, returns the learner's ``Config``, and ``call(name,
+    case)`` trains with it in the notebook's kernel (the check's, or grading's probe), returning
+    ``{"bytes": the trained network's checkpoint, base64, "used": the episodes or environment
+    steps the training took, "reached": whether it reached its stopping rule, where it has
+    one, ...}``, or ``{"refused": why}`` for what is no such ``Config``.
+    The network is then judged as a handed-in file's is (:func:`declare_handed_in`), here or in
+    grading's process: read as data by ``read(data, thing)``, played on the case's episodes by
+    ``score(policy, seeds)``.
+
+    Args:
+        at_least: the challenge is met when the score is at least this ...
+        most_used: ... the training used at most this many episodes or steps (and reached its
+            stopping rule, where it has one) ...
+        refuse: ... and ``refuse(got)``, what else is wrong with the answer, is None.
+        measured: ``measured(got, score, episodes)``, what the training and the score say.
+        shown_seeds: the episodes of the notebook's check; grading scores
+            :data:`GRADING_EPISODES` drawn from :data:`sbrlib.core.seeds.GRADING`.
+        thing: what was trained ("network").
+        hint: ends the line of settings that miss the target.
+    """
+    @functools.lru_cache(maxsize=16)
+    def scored(saved: str, episodes: tuple[int, ...]) -> float | str:
+        policy = read_handed_in({"bytes": saved}, f"the {thing} {name}() trained", read, thing)
+        return policy if isinstance(policy, str) else score(policy, list(episodes))
+
+    def judge(got, expected, case) -> str | None:
+        if not isinstance(got, dict) or not ("refused" in got or "bytes" in got):
+            return f"the check could not read what {name}() trained ({got!r})"[:300]
+        why = got.get("refused") or refuse(got)
+        if why:
+            return str(why)
+        found = scored(got["bytes"], tuple(case["seeds"]))
+        if isinstance(found, str):
+            return found
+        used = got.get("used")
+        if (found < at_least or not isinstance(used, int) or used > most_used
+                or not got.get("reached", True)):
+            return f"{measured(got, found, len(case['seeds']))}. Hint: {hint}"
+        return None
+
+    def passed(cases, answers) -> str:
+        return f"{name}: " + "; ".join(
+            measured(got, scored(got["bytes"], tuple(case["seeds"])), len(case["seeds"]))
+            for case, got in zip(cases, answers, strict=True)) + "."
+
+    def hidden(rng: np.random.Generator) -> list[dict]:
+        return [{"seeds": seeds.drawn(rng, seeds.GRADING, GRADING_EPISODES)}]
+
+    return declare(name=name, chapter=chapter, call=call, expect=lambda case: None, judge=judge,
+                   shown=[{"seeds": list(shown_seeds)}], hidden=hidden, references=(),
+                   passed=passed, seconds=120.0, challenge=True)

@@ -1,7 +1,8 @@
 """Chapter 5's exercises: the homework's REINFORCE loop in its four steps (an episode played and
 scored as its steps' (g_t, s_t, a_t, r_t), the batch's baseline, the update, the loop), and the
 improved network the chapter saves, scored on the harder robot
-(:mod:`sbrlib.course.student.checks.handed_in`).
+(:mod:`sbrlib.course.student.checks.handed_in`); and the optional challenge, settings of sbrlib's
+REINFORCE that reach the chapter's stopping rule in fewer episodes.
 
 The discounted returns themselves are Chapter 1's exercise (``run_returns``); here they come from
 ``sbrlib.discounted_returns``, the same sums. The references, in ``sbrlib.learners.reinforce``
@@ -15,12 +16,17 @@ import functools
 import numpy as np
 
 from sbrlib.core import seeds
-from sbrlib.core.episode import Episode
+from sbrlib.core.episode import Episode, evaluate
 from sbrlib.core.returns import discounted_returns
 from sbrlib.course.student.checks.compare import close
 from sbrlib.course.student.checks.exercise import declare
-from sbrlib.course.student.checks.handed_in import declare_saved_network
+from sbrlib.course.student.checks.handed_in import (
+    declare_saved_network,
+    declare_trained_settings,
+    read_robot_network,
+)
 from sbrlib.course.student.concepts import declare_concept
+from sbrlib.registration import ROBOT_ID
 
 CHAPTER = "05_policy_improvement"
 
@@ -454,6 +460,69 @@ AT_LEAST = 12
 declare_saved_network(
     name="improved_net", chapter=CHAPTER, file=IMPROVED_FILE, harder=True, at_least=AT_LEAST,
     shown_seeds=EVAL_SEEDS, hint="train it with your train_policy until its streak, and save it.")
+
+
+# --- the optional challenge --------------------------------------------------------------------
+#: the most training episodes the challenge's settings may take to reach the stopping rule
+FEWER_EPISODES = 1200
+#: of a case's 20 harder episodes, how many the network they train must balance
+FEWER_AT_LEAST = 18
+#: the stopping rule, the chapter's: this many balanced episodes in a row
+STREAK = 10
+
+
+def call_fewer_episodes(fewer_episodes_config, case):
+    """Train with ``fewer_episodes_config()`` as the chapter's REINFORCE does: sbrlib's
+    ``reinforce.train`` on the harder robot's features, from the shipped imitation network.
+    Returns ``{"bytes": the improved network's checkpoint (base64), "used": its training
+    episodes, "reached": whether it reached its stopping rule, "streak": the rule's streak}``,
+    or ``{"refused": why}`` for what is no ``reinforce.Config``."""
+    import base64
+    import tempfile
+    from pathlib import Path
+
+    from sbrlib.course.maintainer.registry import HARDER_FEATURES
+    from sbrlib.course.maintainer.shipped import MODELS
+    from sbrlib.learners import reinforce
+    from sbrlib.policies.networks import Net
+
+    config = fewer_episodes_config()
+    if type(config) is not reinforce.Config:
+        return {"refused": "fewer_episodes_config() must return a reinforce.Config, got "
+                           f"{type(config).__name__}"}
+    net = Net.from_checkpoint(MODELS / "imitation.pt")
+    _, log = reinforce.train(HARDER_FEATURES.make, config, net=net)
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "improved.pt"
+        net.save(path)
+        saved = base64.b64encode(path.read_bytes()).decode("ascii")
+    return {"bytes": saved, "used": int(log.episodes), "reached": bool(log.solved),
+            "streak": config.success_streak}
+
+
+def _harder_balanced(net, episodes) -> int:
+    from sbrlib.policies.network_policies import NetworkPolicy
+
+    return evaluate(NetworkPolicy(net), ROBOT_ID, episodes, harder=True).success_count
+
+
+def _fewer(got: dict, balanced: float, episodes: int) -> str:
+    rule = "reached" if got.get("reached") else "did not reach"
+    return (f"from the imitation network, the training {rule} its stopping rule in "
+            f"{got.get('used')} episodes, and the network balances {balanced} of {episodes} "
+            f"harder episodes (the target: the rule within {FEWER_EPISODES} episodes, at least "
+            f"{FEWER_AT_LEAST} balanced)")
+
+
+declare_trained_settings(
+    name="fewer_episodes_config", chapter=CHAPTER, call=call_fewer_episodes,
+    read=read_robot_network, score=_harder_balanced, at_least=FEWER_AT_LEAST,
+    most_used=FEWER_EPISODES, measured=_fewer, shown_seeds=EVAL_SEEDS, thing="network",
+    refuse=lambda got: None if got.get("streak") == STREAK else (
+        f"keep the chapter's stopping rule, success_streak={STREAK} balanced episodes in a row "
+        f"(got {got.get('streak')!r})"),
+    hint="the chapter's settings take small careful steps; which settings make each step "
+         "count for more, without making the training unstable?")
 
 
 # --- concept questions ---------------------------------------------------------------------------

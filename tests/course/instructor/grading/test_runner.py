@@ -30,7 +30,7 @@ def test_no_cell_is_skipped_and_no_saved_output_counts(tmp_path):
     report = _run(nb, tmp_path)
     assert (report["outcome"], report["errors"], report["probe"]) == ("ran", [], "")
     assert {name: len(answers) for name, answers in report["answers"].items()} == {
-        "run_rewards": 8, "run_returns": 8}
+        "run_rewards": 8, "run_returns": 8, "state_values": 6}  # the challenge's too
 
 
 def test_the_exercises_are_called_after_the_time_ran_out(tmp_path):

@@ -43,6 +43,9 @@ def test_the_chapters_exercises_are_their_declarations():
                               "07_deep_rl_cartpole"]
     assert chapters[CHAPTER].exercises == ("run_rewards", "run_returns")  # the challenge apart
     assert chapters[CHAPTER].challenge == "state_values"
+    assert [chapter.challenge for chapter in chapters.values()] == [
+        "state_values", "fireproof_rewards", "gentle_gains", "small_imitation_net",
+        "fewer_episodes_config", "moving_table", "fewer_steps_config"]  # one a chapter
     assert chapters["04_imitation_learning"].exercises == (
         "StudentNet", "nearest_action", "collect_expert_data", "train_network", "dagger_round",
         "imitation_net")
