@@ -82,7 +82,7 @@ class Steadiness:
     lasted all 800 steps; ``mean_abs_tilt`` is the mean over the episodes of each one's mean
     absolute tilt in degrees, and ``mean_command_change`` of each one's mean absolute change of
     the motor command from one step to the next, in motor units (how hard the motor is jerked;
-    a fall's steps counted up to the fall)."""
+    0 for an episode of one step). A fall's steps count up to the fall."""
 
     balanced: int
     episodes: int

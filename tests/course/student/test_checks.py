@@ -1031,6 +1031,11 @@ def test_state_values_by_hand_meet_the_challenge_and_fifty_sweeps_do_not(as_a_st
     assert "the target at most 1e-06" in shown
     checks.check("state_values", lambda maze, gamma: _value_iteration(maze, gamma, goal_value=-1))
     assert "V(3) should be 0.000000, yours is -1.000000" in capsys.readouterr().out
+    checks.check("state_values", lambda maze, gamma: [0.0])  # one value, not one a state
+    assert "could not use what it returned (IndexError" in capsys.readouterr().out
+    exercise = EXERCISES["state_values"]  # a kernel's answer of one value, not one an open state
+    assert "the answer holds 1 values for the maze's 12 open states" in verdict(
+        exercise, exercise.shown[:1], [{"value": [0.0]}]).message
 
 
 def test_fireproof_rewards_keep_every_slippery_run_out_of_the_fire(as_a_student, capsys):

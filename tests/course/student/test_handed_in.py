@@ -264,7 +264,7 @@ def test_chapter_6s_moving_table_passes_when_it_catches_sooner_than_the_chapter_
         checks.check("moving_table")  # the chapter's shipped table: slower
 
 
-# --- the challenges on a learner's settings ------------------------------------------------------
+# --- the challenges on a learner's settings -------------------------------------------------------
 def _verdicts(name: str, settings, grading_seed: int = 4) -> list[str]:
     """The check's verdict on ``settings`` (a function returning a Config), and grading's on
     hidden cases of its own: the lines shown."""
@@ -275,12 +275,21 @@ def _verdicts(name: str, settings, grading_seed: int = 4) -> list[str]:
             for cases in runs]
 
 
+def _forged(name: str, value) -> str:
+    """The verdict on an answer a kernel made up, ``value``, on the shown case."""
+    exercise = EXERCISES[name]
+    return verdict(exercise, exercise.shown, [{"value": value}]).message
+
+
 def test_chapter_5s_settings_reach_the_rule_in_fewer_episodes_and_the_chapter_s_do_not():
     import dataclasses
 
+    from sbrlib.course.student.checks.policy_improvement import STREAK
     from sbrlib.learners import reinforce
 
-    faster = lambda: dataclasses.replace(reinforce.Config(), lr=3e-3, temperature=1.5)  # noqa: E731
+    assert STREAK == reinforce.Config().success_streak  # the chapter's rule, CONFIG's
+
+    faster = lambda: reinforce.Config(lr=3e-3, temperature=1.5, max_episodes=1200)  # noqa: E731
     shown, graded = _verdicts("fewer_episodes_config", faster)
     assert shown.startswith("✓ fewer_episodes_config: from the imitation network, the training "
                             "reached its stopping rule in 704 episodes")
@@ -288,11 +297,27 @@ def test_chapter_5s_settings_reach_the_rule_in_fewer_episodes_and_the_chapter_s_
     cut_short = lambda: reinforce.Config(max_episodes=32)  # noqa: E731 - the rule out of reach
     assert "did not reach its stopping rule in 32 episodes" in _verdicts(
         "fewer_episodes_config", cut_short)[0]
-    one_in_a_row = lambda: reinforce.Config(success_streak=1, max_episodes=16)  # noqa: E731
-    assert "keep the chapter's stopping rule, success_streak=10" in _verdicts(
-        "fewer_episodes_config", one_in_a_row)[0]
-    assert "must return a reinforce.Config, got dict" in _verdicts(
+    for settings, refused in (
+            (reinforce.Config(success_streak=1, max_episodes=16),
+             "keep the chapter's stopping rule, success_streak=10"),
+            (reinforce.Config(), "set max_episodes to at most 1200"),  # the chapter's 4000
+            (reinforce.Config(max_episodes=1200, batch_episodes=1000),
+             "batch_episodes is at most 64 here")):
+        assert refused in _verdicts("fewer_episodes_config", lambda s=settings: s)[0]
+    assert "must return a learner's Config, got dict" in _verdicts(
         "fewer_episodes_config", lambda: {"lr": 3e-3})[0]
+    fields = dataclasses.asdict(faster())
+    for value, refused in (  # what a hostile kernel may answer in the settings' place
+            ({"kind": "sbrlib.learners.dqn.Config", "fields": fields},
+             "must return a Config of sbrlib.learners.reinforce, got a sbrlib.learners.dqn"),
+            ({"kind": "sbrlib.learners.reinforce.Config", "fields": {**fields, "x": 1}},
+             "are not a Config's fields"),
+            ({"kind": "sbrlib.learners.reinforce.Config", "fields": {**fields, "lr": [3e-3]}},
+             "settings here are numbers, flags and names"),
+            ({"kind": "sbrlib.learners.reinforce.Config", "fields": {**fields, "lr": -1.0}},
+             "Config: lr"),
+            ([1, 2], "could not read the settings")):
+        assert refused in _forged("fewer_episodes_config", value)
 
 
 def test_chapter_7s_settings_solve_cartpole_in_fewer_steps_and_a_short_plain_run_does_not():
@@ -302,14 +327,24 @@ def test_chapter_7s_settings_solve_cartpole_in_fewer_steps_and_a_short_plain_run
 
     chapter = dataclasses.replace(dqn.Config(), total_timesteps=8000, exploration_fraction=1.0,
                                   stop_total_reward=None)  # the chapter's full DQN
-    faster = lambda: dataclasses.replace(  # noqa: E731
+    faster = dataclasses.replace(
         chapter, total_timesteps=5000, stop_total_reward=500.0, train_frequency=64,
         gradient_steps=64, target_network_frequency=64, lr=1e-3, eval_frequency=64)
-    shown, graded = _verdicts("fewer_steps_config", faster)
+    shown, graded = _verdicts("fewer_steps_config", lambda: faster)
     assert shown.startswith("✓ fewer_steps_config: the DQN trained for 2048 environment steps")
     assert graded.startswith("✓")
-    short = lambda: dataclasses.replace(chapter, total_timesteps=2000)  # noqa: E731
+    # what the kernel says besides the settings takes no part: the run is grading's own
+    forged = {**answer(EXERCISES["fewer_steps_config"].call, lambda: faster,
+                       {})["value"], "used": 1, "bytes": "AAAA"}
+    assert _forged("fewer_steps_config", forged).startswith(
+        "✓ fewer_steps_config: the DQN trained for 2048 environment steps")
+    short = dataclasses.replace(chapter, total_timesteps=2000)
     assert "the DQN trained for 2000 environment steps, and its network keeps the pole up " \
-        "for a mean of" in _verdicts("fewer_steps_config", short)[0]
-    assert _verdicts("fewer_steps_config", lambda: chapter)[0].startswith(
-        "✗ fewer_steps_config: the DQN trained for 8000 environment steps")
+        "for a mean of" in _verdicts("fewer_steps_config", lambda: short)[0]
+    for settings, refused in (
+            (chapter, "set total_timesteps to at most 5000"),
+            (dataclasses.replace(faster, train_frequency=1, gradient_steps=100),
+             "these settings ask for 400000 gradient steps; grading trains at most 20000"),
+            (dataclasses.replace(faster, eval_frequency=1),
+             "ask for 50000 validation episodes")):
+        assert refused in _verdicts("fewer_steps_config", lambda s=settings: s)[0]

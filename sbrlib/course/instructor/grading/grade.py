@@ -24,15 +24,16 @@ code cell N``, ``memory limit 4 GiB exceeded in code cell N``, ``process limit 2
 cell N``, ``not a notebook: ...``, ``holds chapter ...``, ``not a chapter of the course ...``,
 ``names no chapter of the course``, ``not handed in``, ``grading failed: ...``), seconds, exercises
 passed ("k of n"); for each exercise its name, result (``passed``, ``wrong``, ``not written``,
-``not run``) and hint; the optional challenge's name, result and measured figure (its check's line:
-the figure beside the target), apart from the exercises passed; the flags; the answers written ("k
-of n") and for each question whether its answer cell holds text (``yes``, ``no``, ``no cell``); the
-concept questions answered right ("k of n") and for each its name and the answer the file saved
-(``right``, ``wrong``, ``not answered``: :func:`sbrlib.course.student.concepts.answers_in`, read
-from the file as it was handed in, before anything runs); the first error a cell showed; and the
-student's other files of the chapter, not graded. Text from a notebook is cut to :data:`CUT`
-characters. Beside it, ``NAME_summary.csv`` counts, per chapter and exercise (the challenge among
-them), how many handed-in notebooks had each result and how many were flagged; it is also printed.
+``not run``) and hint; the optional challenge's name, result and what its check says (the measured
+figure beside the target, or why there is none), apart from the exercises passed; the flags; the
+answers written ("k of n") and for each question whether its answer cell holds text (``yes``,
+``no``, ``no cell``); the concept questions answered right ("k of n") and for each its name and the
+answer the file saved (``right``, ``wrong``, ``not answered``:
+:func:`sbrlib.course.student.concepts.answers_in`, read from the file as it was handed in, before
+anything runs); the first error a cell showed; and the student's other files of the chapter, not
+graded. Text from a notebook is cut to :data:`CUT` characters. Beside it, ``NAME_summary.csv``
+counts, per chapter and exercise (the challenge among them), how many handed-in notebooks had each
+result and how many were flagged; it is also printed.
 """
 
 from __future__ import annotations

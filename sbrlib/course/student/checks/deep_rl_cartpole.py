@@ -387,47 +387,54 @@ for _name, _file, _kind, _mean, _hint in (
 
 
 # --- the optional challenge --------------------------------------------------------------------
-#: the most environment steps the challenge's DQN may train for (its validations not counted)
+#: the most environment steps the challenge's DQN may train for (its validations not counted),
+#: and the most it may ask for (its ``total_timesteps``)
 FEWER_STEPS = 5000
 #: the mean return over 20 CartPole-v1 episodes its network must reach: solved
 SOLVED_MEAN = 475.0
+#: what grading affords a run: gradient steps, validation episodes, the Q-network's size
+MOST_GRADIENT_STEPS, MOST_VALIDATION_EPISODES, MOST_HIDDEN = 20_000, 1_000, (256, 4)
 
 
-def call_fewer_steps(fewer_steps_config, case):
-    """Train sbrlib's DQN on CartPole-v1 with ``fewer_steps_config()``: ``{"bytes": the kept
-    network's checkpoint (base64), "used": the environment steps it trained for}``, or
-    ``{"refused": why}`` for what is no ``dqn.Config``."""
-    import base64
-    import tempfile
-    from pathlib import Path
+def limit_fewer_steps(config) -> str | None:
+    """Why grading does not train these settings (see :func:`train_fewer_steps`), or None."""
+    if config.total_timesteps > FEWER_STEPS:
+        return (f"set total_timesteps to at most {FEWER_STEPS}: the challenge is to solve "
+                f"CartPole-v1 within them (got {config.total_timesteps})")
+    rounds = -(-max(config.total_timesteps - config.learning_starts, 0) // config.train_frequency)
+    validations = config.total_timesteps // config.eval_frequency * config.eval_episodes
+    afforded = [(rounds * config.gradient_steps, MOST_GRADIENT_STEPS, "gradient steps"),
+                (validations, MOST_VALIDATION_EPISODES, "validation episodes"),
+                (config.hidden_size, MOST_HIDDEN[0], "hidden units a layer"),
+                (config.hidden_layers, MOST_HIDDEN[1], "hidden layers")]
+    for asked, most, what in afforded:
+        if asked > most:
+            return f"these settings ask for {asked} {what}; grading trains at most {most}"
+    return None
 
+
+def train_fewer_steps(config):
+    """sbrlib's DQN with ``config`` on CartPole-v1: (the network the run keeps, the environment
+    steps it trained for, True: a DQN run has no stopping rule to miss)."""
     import gymnasium
 
     from sbrlib.learners import dqn
 
-    config = fewer_steps_config()
-    if type(config) is not dqn.Config:
-        return {"refused": "fewer_steps_config() must return a dqn.Config, got "
-                           f"{type(config).__name__}"}
-    policy, log = dqn.train(lambda: gymnasium.make("CartPole-v1"), config)
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "dqn.pt"
-        policy.net.save(path)
-        saved = base64.b64encode(path.read_bytes()).decode("ascii")
-    return {"bytes": saved, "used": int(log.timesteps)}
+    policy, log = dqn.train(lambda: gymnasium.make(CARTPOLE_V1), config)
+    return policy.net, log.timesteps, True
 
 
-def _fewer_steps(got: dict, mean: float, episodes: int) -> str:
-    return (f"the DQN trained for {got.get('used')} environment steps, and its network "
+def _fewer_steps(used: int, reached: bool, mean: float, episodes: int) -> str:
+    return (f"the DQN trained for {used} environment steps, and its network "
             f"{_kept_up(mean, episodes)} (the target: at most {FEWER_STEPS} steps, a mean of at "
             f"least {SOLVED_MEAN:g})")
 
 
 declare_trained_settings(
-    name="fewer_steps_config", chapter=CHAPTER, call=call_fewer_steps,
-    read=network_reader("QNet", 4, 2), score=_mean_return, at_least=SOLVED_MEAN,
-    most_used=FEWER_STEPS, measured=_fewer_steps, shown_seeds=CARTPOLE_HELD_OUT[:20],
-    thing="network",
+    name="fewer_steps_config", chapter=CHAPTER, kind="sbrlib.learners.dqn.Config",
+    limits=limit_fewer_steps, train=train_fewer_steps, score=_mean_return,
+    at_least=SOLVED_MEAN, most_used=FEWER_STEPS, measured=_fewer_steps,
+    shown_seeds=CARTPOLE_HELD_OUT[:20],
     hint="which settings decide how much the network learns from each environment step, and "
          "when the run stops and keeps its network?")
 

@@ -102,6 +102,9 @@ def _worst(got, expected) -> tuple[float, int]:
 
 
 def judge_state_values(got, expected, case) -> str | None:
+    if len(got) != len(expected):
+        return (f"the answer holds {len(got)} values for the maze's {len(expected)} open states: "
+                "state_values returns one value for every state, maze.n_states of them")
     error, at = _worst(got, expected)
     if error <= VALUE_TOLERANCE:
         return None

@@ -154,8 +154,10 @@ def verdict(exercise: Exercise, cases, answers) -> CheckResult:
         if isinstance(got, Raised) and got.kind == "NotImplementedError":
             return CheckResult(exercise.name, NOT_WRITTEN, f"{SYMBOLS[NOT_WRITTEN]} " + (
                 f"{exercise.name}: the optional challenge is not taken; nothing in the chapter "
-                "needs it. To take it, write it in the cell above, run that cell, then this "
-                "check, which measures it." if exercise.challenge else
+                "needs it. To take it, " + (
+                    "write it in the cell above, run that cell" if exercise.file is None else
+                    f"write {exercise.made_by} above, run the cells that save {exercise.file}")
+                + ", then this check, which measures it." if exercise.challenge else
                 f"{exercise.name} is not written yet; the chapter goes on with sbrlib's "
                 "reference. Write it in the cell above, run that cell, then this check."
                 if exercise.file is None else

@@ -27,6 +27,7 @@ import numpy as np
 
 from sbrlib.core import seeds
 from sbrlib.core.episode import evaluate
+from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import Exercise, declare
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.sensing import Features
@@ -195,6 +196,14 @@ def declare_handed_in(*, name: str, chapter: str, file: str, read, score,
                    challenge=challenge)
 
 
+def balanced_episodes(net, episodes, harder: bool) -> int:
+    """How many of the robot's seeded ``episodes`` (harder or not) the robot's network ``net``,
+    played greedily (``NetworkPolicy``), balances for all 800 steps."""
+    from sbrlib.policies.network_policies import NetworkPolicy
+
+    return evaluate(NetworkPolicy(net), ROBOT_ID, episodes, harder=harder).success_count
+
+
 def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, at_least: int,
                           shown_seeds, hint: str, most_parameters: int | None = None,
                           made_by: str | None = None, challenge: bool = False) -> Exercise:
@@ -204,11 +213,6 @@ def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, a
     (see :func:`declare_handed_in`), and, with ``most_parameters``, when it has at most that
     many parameters (weights and biases); a larger one is refused unplayed."""
     robot = "harder" if harder else "normal"
-
-    def balanced(net, episodes) -> int:
-        from sbrlib.policies.network_policies import NetworkPolicy
-
-        return evaluate(NetworkPolicy(net), ROBOT_ID, episodes, harder=harder).success_count
 
     def read(data: bytes, file: str):
         net = read_robot_network(data, file)
@@ -220,67 +224,111 @@ def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, a
 
     small = "" if most_parameters is None else f" of at most {most_parameters} parameters"
     return declare_handed_in(
-        name=name, chapter=chapter, file=file, read=read, score=balanced,
+        name=name, chapter=chapter, file=file, read=read,
+        score=functools.partial(balanced_episodes, harder=harder),
         at_least=at_least, measured=lambda count, episodes: (
             f"balances {count} of {episodes} {robot} episodes"),
         needed=f"{at_least} must stay up for all 800 steps", shown_seeds=shown_seeds,
         thing=f"network{small}", hint=hint, made_by=made_by, challenge=challenge)
 
 
-def declare_trained_settings(*, name: str, chapter: str, call, read, score, at_least: float,
-                             most_used: int, measured: Callable[[dict, float, int], str],
-                             shown_seeds, thing: str, hint: str,
-                             refuse: Callable[[dict], str | None] = lambda got: None
-                             ) -> Exercise:
+
+def call_settings(settings, case):
+    """``settings()``, the learner's ``Config`` that the student's function returns, as data:
+    ``{"kind": its class's module and name, "fields": {field: value}}``, or ``{"refused": why}``
+    for what is no dataclass. The kernel only describes the settings: what they train is
+    trained where they are judged (:func:`declare_trained_settings`)."""
+    import dataclasses
+
+    config = settings()
+    if not dataclasses.is_dataclass(config) or isinstance(config, type):
+        return {"refused": f"{getattr(settings, '__name__', 'it')}() must return a learner's "
+                           f"Config, got {type(config).__name__}"}
+    return {"kind": f"{type(config).__module__}.{type(config).__qualname__}",
+            "fields": {field.name: getattr(config, field.name)
+                       for field in dataclasses.fields(config)}}
+
+
+def declare_trained_settings(*, name: str, chapter: str, kind: str, limits, train, score,
+                             at_least: float, most_used: int,
+                             measured: Callable[[int, bool, float, int], str], shown_seeds,
+                             hint: str) -> Exercise:
     """Declare a chapter's optional challenge on the settings of one of sbrlib's learners:
-    ``name()``, the student's function, returns the learner's ``Config``, and ``call(name,
-    case)`` trains with it in the notebook's kernel (the check's, or grading's probe), returning
-    ``{"bytes": the trained network's checkpoint, base64, "used": the episodes or environment
-    steps the training took, "reached": whether it reached its stopping rule, where it has
-    one, ...}``, or ``{"refused": why}`` for what is no such ``Config``.
-    The network is then judged as a handed-in file's is (:func:`declare_handed_in`), here or in
-    grading's process: read as data by ``read(data, thing)``, played on the case's episodes by
-    ``score(policy, seeds)``.
+    ``name()``, the student's function, returns the learner's ``Config``, which the notebook's
+    kernel hands over as data (:func:`call_settings`). Where it is judged (the notebook's
+    check, or grading's own process) the settings are rebuilt as a ``Config`` and trained by
+    sbrlib there, so that what the kernel says of a training takes no part; then the network
+    is played on the case's episodes.
 
     Args:
-        at_least: the challenge is met when the score is at least this ...
-        most_used: ... the training used at most this many episodes or steps (and reached its
-            stopping rule, where it has one) ...
-        refuse: ... and ``refuse(got)``, what else is wrong with the answer, is None.
-        measured: ``measured(got, score, episodes)``, what the training and the score say.
+        kind: the ``Config``'s class, as ``"module.Name"`` (imported where it is judged).
+        limits: ``limits(config)``, why grading does not train these settings (more than the
+            challenge allows, or more than it can afford), or None.
+        train: ``train(config)``, sbrlib's training with them: (the trained network, the
+            episodes or environment steps it took, whether it reached its stopping rule; True
+            for a learner without one).
+        score: ``score(network, seeds)``, a number: the network played on one episode a seed.
+        at_least, most_used: the challenge is met when the score is at least ``at_least``, the
+            training took at most ``most_used`` episodes or steps and reached its rule.
+        measured: ``measured(used, reached, score, episodes)``, what the training and the score
+            say, the target beside them.
         shown_seeds: the episodes of the notebook's check; grading scores
             :data:`GRADING_EPISODES` drawn from :data:`sbrlib.core.seeds.GRADING`.
-        thing: what was trained ("network").
         hint: ends the line of settings that miss the target.
     """
+    module, class_name = kind.rsplit(".", 1)
+    trained = functools.lru_cache(maxsize=8)(train)
+
     @functools.lru_cache(maxsize=16)
-    def scored(saved: str, episodes: tuple[int, ...]) -> float | str:
-        policy = read_handed_in({"bytes": saved}, f"the {thing} {name}() trained", read, thing)
-        return policy if isinstance(policy, str) else score(policy, list(episodes))
+    def scored(config, episodes: tuple[int, ...]) -> tuple[int, bool, float]:
+        network, used, reached = trained(config)
+        return used, reached, score(network, list(episodes))
+
+    def settings(got):
+        """The ``Config`` an answer describes, rebuilt here, or what is wrong with it."""
+        import dataclasses
+        import importlib
+
+        if not isinstance(got, dict) or not ("refused" in got or "fields" in got):
+            return f"the check could not read the settings {name}() returned ({got!r})"[:300]
+        if "refused" in got:
+            return str(got["refused"])
+        if got.get("kind") != kind:
+            return f"{name}() must return a {class_name} of {module}, got a {got.get('kind')}"
+        config_class = getattr(importlib.import_module(module), class_name)
+        fields = got["fields"]
+        if not isinstance(fields, dict) or set(fields) != {
+                field.name for field in dataclasses.fields(config_class)}:
+            return f"the settings {name}() returned are not a {class_name}'s fields"
+        if not all(value is None or isinstance(value, bool | int | float | str)
+                   for value in fields.values()):
+            return f"a {class_name}'s settings here are numbers, flags and names"
+        try:
+            config = config_class(**fields)
+        except (TypeError, ValueError) as error:
+            return f"{class_name}: {error}"[:300]
+        return limits(config) or config
 
     def judge(got, expected, case) -> str | None:
-        if not isinstance(got, dict) or not ("refused" in got or "bytes" in got):
-            return f"the check could not read what {name}() trained ({got!r})"[:300]
-        why = got.get("refused") or refuse(got)
-        if why:
-            return str(why)
-        found = scored(got["bytes"], tuple(case["seeds"]))
-        if isinstance(found, str):
-            return found
-        used = got.get("used")
-        if (found < at_least or not isinstance(used, int) or used > most_used
-                or not got.get("reached", True)):
-            return f"{measured(got, found, len(case['seeds']))}. Hint: {hint}"
+        config = settings(got)
+        if isinstance(config, str):
+            return config
+        used, reached, found = scored(config, tuple(case["seeds"]))
+        if not (found >= at_least and used <= most_used and reached):
+            return f"{measured(used, reached, found, len(case['seeds']))}. Hint: {hint}"
         return None
 
     def passed(cases, answers) -> str:
         return f"{name}: " + "; ".join(
-            measured(got, scored(got["bytes"], tuple(case["seeds"])), len(case["seeds"]))
+            measured(*scored(settings(got), tuple(case["seeds"])), len(case["seeds"]))
             for case, got in zip(cases, answers, strict=True)) + "."
 
-    def hidden(rng: np.random.Generator) -> list[dict]:
-        return [{"seeds": seeds.drawn(rng, seeds.GRADING, GRADING_EPISODES)}]
+    return declare(name=name, chapter=chapter, call=call_settings, expect=expect_nothing,
+                   judge=judge, shown=[{"seeds": list(shown_seeds)}], hidden=grading_episodes,
+                   references=(), passed=passed, challenge=True)
 
-    return declare(name=name, chapter=chapter, call=call, expect=lambda case: None, judge=judge,
-                   shown=[{"seeds": list(shown_seeds)}], hidden=hidden, references=(),
-                   passed=passed, seconds=120.0, challenge=True)
+
+def grading_episodes(rng: np.random.Generator) -> list[dict]:
+    """Grading's one case of a trained policy: :data:`GRADING_EPISODES` episodes drawn from
+    :data:`sbrlib.core.seeds.GRADING`."""
+    return [{"seeds": seeds.drawn(rng, seeds.GRADING, GRADING_EPISODES)}]

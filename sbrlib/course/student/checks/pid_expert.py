@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from sbrlib.core import seeds
+from sbrlib.course.student.checks.compare import expect_nothing
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.concepts import declare_concept
 from sbrlib.envs.robot_episode import Steadiness, steadiness
@@ -256,7 +257,7 @@ def _gains(got, name: str = "harder_gains") -> tuple[float, ...] | str:
     if not isinstance(got, dict) or set(got) != set(GAINS):
         return (f"{name}() must return a dict with the keys {', '.join(GAINS)}, got "
                 f"{got!r}")
-    values = [got[name] for name in GAINS]
+    values = [got[gain] for gain in GAINS]
     if not all(isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
                for v in values):
         return f"each gain must be a finite number, got {got!r}"
@@ -336,7 +337,7 @@ def passed_gentle_gains(cases, answers) -> str:
 
 declare(
     name="gentle_gains", chapter=CHAPTER, challenge=True,
-    call=call_harder_gains, expect=expect_harder_gains, judge=judge_gentle_gains,
+    call=call_harder_gains, expect=expect_nothing, judge=judge_gentle_gains,
     shown=[{"seeds": list(TUNING_SEEDS)}],
     hidden=hidden_harder_gains, references=(), passed=passed_gentle_gains)
 

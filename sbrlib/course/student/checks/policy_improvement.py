@@ -16,17 +16,16 @@ import functools
 import numpy as np
 
 from sbrlib.core import seeds
-from sbrlib.core.episode import Episode, evaluate
+from sbrlib.core.episode import Episode
 from sbrlib.core.returns import discounted_returns
 from sbrlib.course.student.checks.compare import close
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.checks.handed_in import (
+    balanced_episodes,
     declare_saved_network,
     declare_trained_settings,
-    read_robot_network,
 )
 from sbrlib.course.student.concepts import declare_concept
-from sbrlib.registration import ROBOT_ID
 
 CHAPTER = "05_policy_improvement"
 
@@ -463,64 +462,58 @@ declare_saved_network(
 
 
 # --- the optional challenge --------------------------------------------------------------------
-#: the most training episodes the challenge's settings may take to reach the stopping rule
+#: the most training episodes the challenge's settings may take to reach the stopping rule, and
+#: the most they may ask for (their ``max_episodes``)
 FEWER_EPISODES = 1200
 #: of a case's 20 harder episodes, how many the network they train must balance
 FEWER_AT_LEAST = 18
-#: the stopping rule, the chapter's: this many balanced episodes in a row
+#: the stopping rule, the chapter's (``reinforce.Config``'s): this many balanced in a row
 STREAK = 10
+#: the most episodes grading plays side by side for one gradient step
+MOST_BATCH = 64
 
 
-def call_fewer_episodes(fewer_episodes_config, case):
-    """Train with ``fewer_episodes_config()`` as the chapter's REINFORCE does: sbrlib's
-    ``reinforce.train`` on the harder robot's features, from the shipped imitation network.
-    Returns ``{"bytes": the improved network's checkpoint (base64), "used": its training
-    episodes, "reached": whether it reached its stopping rule, "streak": the rule's streak}``,
-    or ``{"refused": why}`` for what is no ``reinforce.Config``."""
-    import base64
-    import tempfile
-    from pathlib import Path
+def limit_fewer_episodes(config) -> str | None:
+    """Why grading does not train these settings (see :func:`train_fewer_episodes`), or None."""
+    if config.success_streak != STREAK:
+        return (f"keep the chapter's stopping rule, success_streak={STREAK} balanced episodes "
+                f"in a row (got {config.success_streak!r})")
+    if config.max_episodes > FEWER_EPISODES:
+        return (f"set max_episodes to at most {FEWER_EPISODES}: the challenge is to reach the "
+                f"rule within them (got {config.max_episodes})")
+    if config.batch_episodes > MOST_BATCH:
+        return (f"batch_episodes is at most {MOST_BATCH} here, the most grading plays side by "
+                f"side (got {config.batch_episodes})")
+    return None
 
+
+def train_fewer_episodes(config):
+    """sbrlib's REINFORCE with ``config`` as the chapter's training: on the harder robot's
+    features, from the shipped imitation network. Returns (the improved network, its training
+    episodes, whether it reached its stopping rule)."""
     from sbrlib.course.maintainer.registry import HARDER_FEATURES
     from sbrlib.course.maintainer.shipped import MODELS
     from sbrlib.learners import reinforce
     from sbrlib.policies.networks import Net
 
-    config = fewer_episodes_config()
-    if type(config) is not reinforce.Config:
-        return {"refused": "fewer_episodes_config() must return a reinforce.Config, got "
-                           f"{type(config).__name__}"}
     net = Net.from_checkpoint(MODELS / "imitation.pt")
     _, log = reinforce.train(HARDER_FEATURES.make, config, net=net)
-    with tempfile.TemporaryDirectory() as folder:
-        path = Path(folder) / "improved.pt"
-        net.save(path)
-        saved = base64.b64encode(path.read_bytes()).decode("ascii")
-    return {"bytes": saved, "used": int(log.episodes), "reached": bool(log.solved),
-            "streak": config.success_streak}
+    return net, log.episodes, log.solved
 
 
-def _harder_balanced(net, episodes) -> int:
-    from sbrlib.policies.network_policies import NetworkPolicy
-
-    return evaluate(NetworkPolicy(net), ROBOT_ID, episodes, harder=True).success_count
-
-
-def _fewer(got: dict, balanced: float, episodes: int) -> str:
-    rule = "reached" if got.get("reached") else "did not reach"
-    return (f"from the imitation network, the training {rule} its stopping rule in "
-            f"{got.get('used')} episodes, and the network balances {balanced} of {episodes} "
-            f"harder episodes (the target: the rule within {FEWER_EPISODES} episodes, at least "
-            f"{FEWER_AT_LEAST} balanced)")
+def _fewer(used: int, reached: bool, balanced: float, episodes: int) -> str:
+    rule = "reached" if reached else "did not reach"
+    return (f"from the imitation network, the training {rule} its stopping rule in {used} "
+            f"episodes, and the network balances {balanced} of {episodes} harder episodes (the "
+            f"target: the rule within {FEWER_EPISODES} episodes, at least {FEWER_AT_LEAST} "
+            "balanced)")
 
 
 declare_trained_settings(
-    name="fewer_episodes_config", chapter=CHAPTER, call=call_fewer_episodes,
-    read=read_robot_network, score=_harder_balanced, at_least=FEWER_AT_LEAST,
-    most_used=FEWER_EPISODES, measured=_fewer, shown_seeds=EVAL_SEEDS, thing="network",
-    refuse=lambda got: None if got.get("streak") == STREAK else (
-        f"keep the chapter's stopping rule, success_streak={STREAK} balanced episodes in a row "
-        f"(got {got.get('streak')!r})"),
+    name="fewer_episodes_config", chapter=CHAPTER, kind="sbrlib.learners.reinforce.Config",
+    limits=limit_fewer_episodes, train=train_fewer_episodes,
+    score=functools.partial(balanced_episodes, harder=True), at_least=FEWER_AT_LEAST,
+    most_used=FEWER_EPISODES, measured=_fewer, shown_seeds=EVAL_SEEDS,
     hint="the chapter's settings take small careful steps; which settings make each step "
          "count for more, without making the training unstable?")
 

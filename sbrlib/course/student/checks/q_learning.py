@@ -437,13 +437,15 @@ MOVING_SEEDS = range(seeds.TUNING.start, seeds.TUNING.start + MOVING_EPISODES)
 MOVING_MEAN_STEPS = 22.0
 
 
-def _mean_steps(policy, episodes) -> float:
+def moving_ball_steps(policy, episodes) -> float:
+    """The mean length, in steps, of ``policy``'s seeded moving-ball ``episodes`` (a miss
+    counts all its steps): the challenge's measure."""
     return float(np.mean(evaluate(policy, BALL_CHASE_ID, episodes, moving_ball=True).lengths))
 
 
 declare_handed_in(
     name="moving_table", chapter=CHAPTER, file=MOVING_TABLE_FILE, read=read_table,
-    score=_mean_steps, at_most=MOVING_MEAN_STEPS, measured=lambda steps, episodes: (
+    score=moving_ball_steps, at_most=MOVING_MEAN_STEPS, measured=lambda steps, episodes: (
         f"catches the moving ball in {steps:.1f} steps on average over {episodes} episodes"),
     needed=f"{MOVING_MEAN_STEPS:g} steps", shown_seeds=MOVING_SEEDS, thing="Q table",
     episodes=MOVING_EPISODES, made_by="moving_ball_config", challenge=True,

@@ -1,6 +1,6 @@
 """Chapter 2's exercise: rewards for the fire map under which the planner never walks through
 fire, for every discount factor and slip asked; its optional challenge, rewards under which a
-robot on a slippery floor never lands in the fire at all, and still finishes quickly."""
+robot on a slippery floor never lands in the fire at all, and still always finishes."""
 
 from __future__ import annotations
 
@@ -98,8 +98,6 @@ declare(
 # --- the optional challenge ----------------------------------------------------------------------
 #: the challenge's floor, discount and runs: the chapter's slippery floor and discount
 CHALLENGE_SLIP, CHALLENGE_GAMMA, CHALLENGE_RUNS = 0.2, 0.95, 1000
-#: the most steps a run may take on average (the runs that never land in the fire take 13)
-MOST_MEAN_STEPS = 13.5
 
 
 def _slippery_runs(rewards: dict, case) -> dict:
@@ -117,8 +115,7 @@ def _slippery_runs(rewards: dict, case) -> dict:
 def _said(runs: dict, count: int) -> str:
     return (f"on a floor with slip {CHALLENGE_SLIP:g}, {runs['fire']} of {count} runs enter "
             f"the fire, {count - runs['unfinished']} reach the goal, in {runs['mean_steps']:.2f} "
-            f"steps on average (the target: none in the fire, all at the goal, at most "
-            f"{MOST_MEAN_STEPS:g} steps on average)")
+            f"steps on average (the target: none in the fire, all at the goal)")
 
 
 def judge_fireproof_rewards(got, expected, case) -> str | None:
@@ -130,7 +127,7 @@ def judge_fireproof_rewards(got, expected, case) -> str | None:
         return (f"{_said(runs, len(case['seeds']))}. Hint: a robot that does not finish stays "
                 "out of the fire by not doing the job (reward hacking, above): every step must "
                 "cost, and finishing must pay.")
-    if runs["fire"] or runs["mean_steps"] > MOST_MEAN_STEPS:
+    if runs["fire"]:
         return (f"{_said(runs, len(case['seeds']))}. Hint: the chapter's design plans path C "
                 "and still lands in the fire now and then, where a slip throws the robot "
                 "towards it: what makes the plan keep further from the fire?")
