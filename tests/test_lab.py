@@ -78,7 +78,10 @@ def workspace_lab(tmp_path_factory):
     server.wait(timeout=30)
 
 
-def _open(browser, base: str, path: str) -> dict:
+def _open(browser, base: str, path: str,
+          rendered_once: str = ".jp-MarkdownCell aside.myst-admonition") -> dict:
+    """What the notebook at ``path`` renders, read 2 s after ``rendered_once`` (a selector) is
+    on the page."""
     page = browser.new_page(viewport={"width": 1400, "height": 1000})
     foreign = []
 
@@ -93,8 +96,7 @@ def _open(browser, base: str, path: str) -> dict:
     page.route("**/*", route)
     try:
         page.goto(base + "lab/tree/" + path + "?reset", wait_until="load")  # only this notebook
-        page.wait_for_selector(".jp-MarkdownCell aside.myst-admonition", timeout=90_000,
-                               state="attached")
+        page.wait_for_selector(rendered_once, timeout=90_000, state="attached")
         page.wait_for_timeout(2000)
         rendered = page.evaluate(RENDERED)
     finally:
@@ -110,7 +112,9 @@ def test_student_edition_renders_questions_and_holds_no_answer(browser, lab):
 
 
 def test_solution_edition_keeps_model_answers_collapsed(browser, lab):
-    rendered = _open(browser, lab, f"notebooks/{CHAPTER}")
+    # a dropdown rendered: on a loaded machine the chapter's admonitions can come seconds before
+    rendered = _open(browser, lab, f"notebooks/{CHAPTER}",
+                     rendered_once=".jp-MarkdownCell details.myst-dropdown")
     answers = [is_open for summary, is_open in rendered["dropdowns"] if summary == "Model answer"]
     assert answers and not any(answers), rendered["dropdowns"]
     assert "Question" in rendered["admonitions"] and rendered["raw"] == 0
