@@ -291,8 +291,9 @@ def test_chapter_5s_settings_reach_the_rule_in_fewer_episodes_and_the_chapter_s_
 
     faster = lambda: reinforce.Config(lr=3e-3, temperature=1.5, max_episodes=1200)  # noqa: E731
     shown, graded = _verdicts("fewer_episodes_config", faster)
+    # torch's sums differ by processor: the outcome is promised, not the episode count
     assert shown.startswith("✓ fewer_episodes_config: from the imitation network, the training "
-                            "reached its stopping rule in 704 episodes")
+                            "reached its stopping rule in ")
     assert graded.startswith("✓")
     cut_short = lambda: reinforce.Config(max_episodes=32)  # noqa: E731 - the rule out of reach
     assert "did not reach its stopping rule in 32 episodes" in _verdicts(
@@ -331,13 +332,11 @@ def test_chapter_7s_settings_solve_cartpole_in_fewer_steps_and_a_short_plain_run
         chapter, total_timesteps=5000, stop_total_reward=500.0, train_frequency=64,
         gradient_steps=64, target_network_frequency=64, lr=1e-3, eval_frequency=64)
     shown, graded = _verdicts("fewer_steps_config", lambda: faster)
-    assert shown.startswith("✓ fewer_steps_config: the DQN trained for 2048 environment steps")
-    assert graded.startswith("✓")
+    assert shown.startswith("✓ fewer_steps_config: the DQN trained for ") and graded[0] == "✓"
     # what the kernel says besides the settings takes no part: the run is grading's own
     forged = {**answer(EXERCISES["fewer_steps_config"].call, lambda: faster,
                        {})["value"], "used": 1, "bytes": "AAAA"}
-    assert _forged("fewer_steps_config", forged).startswith(
-        "✓ fewer_steps_config: the DQN trained for 2048 environment steps")
+    assert _forged("fewer_steps_config", forged) == shown
     short = dataclasses.replace(chapter, total_timesteps=2000)
     assert "the DQN trained for 2000 environment steps, and its network keeps the pole up " \
         "for a mean of" in _verdicts("fewer_steps_config", lambda: short)[0]
