@@ -1,12 +1,17 @@
-"""What several chapters' exercises share: comparing numbers, writing them short in a hint, and
-the discounted-return exercises (Chapter 1's returns, Chapter 7's action values), which are one
+"""What several chapters' exercises share: comparing numbers, writing them short in a hint, the
+one case of grading's own episodes, a line that says each case's figure, and the
+discounted-return exercises (Chapter 1's returns, Chapter 7's action values), which are one
 computation under two names."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from sbrlib.core import seeds
 from sbrlib.core.returns import discounted_returns
+
+#: how many episodes grading scores a trained policy on, by default
+GRADING_EPISODES = 20
 
 
 def close(actual, expected, tol: float = 1e-6) -> bool:
@@ -19,6 +24,18 @@ def preview(values) -> str:
     """A list of numbers as text, only its first three entries if it has more than ten."""
     values = [float(v) for v in values]
     return str(values) if len(values) <= 10 else f"{values[:3]} ... ({len(values)} in all)"
+
+
+def grading_episodes(rng: np.random.Generator, count: int = GRADING_EPISODES) -> list[dict]:
+    """Grading's one case of a policy: ``count`` episodes drawn with ``rng`` from
+    :data:`sbrlib.core.seeds.GRADING`, as ``[{"seeds": [...]}]``."""
+    return [{"seeds": seeds.drawn(rng, seeds.GRADING, count)}]
+
+
+def each_case(said, cases, answers) -> str:
+    """``said(case, answer)`` of every case and its answer, in order, joined by "; ": a ✓
+    line's figures."""
+    return "; ".join(said(case, got) for case, got in zip(cases, answers, strict=True))
 
 
 def expect_nothing(case) -> None:

@@ -152,17 +152,7 @@ def verdict(exercise: Exercise, cases, answers) -> CheckResult:
         got = Raised.of(found) if "raised" in found else found["value"]
         values.append(got)
         if isinstance(got, Raised) and got.kind == "NotImplementedError":
-            return CheckResult(exercise.name, NOT_WRITTEN, f"{SYMBOLS[NOT_WRITTEN]} " + (
-                f"{exercise.name}: the optional challenge is not taken; nothing in the chapter "
-                "needs it. To take it, " + (
-                    "write it in the cell above, run that cell" if exercise.file is None else
-                    f"write {exercise.made_by} above, run the cells that save {exercise.file}")
-                + ", then this check, which measures it." if exercise.challenge else
-                f"{exercise.name} is not written yet; the chapter goes on with sbrlib's "
-                "reference. Write it in the cell above, run that cell, then this check."
-                if exercise.file is None else
-                f"{exercise.name}: no {exercise.file} is saved yet; the cell above saves it once "
-                "your own network is trained, and this check then scores it."))
+            return CheckResult(exercise.name, NOT_WRITTEN, _not_written_line(exercise))
         expected = _expected(exercise, case)
         if isinstance(got, Raised) and not isinstance(expected, Raised):
             return CheckResult(exercise.name, WRONG, _raised_line(exercise.name, got))
@@ -176,6 +166,23 @@ def verdict(exercise: Exercise, cases, answers) -> CheckResult:
     line = (exercise.passed(cases, values) if callable(exercise.passed) else
             exercise.passed.format(cases=len(cases)))
     return CheckResult(exercise.name, PASSED, f"{SYMBOLS[PASSED]} {line}")
+
+
+def _not_written_line(exercise: Exercise) -> str:
+    """The ○ line of an exercise not written yet (its function's stub raised
+    NotImplementedError, or its file is not saved), or of a challenge not taken."""
+    if exercise.challenge:
+        how = ("write it in the cell above, run that cell" if exercise.file is None else
+               f"write {exercise.made_by} above, run the cells that save {exercise.file}")
+        return (f"{SYMBOLS[NOT_WRITTEN]} {exercise.name}: the optional challenge is not taken; "
+                f"nothing in the chapter needs it. To take it, {how}, then this check, which "
+                "measures it.")
+    if exercise.file is None:
+        return (f"{SYMBOLS[NOT_WRITTEN]} {exercise.name} is not written yet; the chapter goes on "
+                "with sbrlib's reference. Write it in the cell above, run that cell, then this "
+                "check.")
+    return (f"{SYMBOLS[NOT_WRITTEN]} {exercise.name}: no {exercise.file} is saved yet; the cell "
+            "above saves it once your own network is trained, and this check then scores it.")
 
 
 def _raised_line(name: str, error: Raised) -> str:

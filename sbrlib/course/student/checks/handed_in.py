@@ -17,7 +17,9 @@ from __future__ import annotations
 
 import base64
 import binascii
+import dataclasses
 import functools
+import importlib
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -25,9 +27,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from sbrlib.core import seeds
 from sbrlib.core.episode import evaluate
-from sbrlib.course.student.checks.compare import expect_nothing
+from sbrlib.course.student.checks.compare import (
+    GRADING_EPISODES,
+    each_case,
+    expect_nothing,
+    grading_episodes,
+)
 from sbrlib.course.student.checks.exercise import Exercise, declare
 from sbrlib.envs.actions import MOTOR_COMMANDS
 from sbrlib.envs.sensing import Features
@@ -40,8 +46,6 @@ if TYPE_CHECKING:
 
 #: the largest file a chapter may hand in, in bytes (the course's are some 30 kB)
 MOST_BYTES = 2_000_000
-#: how many episodes grading scores a handed-in file on
-GRADING_EPISODES = 20
 
 
 def save_network(net: torch.nn.Module, path) -> Path:
@@ -181,13 +185,12 @@ def declare_handed_in(*, name: str, chapter: str, file: str, read, score,
         return None
 
     def passed(cases, answers) -> str:
-        shown = "; ".join(measured(scored(got["bytes"], tuple(case["seeds"])),
-                                   len(case["seeds"]))
-                          for case, got in zip(cases, answers, strict=True))
+        shown = each_case(lambda case, got: measured(scored(got["bytes"], tuple(case["seeds"])),
+                                                     len(case["seeds"])), cases, answers)
         return f"{name}: the {thing} in {file} {shown} ({word} {needed})."
 
     def hidden(rng: np.random.Generator) -> list[dict]:
-        return [{"seeds": seeds.drawn(rng, seeds.GRADING, episodes), "most": MOST_BYTES}]
+        return [{**case, "most": MOST_BYTES} for case in grading_episodes(rng, episodes)]
 
     return declare(name=name, chapter=chapter, file=file, call=call_saved_file,
                    expect=lambda case: {word.replace(" ", "_"): bound}, judge=judge,
@@ -232,13 +235,12 @@ def declare_saved_network(*, name: str, chapter: str, file: str, harder: bool, a
         thing=f"network{small}", hint=hint, made_by=made_by, challenge=challenge)
 
 
-
 def call_settings(settings, case):
     """``settings()``, the learner's ``Config`` that the student's function returns, as data:
     ``{"kind": its class's module and name, "fields": {field: value}}``, or ``{"refused": why}``
     for what is no dataclass. The kernel only describes the settings: what they train is
     trained where they are judged (:func:`declare_trained_settings`)."""
-    import dataclasses
+    import dataclasses  # the probe runs this function from its source alone
 
     config = settings()
     if not dataclasses.is_dataclass(config) or isinstance(config, type):
@@ -286,9 +288,6 @@ def declare_trained_settings(*, name: str, chapter: str, kind: str, limits, trai
 
     def settings(got):
         """The ``Config`` an answer describes, rebuilt here, or what is wrong with it."""
-        import dataclasses
-        import importlib
-
         if not isinstance(got, dict) or not ("refused" in got or "fields" in got):
             return f"the check could not read the settings {name}() returned ({got!r})"[:300]
         if "refused" in got:
@@ -319,16 +318,11 @@ def declare_trained_settings(*, name: str, chapter: str, kind: str, limits, trai
         return None
 
     def passed(cases, answers) -> str:
-        return f"{name}: " + "; ".join(
-            measured(*scored(settings(got), tuple(case["seeds"])), len(case["seeds"]))
-            for case, got in zip(cases, answers, strict=True)) + "."
+        return f"{name}: " + each_case(lambda case, got: measured(
+            *scored(settings(got), tuple(case["seeds"])), len(case["seeds"])),
+            cases, answers) + "."
 
     return declare(name=name, chapter=chapter, call=call_settings, expect=expect_nothing,
                    judge=judge, shown=[{"seeds": list(shown_seeds)}], hidden=grading_episodes,
                    references=(), passed=passed, challenge=True)
 
-
-def grading_episodes(rng: np.random.Generator) -> list[dict]:
-    """Grading's one case of a trained policy: :data:`GRADING_EPISODES` episodes drawn from
-    :data:`sbrlib.core.seeds.GRADING`."""
-    return [{"seeds": seeds.drawn(rng, seeds.GRADING, GRADING_EPISODES)}]

@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from sbrlib.core import seeds
-from sbrlib.course.student.checks.compare import expect_nothing
+from sbrlib.course.student.checks.compare import each_case, expect_nothing, grading_episodes
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.concepts import declare_concept
 from sbrlib.envs.robot_episode import Steadiness, steadiness
@@ -291,16 +291,11 @@ def passed_harder_gains(cases, answers) -> str:
             f"{tilt:.3f} degrees (target at most {TARGET_TILT:g}).")
 
 
-def hidden_harder_gains(rng: np.random.Generator) -> list[dict]:
-    """One case: 20 episodes of the harder robot drawn from :data:`sbrlib.core.seeds.GRADING`."""
-    return [{"seeds": seeds.drawn(rng, seeds.GRADING, 20)}]
-
-
 declare(
     name="harder_gains", chapter=CHAPTER,
     call=call_harder_gains, expect=expect_harder_gains, judge=judge_harder_gains,
     shown=[{"seeds": list(TUNING_SEEDS)}],
-    hidden=hidden_harder_gains, references=(), passed=passed_harder_gains)
+    hidden=grading_episodes, references=(), passed=passed_harder_gains)
 
 
 # --- the optional challenge ----------------------------------------------------------------------
@@ -330,16 +325,16 @@ def judge_gentle_gains(got, expected, case) -> str | None:
 
 
 def passed_gentle_gains(cases, answers) -> str:
-    return "gentle_gains: Pid with them " + "; ".join(
-        _gentle(harder_score(_gains(got), tuple(case["seeds"])))
-        for case, got in zip(cases, answers, strict=True)) + "."
+    return "gentle_gains: Pid with them " + each_case(
+        lambda case, got: _gentle(harder_score(_gains(got), tuple(case["seeds"]))),
+        cases, answers) + "."
 
 
 declare(
     name="gentle_gains", chapter=CHAPTER, challenge=True,
     call=call_harder_gains, expect=expect_nothing, judge=judge_gentle_gains,
     shown=[{"seeds": list(TUNING_SEEDS)}],
-    hidden=hidden_harder_gains, references=(), passed=passed_gentle_gains)
+    hidden=grading_episodes, references=(), passed=passed_gentle_gains)
 
 
 # --- concept questions ---------------------------------------------------------------------------

@@ -6,8 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sbrlib.core import seeds
-from sbrlib.course.student.checks.compare import expect_nothing
+from sbrlib.course.student.checks.compare import each_case, expect_nothing, grading_episodes
 from sbrlib.course.student.checks.exercise import declare
 from sbrlib.course.student.concepts import declare_concept
 from sbrlib.worlds.reward_design import fire_map, preferred_path
@@ -135,14 +134,14 @@ def judge_fireproof_rewards(got, expected, case) -> str | None:
 
 
 def passed_fireproof_rewards(cases, answers) -> str:
-    return "fireproof_rewards: " + "; ".join(
-        _said(_slippery_runs(got, case), len(case["seeds"]))
-        for case, got in zip(cases, answers, strict=True)) + "."
+    return "fireproof_rewards: " + each_case(
+        lambda case, got: _said(_slippery_runs(got, case), len(case["seeds"])),
+        cases, answers) + "."
 
 
 def hidden_fireproof_rewards(rng: np.random.Generator) -> list[dict]:
     """One case: the challenge's number of runs, seeded from :data:`sbrlib.core.seeds.GRADING`."""
-    return [{"seeds": seeds.drawn(rng, seeds.GRADING, CHALLENGE_RUNS)}]
+    return grading_episodes(rng, CHALLENGE_RUNS)
 
 
 declare(
