@@ -176,6 +176,7 @@ def test_course_notebooks(path, tmp_path):
     nbformat.validate(student)
     text = "\n".join(c.source for c in student.cells if c.cell_type == "markdown")
     assert "{cite" not in text and "{term}" not in text
+    assert [c.source for c in student.cells if "NBVAL" in c.source] == []  # no test machinery
     assert problems(original, student, tuple(e.name for e in exercises_of(path.stem))) == []
     solutions = [c for c in original.cells if "solution" in c.metadata.get("tags", [])]
     assert solutions, f"{path.name} has no exercise"
