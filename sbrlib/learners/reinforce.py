@@ -293,7 +293,7 @@ def sampled_actions(net: Net, temperature: float, generator: torch.Generator):
 
 
 def train(make_env, config: Config = Config(), *, net: Net | None = None, loss=policy_loss,
-          progress: bool = True) -> tuple[GreedyPolicy, TrainingLog]:
+          progress: bool = True, label: str = "REINFORCE") -> tuple[GreedyPolicy, TrainingLog]:
     """REINFORCE on envs from ``make_env()`` until ``config.success_streak`` successes in a row,
     or for ``config.max_episodes`` episodes; returns (the greedy policy of the network, log).
 
@@ -311,18 +311,20 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None, loss=p
     batches; training stops at the end of the batch in which it is reached, or after
     ``max_episodes`` (rounded up to whole batches). ``success_streak=None`` never stops early: a
     fixed budget of ``max_episodes``, and ``solved`` stays False. ``loss`` is the loss each step
-    minimises (see :func:`reinforce_step`; default :func:`policy_loss`). The progress bar shows
-    the mean length of the last 100 episodes and the current streak.
+    minimises (see :func:`reinforce_step`; default :func:`policy_loss`). The progress bar,
+    labelled ``label`` (shown only when ``progress``), shows the mean length of the last 100
+    episodes and the current streak.
 
     Raises:
-        TypeError: a config that is not a :class:`Config`, or a network that is not a
-            :class:`~sbrlib.policies.networks.Net`.
+        TypeError: a config that is not a :class:`Config`, a network that is not a
+            :class:`~sbrlib.policies.networks.Net`, or a label that is not a str.
         ValueError: an env without Discrete actions or a flat Box observation, or a network
             whose sizes are not the env's (before any training).
     """
     start = time.perf_counter()
     require_instance("config", config, Config)
     progress = require_flag("progress", progress)
+    require_instance("label", label, str)
     if net is not None:
         require_instance("net", net, Net)
     envs = [checked_env(make_env(), "REINFORCE") for _ in range(config.batch_episodes)]
@@ -338,7 +340,7 @@ def train(make_env, config: Config = Config(), *, net: Net | None = None, loss=p
     target = math.inf if config.success_streak is None else config.success_streak
     log = TrainingLog(success_streak=config.success_streak)
     streak = 0
-    bar = tqdm(total=config.max_episodes, desc="REINFORCE", disable=not progress)
+    bar = tqdm(total=config.max_episodes, desc=label, disable=not progress)
     while log.episodes < config.max_episodes and streak < target:
         first = config.seed + log.episodes
         batch = run_episodes(act, envs, range(first, first + config.batch_episodes))

@@ -354,6 +354,18 @@ def test_without_a_network_train_builds_one_of_the_configs_size_and_seed(monkeyp
     assert not policy.net.same_weights(Net(4, 2, 6, 2, seed=4))
 
 
+
+def test_the_progress_bar_bears_the_label_it_is_given(capsys):
+    config = Config(success_streak=None, batch_episodes=2, max_episodes=2)
+    cartpole = lambda: gymnasium.make("CartPole-v1")  # noqa: E731
+    for given, shown in (({"label": "REINFORCE, the homework's loop"},
+                          "REINFORCE, the homework's loop: 100%"), ({}, "REINFORCE: 100%")):
+        train(cartpole, config, **given)
+        assert capsys.readouterr().err.split("\r")[-1].startswith(shown)  # its last state
+    with pytest.raises(TypeError, match="label must be a builtins.str"):
+        train(cartpole, config, label=None)
+
+
 # --- Chapter 7: CartPole-v1 ---------------------------------------------------------------------
 def test_the_cartpole_recipes_train_with_train():
     from sbrlib.course.maintainer.registry import CARTPOLE_REINFORCE, LECTURE_REINFORCE
