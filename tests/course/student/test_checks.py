@@ -338,13 +338,31 @@ def test_check_run_returns_passes_a_correct_answer(capsys):
     assert "agrees with sbrlib.discounted_returns" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("function", [
-    lambda rewards, gamma: [sum(rewards[t:]) for t in range(len(rewards))],     # no discount
-    lambda rewards, gamma: _reference_returns(rewards, gamma)[::-1],            # wrong order
+def test_check_run_returns_names_the_mistake():
+    with pytest.raises(AssertionError, match="work backwards") as raised:  # no discount
+        checks.check("run_returns", lambda rewards, gamma: [sum(rewards[t:])
+                                                            for t in range(len(rewards))])
+    assert "reverse" not in str(raised.value)
+
+
+@pytest.mark.parametrize("function, said", [
+    (lambda rewards, gamma: _reference_returns(rewards, gamma)[::-1],
+     # the first case, worked out by hand: g_9 = 0, g_8 = -1, g_7 = -1 + 0.9 * -1 = -1.9, ...
+     "got [0.0, -1.0, -1.9, -2.71, -3.439, -4.0951, -4.6856, -5.217, -5.6953, -6.1258]. These "
+     "are the right returns in reverse order, g_(T-1) first, as a backward loop finds them. "
+     "Hint: reverse the list before you return it (a_list[::-1]), or insert each return at "
+     "the front."),
+    (lambda rewards, gamma: reversed(_reference_returns(rewards, gamma)),
+     "run_returns returned a list_reverseiterator object. Hint: reversed() gives an iterator, "
+     "not a list: return list(reversed(...)), or the list's [::-1]."),
+    (lambda rewards, gamma: _reference_returns(rewards, gamma).reverse(),
+     "A list's reverse() reverses it in place and returns None"),
 ])
-def test_check_run_returns_names_the_mistake(function):
-    with pytest.raises(AssertionError, match="work backwards"):
+def test_check_run_returns_recognises_a_reversed_answer(function, said):
+    with pytest.raises(AssertionError) as raised:
         checks.check("run_returns", function)
+    assert said in str(raised.value)
+    assert "work backwards" not in str(raised.value)
 
 
 # --- Chapter 4: collecting the expert's data ---------------------------------------------------

@@ -62,22 +62,28 @@ def judge_returns(name: str, symbol: str):
     def judge(got, expected, case) -> str | None:
         rewards, gamma = case["rewards"], case["gamma"]
         if got is None:
-            return f"{name} returned None: did you forget `return`?"
+            return (f"{name} returned None: did you forget `return`? (A list's reverse() "
+                    "reverses it in place and returns None; a_list[::-1] is the reversed list.)")
+        if isinstance(got, str):  # what to_data makes of what is not data: "<TYPE object>"
+            hint = ("reversed() gives an iterator, not a list: return list(reversed(...)), or "
+                    "the list's [::-1]." if "reverse" in got else
+                    "return a list of numbers, one return per step.")
+            return f"{name} returned a {got.strip('<>')}. Hint: {hint}"
         if np.shape(got) != np.shape(expected):
             return (f"rewards {preview(rewards)}: expected one return per step "
                     f"({len(expected)}), got shape {np.shape(got)}")
         if close(got, expected):
             return None
+        compared = (f"rewards {preview(rewards)} with gamma = {gamma:.6g}: expected "
+                    f"{preview(np.round(expected, 4))}, got "
+                    f"{preview(np.round(np.asarray(got, dtype=float), 4))}.")
         if close(got[::-1], expected):
-            order = (" Your returns are in reverse order: the first entry is the return from "
-                     "the first step.")
-        else:
-            order = ""
-        return (f"rewards {preview(rewards)} with gamma = {gamma:.6g}: expected "
-                f"{preview(np.round(expected, 4))}, got "
-                f"{preview(np.round(np.asarray(got, dtype=float), 4))}.{order} Hint: work "
-                f"backwards, {symbol}_(T-1) = r_(T-1) and {symbol}_t = r_t + gamma * "
-                f"{symbol}_(t+1).")
+            return (f"{compared} These are the right returns in reverse order, "
+                    f"{symbol}_(T-1) first, as a backward loop finds them. Hint: reverse the "
+                    "list before you return it (a_list[::-1]), or insert each return at the "
+                    "front.")
+        return (f"{compared} Hint: work backwards, {symbol}_(T-1) = r_(T-1) and {symbol}_t = "
+                f"r_t + gamma * {symbol}_(t+1).")
 
     return judge
 
