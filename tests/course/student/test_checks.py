@@ -14,6 +14,7 @@ from sbrlib.core import seeds
 from sbrlib.core.episode import Episode
 from sbrlib.course.student.checks import EXERCISES, STRICT_VARIABLE, CheckFailed
 from sbrlib.course.student.checks.answers import answer
+from sbrlib.course.student.checks.compare import short
 from sbrlib.course.student.checks.exercise import verdict
 from sbrlib.course.student.checks.pid_expert import TUNING_SEEDS, expect_student_pid
 from sbrlib.learners import dqn, qlearning, reinforce
@@ -61,8 +62,10 @@ def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a
                                                                             capsys):
     checks.check("run_rewards", _indexes_too_far)
     shown = capsys.readouterr().out
-    assert shown.startswith("✗ run_rewards raised IndexError: list index out of range")
-    assert "in _indexes_too_far, line" in shown
+    assert shown.startswith("✗ run_rewards raised IndexError: list index out of range\n"
+                            # the input it raised on, the first shown case's 11 states in full
+                            "    on the check's case states = [4, 0, 0, 1, 1, 1, 2, 6, 7, 7, 3]\n"
+                            "    in _indexes_too_far, line")
     assert "states[step + 1]" in shown  # the failing line of the student's function
     assert "sbrlib" not in shown and "Traceback" not in shown
 
@@ -75,13 +78,33 @@ def test_a_return_value_the_check_cannot_use_is_wrong_not_an_error_of_the_studen
                             "(TypeError: object of type 'int' has no len())")
 
 
+def test_an_error_on_a_later_case_names_that_case_s_input(as_a_student, capsys):
+    def run_returns(rewards, gamma):  # right, but refuses gamma = 0 (the fourth case)
+        return [sum(gamma ** k * r for k, r in enumerate(rewards[t:]))
+                for t in range(len(rewards))] if gamma else 1 / gamma
+
+    checks.check("run_returns", run_returns)
+    shown = capsys.readouterr().out.splitlines()
+    assert shown[:2] == ["✗ run_returns raised ZeroDivisionError: float division by zero",
+                         "    on the check's case rewards = [4.0, -1.0], gamma = 0.0"]
+
+
+def test_short_writes_a_case_with_long_lists_cut_at_every_depth():
+    assert short({"rewards": [1.0, 2.0], "gamma": 0.5}) == "rewards = [1.0, 2.0], gamma = 0.5"
+    assert short([[0.5, -1.0]] * 11) == "[[0.5, -1.0], [0.5, -1.0], [0.5, -1.0]] ... (11 in all)"
+    assert short({"seeds": list(range(12)), "name": "a"}, most=12) == (
+        "seeds = [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11], name = 'a'")
+    assert short({"seeds": list(range(13))}, most=12) == "seeds = [0, 1, 2] ... (13 in all)"
+
+
 def _exits(states, maze):
     raise SystemExit(2)
 
 
 def test_sys_exit_in_the_students_code_stops_nothing(as_a_student, capsys):
     checks.check("run_rewards", _exits)
-    assert capsys.readouterr().out.startswith("✗ run_rewards raised SystemExit: 2\n    in _exits")
+    assert capsys.readouterr().out.startswith("✗ run_rewards raised SystemExit: 2\n"
+                                              "    on the check's case states = [4, 0, 0, 1")
 
 
 def test_is_written_falls_back_on_any_error_of_the_students_code(capsys):

@@ -9,7 +9,7 @@ one line as the cell's output:
 
 - ``✓ ...`` when every case agrees;
 - ``✗ ...`` and a hint naming the first case that differs (or, when the student's code raised,
-  the error and the student's own lines of its traceback, none of sbrlib's);
+  the error, the case's input and the student's own lines of its traceback, none of sbrlib's);
 - ``○ NAME is not written yet ...`` when the function still raises ``NotImplementedError``, the
   student edition's stub; the cells after it then use sbrlib's reference (see :func:`is_written`,
   and :func:`passes`, which also falls back on it for code that does not pass its check yet).

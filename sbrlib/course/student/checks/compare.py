@@ -1,5 +1,5 @@
-"""What several chapters' exercises share: comparing numbers, writing them short in a hint, the
-one case of grading's own episodes, a line that says each case's figure, and the
+"""What several chapters' exercises share: comparing numbers, writing them and a case short in a
+hint, the one case of grading's own episodes, a line that says each case's figure, and the
 discounted-return exercises (Chapter 1's returns, Chapter 7's action values), which are one
 computation under two names."""
 
@@ -20,10 +20,21 @@ def close(actual, expected, tol: float = 1e-6) -> bool:
     return actual.shape == np.shape(expected) and bool(np.allclose(actual, expected, atol=tol))
 
 
+def short(value, most: int = 10) -> str:
+    """Plain data (a case's, an answer's) as text for a message: a list or tuple of more than
+    ``most`` entries as its first three and its length, at every depth; a dict as
+    ``key = value, ...``; numbers as Python writes them."""
+    if isinstance(value, list | tuple):
+        items = ", ".join(short(item, most) for item in value[:3 if len(value) > most else most])
+        return f"[{items}]" if len(value) <= most else f"[{items}] ... ({len(value)} in all)"
+    if isinstance(value, dict):
+        return ", ".join(f"{key} = {short(item, most)}" for key, item in value.items())
+    return repr(value)
+
+
 def preview(values) -> str:
     """A list of numbers as text, only its first three entries if it has more than ten."""
-    values = [float(v) for v in values]
-    return str(values) if len(values) <= 10 else f"{values[:3]} ... ({len(values)} in all)"
+    return short([float(v) for v in values])
 
 
 def grading_episodes(rng: np.random.Generator, count: int = GRADING_EPISODES) -> list[dict]:

@@ -17,6 +17,7 @@ from typing import Any
 
 from sbrlib.course.contract import NOT_WRITTEN, PASSED, WRONG
 from sbrlib.course.student.checks.answers import answer
+from sbrlib.course.student.checks.compare import short
 
 SYMBOLS = {PASSED: "✓", WRONG: "✗", NOT_WRITTEN: "○"}
 
@@ -155,7 +156,7 @@ def verdict(exercise: Exercise, cases, answers) -> CheckResult:
             return CheckResult(exercise.name, NOT_WRITTEN, _not_written_line(exercise))
         expected = _expected(exercise, case)
         if isinstance(got, Raised) and not isinstance(expected, Raised):
-            return CheckResult(exercise.name, WRONG, _raised_line(exercise.name, got))
+            return CheckResult(exercise.name, WRONG, _raised_line(exercise.name, got, case))
         try:
             hint = exercise.judge(got, expected, case)
         except Exception as error:  # noqa: BLE001 - what it returned is not what was asked for
@@ -185,15 +186,22 @@ def _not_written_line(exercise: Exercise) -> str:
             "above saves it once your own network is trained, and this check then scores it.")
 
 
-def _raised_line(name: str, error: Raised) -> str:
-    """The ✗ line for an exception from a call: its type and message, then where in the student's
-    code it happened. With no frame of the student's, their code did not raise: the call could
-    not use what it returned."""
-    what = f"{error.kind}: {error.message}"
+#: the most entries of a list that the ✗ line of an exception writes out of its case's input
+CASE_ENTRIES = 20
+
+
+def _raised_line(name: str, error: Raised, case) -> str:
+    """The ✗ line for an exception from a call on ``case``: its type and message, the case's
+    input (:func:`~sbrlib.course.student.checks.compare.short`, lists of up to
+    :data:`CASE_ENTRIES` entries in full), then where in the student's code it happened. With no
+    frame of the student's, their code did not raise: the call could not use what it
+    returned."""
+    what, given = f"{error.kind}: {error.message}", short(case, CASE_ENTRIES)
     if not error.where:
-        return (f"{SYMBOLS[WRONG]} {name}: the check could not use what it returned ({what}). "
-                "Hint: return what its docstring says, of the type it says.")
+        return (f"{SYMBOLS[WRONG]} {name}: the check could not use what it returned ({what}) "
+                f"on the check's case {given}. Hint: return what its docstring says, of the "
+                "type it says.")
     where = "".join(f"\n    in {function}, line {line}" + (f": {text}" if text else "")
                     for function, line, text in error.where)
-    return (f"{SYMBOLS[WRONG]} {name} raised {what}{where}\n"
+    return (f"{SYMBOLS[WRONG]} {name} raised {what}\n    on the check's case {given}{where}\n"
             "Hint: run your function on a small example of your own to see where it fails.")
