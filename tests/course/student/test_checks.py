@@ -29,6 +29,12 @@ def as_a_student(monkeypatch):
     monkeypatch.delenv(STRICT_VARIABLE)
 
 
+def _words(capsys) -> str:
+    """What the checks printed, its lines joined again by single spaces (a check shows its line
+    broken into lines that fit, shown_text)."""
+    return " ".join(capsys.readouterr().out.split())
+
+
 def _stub(states, maze):
     raise NotImplementedError("Exercise: write this part, then run the check below.")
 
@@ -48,7 +54,7 @@ def test_a_student_sees_one_line_for_an_exercise_not_written(as_a_student, capsy
     checks.check("run_rewards", _stub)  # returns, raising nothing
     shown = capsys.readouterr().out.splitlines()
     assert shown == ["○ run_rewards is not written yet; the chapter goes on with sbrlib's "
-                     "reference. Write it in the cell above, run that cell, then this check."]
+                     "reference. Write it", "  in the cell above, run that cell, then this check."]
 
 
 def test_a_student_sees_a_wrong_answer_and_its_hint(as_a_student, capsys):
@@ -73,7 +79,7 @@ def test_an_error_in_the_students_code_shows_their_line_and_none_of_sbrlibs(as_a
 def test_a_return_value_the_check_cannot_use_is_wrong_not_an_error_of_the_student(
         as_a_student, capsys):
     checks.check("run_rewards", lambda states, maze: 5)  # len(5) fails inside the check
-    shown = capsys.readouterr().out
+    shown = _words(capsys)
     assert shown.startswith("✗ run_rewards: the check could not use what it returned "
                             "(TypeError: object of type 'int' has no len())")
 
@@ -87,6 +93,34 @@ def test_an_error_on_a_later_case_names_that_case_s_input(as_a_student, capsys):
     shown = capsys.readouterr().out.splitlines()
     assert shown[:2] == ["✗ run_returns raised ZeroDivisionError: float division by zero",
                          "    on the check's case rewards = [4.0, -1.0], gamma = 0.0"]
+
+
+def test_a_shown_line_fits_the_notebook_and_breaks_no_number(as_a_student, capsys):
+    reversed_returns = lambda rewards, gamma: _reference_returns(rewards, gamma)[::-1]  # noqa: E731
+    checks.check("run_returns", reversed_returns)
+    shown = capsys.readouterr().out.splitlines()
+    with pytest.raises(CheckFailed) as failed, pytest.MonkeyPatch.context() as patch:
+        patch.setenv(STRICT_VARIABLE, checks.STRICT)
+        checks.check("run_returns", reversed_returns)
+    message = str(failed.value)  # the line, unbroken: about 400 characters
+    assert len(message) > 3 * checks.LINE_WIDTH and "\n" not in message
+    assert 3 < len(shown) and max(len(line) for line in shown) <= checks.LINE_WIDTH == 88
+    assert " ".join(shown).split() == message.split()  # every number whole, in order
+    assert shown[1].startswith("  ")  # a continuation is indented
+
+
+def test_shown_text_breaks_lines_at_spaces_only():
+    numbers = ", ".join(f"-{k}.125" for k in range(30))  # 258 characters
+    # four numbers a line: "  -10.125, -11.125, -12.125, -13.125," is 37 characters, a fifth
+    # would make it 46 (and 41 with one digit), more than 40
+    assert checks.shown_text(f"x [{numbers}]", width=40).splitlines() == [
+        "x [-0.125, -1.125, -2.125, -3.125,", *(
+            "  " + ", ".join(f"-{k}.125" for k in range(first, first + 4)) + ","
+            for first in range(4, 28, 4)), "  -28.125, -29.125]"]
+    assert checks.shown_text("a\n    in f, line 3: " + "y" * 50, width=30) == (
+        "a\n    in f, line 3:\n      " + "y" * 50)  # a word too long stays whole
+    assert checks.shown_text("short, as it was\nHint: two lines") == (
+        "short, as it was\nHint: two lines")
 
 
 def test_short_writes_a_case_with_long_lists_cut_at_every_depth():
@@ -1004,7 +1038,7 @@ def test_a_shown_result_is_read_back_from_its_output_and_nothing_else():
 
 def test_a_check_given_something_else_than_the_function_says_so(as_a_student, capsys):
     checks.check("run_rewards", [0.0, -1.0])  # what the function returns, not the function
-    shown = capsys.readouterr().out
+    shown = _words(capsys)
     assert shown.startswith("✗ run_rewards: the check takes your run_rewards itself (a function "
                             "or class, not its result), got [0.0, -1.0] (list)")
 
@@ -1067,13 +1101,13 @@ def test_state_values_by_hand_meet_the_challenge_and_fifty_sweeps_do_not(as_a_st
     # a state d steps from the goal is worth -(1 + gamma + ... + gamma^(d-2)): the start, 4 away
     assert _value_iteration(maze, 0.9)[maze.start] == pytest.approx(-(1 + 0.9 + 0.81))
     checks.check("state_values", lambda maze, gamma: _value_iteration(maze, gamma, sweeps=50))
-    shown = capsys.readouterr().out  # where the goal is walled off, 50 sweeps fall short
+    shown = _words(capsys)  # where the goal is walled off, 50 sweeps fall short
     assert "['..OG', 'RO.O', 'OO.O', '....'] with gamma = 0.9," in shown
     assert "the target at most 1e-06" in shown
     checks.check("state_values", lambda maze, gamma: _value_iteration(maze, gamma, goal_value=-1))
-    assert "V(3) should be 0.000000, yours is -1.000000" in capsys.readouterr().out
+    assert "V(3) should be 0.000000, yours is -1.000000" in _words(capsys)
     checks.check("state_values", lambda maze, gamma: [0.0])  # one value, not one a state
-    assert "could not use what it returned (IndexError" in capsys.readouterr().out
+    assert "could not use what it returned (IndexError" in _words(capsys)
     exercise = EXERCISES["state_values"]  # a kernel's answer of one value, not one an open state
     assert "the answer holds 1 values for the maze's 12 open states" in verdict(
         exercise, exercise.shown[:1], [{"value": [0.0]}]).message
@@ -1082,19 +1116,19 @@ def test_state_values_by_hand_meet_the_challenge_and_fifty_sweeps_do_not(as_a_st
 def test_fireproof_rewards_keep_every_slippery_run_out_of_the_fire(as_a_student, capsys):
     assert _graded("fireproof_rewards", lambda: {"fire_reward": -20.0}) == ["passed"] * 4
     checks.check("fireproof_rewards", lambda: {"fire_reward": -10.0})  # the chapter's design
-    shown = capsys.readouterr().out
+    shown = _words(capsys)
     assert "6 of 1000 runs enter the fire, 1000 reach the goal" in shown
     checks.check("fireproof_rewards", lambda: {"step_reward": 0.1, "fire_reward": -20.0})
-    assert "0 reach the goal" in capsys.readouterr().out
+    assert "0 reach the goal" in _words(capsys)
     checks.check("fireproof_rewards", lambda: {"fire": -20})
-    assert "unknown keys ['fire']" in capsys.readouterr().out
+    assert "unknown keys ['fire']" in _words(capsys)
 
 
 def test_gentle_gains_jerk_the_motor_less_and_the_exercise_s_steady_ones_do_not(as_a_student,
                                                                                   capsys):
     assert _graded("gentle_gains", _gains(kp=15, kd=0)) == ["passed"] * 4
     checks.check("gentle_gains", _gains(kd=0.25))  # steady enough for the exercise, not gentle
-    shown = capsys.readouterr().out
+    shown = _words(capsys)
     assert "mean |tilt| 0.193 degrees, the command changing by 11.5 motor units" in shown
     checks.check("gentle_gains", _gains(kp=5, kd=0))  # gentle, but it lets the robot lean
-    assert "mean |tilt| 0.370 degrees, the command changing by 1.6" in capsys.readouterr().out
+    assert "mean |tilt| 0.370 degrees, the command changing by 1.6" in _words(capsys)

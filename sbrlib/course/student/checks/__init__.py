@@ -23,14 +23,18 @@ The book build and nbval run the solution edition with the environment variable 
 set to ``strict``: there a check that does not pass raises :class:`CheckFailed` instead, and the
 build fails, so the reference solutions stay checked.
 
-The shown line carries its result in the output's metadata (see :mod:`sbrlib.course.contract`)
-for the benchmarks that count unwritten exercises. Grading does not read it: it calls the
-student's functions on hidden cases itself (:mod:`sbrlib.course.instructor.grading`).
+The line is shown broken at spaces into lines of at most :data:`LINE_WIDTH` characters
+(:func:`shown_text`): JupyterLab breaks an output line that does not fit at any character, a
+number's digits included. The shown line carries its result in the output's metadata (see
+:mod:`sbrlib.course.contract`) for the benchmarks that count unwritten exercises. Grading does
+not read it: it calls the student's functions on hidden cases itself
+(:mod:`sbrlib.course.instructor.grading`).
 """
 
 from __future__ import annotations
 
 import os
+import textwrap
 
 from sbrlib.course.contract import (
     EXERCISE_KEY,
@@ -63,9 +67,13 @@ from sbrlib.course.student.checks.exercise import (
 )
 from sbrlib.course.student.concepts import ask
 
-__all__ = ["EXERCISES", "NOT_WRITTEN", "PASSED", "RESULTS", "STRICT", "STRICT_VARIABLE", "WRONG",
-           "CheckFailed", "CheckResult", "Exercise", "ask", "challenge_of", "check", "exercises_of",
-           "is_written", "passes", "shown_result"]
+__all__ = ["EXERCISES", "LINE_WIDTH", "NOT_WRITTEN", "PASSED", "RESULTS", "STRICT",
+           "STRICT_VARIABLE", "WRONG", "CheckFailed", "CheckResult", "Exercise", "ask",
+           "challenge_of", "check", "exercises_of", "is_written", "passes", "shown_result",
+           "shown_text"]
+
+#: the longest line a check shows, in characters: the notebooks' own line length
+LINE_WIDTH = 88
 
 #: the environment variable, and its value, under which a check that does not pass raises
 STRICT_VARIABLE, STRICT = "SBRLIB_CHECKS", "strict"
@@ -151,19 +159,33 @@ def is_written(function, *example_args) -> bool:
     return True
 
 
+def shown_text(message: str, width: int = LINE_WIDTH) -> str:
+    """``message`` as a check shows it: each of its lines broken at spaces into lines of at most
+    ``width`` characters, a continuation indented two spaces more than its line. A word, a number
+    included, is never broken, and one longer than ``width`` stays whole on a line of its own;
+    the words and their order are the message's."""
+    lines = []
+    for line in message.splitlines():
+        indent = line[:len(line) - len(line.lstrip())]
+        lines += textwrap.wrap(line, width, subsequent_indent=indent + "  ",
+                               break_long_words=False, break_on_hyphens=False) or [""]
+    return "\n".join(lines)
+
+
 def _show(found: CheckResult) -> None:
-    """Show the line as the cell's output, its result in the output's metadata (plain print
-    outside IPython)."""
+    """Show the line (:func:`shown_text`) as the cell's output, its result in the output's
+    metadata (plain print outside IPython)."""
+    text = shown_text(found.message)
     try:
         from IPython import get_ipython
     except ImportError:
         get_ipython = None
     if get_ipython is None or get_ipython() is None:
-        print(found.message)
+        print(text)
         return
     from IPython.display import display
 
-    display({"text/plain": found.message}, raw=True,
+    display({"text/plain": text}, raw=True,
             metadata={METADATA_KEY: {EXERCISE_KEY: found.exercise, RESULT_KEY: found.result}})
 
 
