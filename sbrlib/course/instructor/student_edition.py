@@ -374,7 +374,7 @@ def write_student_edition(source_dir: Path, target_dir: Path,
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])  # its first paragraph
     parser.add_argument("source", type=Path, help="folder of the course notebooks")
     parser.add_argument("target", type=Path, help="folder to write the student edition into")
     args = parser.parse_args(argv)

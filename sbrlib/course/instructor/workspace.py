@@ -131,7 +131,7 @@ def serve_lab(root: Path, settings: Path, scratch: Path,
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])  # its first paragraph
     parser.add_argument("edition", type=Path, help="folder of the student edition")
     parser.add_argument("workspace", type=Path, help="the student's workspace folder")
     start = parser.add_mutually_exclusive_group()

@@ -17,6 +17,7 @@ from sbrlib.course.instructor.student_edition import (
     citations,
     defined_names,
     is_question,
+    main,
     make_student_notebook,
     plain_roles,
     problems,
@@ -270,3 +271,12 @@ def test_a_bracket_that_closes_a_call_elsewhere_is_no_leak():
     student.cells[-1].source += "\nvalues"  # a line of the solution's body, leaked
     assert any("solution code survives: ['values']" in p
                for p in problems(original, student, TINY + ("total",)))
+
+
+def test_the_help_describes_the_command_in_a_whole_sentence(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
+    assert description == ("The student edition: the notebooks with solutions stubbed, model "
+                           "answers removed, and a cell for the student's answer under every "
+                           "question.")

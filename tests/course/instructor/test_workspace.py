@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import nbformat
+import pytest
 from nbformat.v4 import new_markdown_cell, new_notebook
 
 from sbrlib.course.instructor.student_edition import (
@@ -12,7 +13,13 @@ from sbrlib.course.instructor.student_edition import (
     answer_cell,
     write_student_edition,
 )
-from sbrlib.course.instructor.workspace import RECORD, SETTINGS, SETTINGS_DIR, update_workspace
+from sbrlib.course.instructor.workspace import (
+    RECORD,
+    SETTINGS,
+    SETTINGS_DIR,
+    main,
+    update_workspace,
+)
 from sbrlib.course.maintainer.chapters import chapter_notebooks
 
 
@@ -94,3 +101,11 @@ def test_then_runs_a_command_in_the_updated_workspace_with_its_settings(tmp_path
     assert int(pid) == wrapper.pid  # the command took the process's place: a hub's signals reach it
     assert settings == str((tmp_path / "ws" / SETTINGS_DIR).resolve())
     assert arguments == "--port=8890 --debug"  # what follows --then reaches the command
+
+
+def test_the_help_describes_the_command_in_a_whole_sentence(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
+    assert description == ("A student's workspace: the student edition, copied once, never "
+                           "overwritten.")

@@ -18,6 +18,7 @@ from sbrlib.course.instructor.grading.grade import (
     cut,
     grade_class,
     hidden_cases,
+    main,
     preview,
 )
 from sbrlib.course.instructor.student_edition import ANSWER_PROMPT, make_student_notebook
@@ -321,3 +322,12 @@ def test_bad_arguments_are_refused_before_anything_runs(tmp_path):
         arguments[position] = bad
         with pytest.raises(ValueError, match=message):
             checked_arguments(*arguments)
+
+
+def test_the_help_describes_the_command_in_whole_sentences(capsys):
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
+    assert description == ("Grade a class: every submitted notebook run in a sandbox, each "
+                           "exercise judged on hidden cases, one CSV row per student and "
+                           "chapter. With --self, preview one notebook's verdicts instead.")
