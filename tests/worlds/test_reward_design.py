@@ -162,7 +162,7 @@ def test_preferred_path_refuses_slip_above_one_half_and_other_maps():
 
 def test_checker_accepts_a_fire_penalty(capsys):
     checks.check("my_rewards", lambda: {"step_reward": -1, "fire_reward": -10})
-    assert "slip 0: path B; slip 0.2: path C" in capsys.readouterr().out
+    assert "slip 0: path B; slip 0.2: path C" in " ".join(capsys.readouterr().out.split())
 
 
 @pytest.mark.parametrize("rewards, message", [

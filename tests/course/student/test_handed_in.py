@@ -119,7 +119,7 @@ def test_a_student_who_has_trained_no_network_of_their_own_sees_it_is_not_saved_
         in_a_workspace, monkeypatch, capsys):
     monkeypatch.delenv("SBRLIB_CHECKS")
     checks.check("imitation_net")
-    assert capsys.readouterr().out.strip() == (
+    assert " ".join(capsys.readouterr().out.split()) == (  # the words, as wrapped to be shown
         "○ imitation_net: no imitation_net.pt is saved yet; the cell above saves it once your own "
         "network is trained, and this check then scores it.")
 
