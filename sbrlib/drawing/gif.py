@@ -1,9 +1,14 @@
-"""Episodes as inline animations: frames encoded as looping GIFs, and two episodes side by side.
+"""Episodes as inline animations: frames encoded as GIFs that play once, and two episodes side by
+side.
 
 A frame is a uint8 RGB array (H, W, 3), drawn offscreen (Pillow) by a drawing module such as
 :mod:`sbrlib.drawing.robot`. Nothing opens a window: :func:`show_gif` returns an
 :class:`InlineGif` that a notebook, and the book built from it, shows inline with its alt text
 (:func:`image_html`, the ``<img>`` that the precomputed sliders' images use too).
+
+An animation plays once and stays on its last frame, the episode's outcome: a GIF that loops for
+ever cannot be stopped (WCAG 2.2.2). The book's pages give each a Pause and a Replay button
+(``book/_static/course.js``); in JupyterLab running the cell again replays it.
 """
 
 from __future__ import annotations
@@ -24,7 +29,8 @@ _TEXT = (0, 0, 0)  # labels
 
 
 def gif_bytes(frames, fps: float = GIF_FPS) -> bytes:
-    """Encode frames (a list of uint8 arrays (H, W, 3), all one size) as a looping GIF.
+    """Encode frames (a list of uint8 arrays (H, W, 3), all one size) as a GIF that plays once
+    (no looping extension) at ``fps`` frames a second.
 
     Frames drawn in at most 256 colours (every drawing of the course) are encoded losslessly with
     a palette of exactly those colours, taken from the first, middle and last frames; other
@@ -43,7 +49,7 @@ def gif_bytes(frames, fps: float = GIF_FPS) -> bytes:
         palette=palette, dither=Image.Dither.NONE)) for frame in frames])
     buffer = io.BytesIO()
     iio.imwrite(buffer, indices, extension=".gif", mode="P", is_batch=True,
-                palette=bytes(palette.getpalette()), duration=1000.0 / fps, loop=0)
+                palette=bytes(palette.getpalette()), duration=1000.0 / fps)
     return buffer.getvalue()
 
 
@@ -99,7 +105,8 @@ class InlineGif:
 
 
 def show_gif(frames, alt: str, fps: float = GIF_FPS) -> InlineGif:
-    """A looping GIF of the frames, shown inline as the last expression of a notebook cell.
+    """A GIF of the frames that plays once, shown inline as the last expression of a notebook
+    cell.
 
     ``alt`` says what the animation shows (a screen reader reads it; a sighted reader never sees
     it), for example "The robot rocks once and stands upright".

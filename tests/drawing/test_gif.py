@@ -1,4 +1,4 @@
-"""GIFs: lossless looping animations, exact palettes, two episodes side by side."""
+"""GIFs: lossless animations that play once, exact palettes, two episodes side by side."""
 
 import base64
 import re
@@ -19,7 +19,7 @@ def robot_at(tilt):
     return robot
 
 
-def test_gif_is_lossless_looping_and_timed():
+def test_gif_is_lossless_timed_and_plays_once():
     robot = robot_at(0.1)
     frames = [draw_robot(robot)]
     for _ in range(3):
@@ -30,7 +30,9 @@ def test_gif_is_lossless_looping_and_timed():
     back = iio.imread(data, index=None)
     np.testing.assert_array_equal(back[..., :3], np.stack(frames))
     meta = iio.immeta(data)
-    assert meta["loop"] == 0 and meta["duration"] == 40
+    assert meta["duration"] == 40
+    # no NETSCAPE2.0 application extension: the viewer plays the frames once and stops
+    assert "loop" not in meta and b"NETSCAPE2.0" not in data
     with pytest.raises(ValueError, match="at least one frame"):
         gif_bytes([])
     with pytest.raises(ValueError, match="fps"):
