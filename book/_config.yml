@@ -63,8 +63,11 @@ sphinx:
     mathjax_path: offline/mathjax/tex-mml-chtml.js
     # code, outputs and widgets that fit the column, widgets in dark mode (see the file)
     html_css_files: [course.css]
-    # search results whose snippets read as text, not TeX
-    html_js_files: [search_snippets.js]
+    # search results whose snippets read as text, not TeX; named sliders, scrollable tables
+    # the keyboard reaches, animations with Pause and Replay (see each file)
+    html_js_files: [search_snippets.js, course.js]
+    # the theme's page less the Font Awesome script (see the file)
+    templates_path: [book/_templates]
     nb_ipywidgets_js:
       offline/html-manager/embed.js: {}
     # the theme's first-visit mode; without it the theme logs "Got invalid theme mode"

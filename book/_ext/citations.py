@@ -6,11 +6,16 @@ sphinxcontrib-bibtex's ``bibtex_reference_style: author_year`` makes the citatio
 author-year, but the reference list keeps its style's labels, alpha by default ("[SB18]"); this
 extension registers the style ``author_year`` for ``bibtex_default_style``
 (``book/_config.yml``).
+
+In the page, the list of entries is a list of list items: docutils gives each entry the DPub role
+``doc-biblioentry``, which ARIA 1.2 deprecates, so that assistive technology (and axe) sees a list
+with no items in it; here each entry's role is ``listitem``, the rest of docutils' HTML unchanged.
 """
 
 from __future__ import annotations
 
 import pybtex.plugin
+from docutils import nodes
 from pybtex.richtext import Text
 from pybtex.style.formatting.unsrt import Style as UnsrtStyle
 from pybtex.style.labels import BaseLabelStyle
@@ -41,6 +46,20 @@ class AuthorYearStyle(UnsrtStyle):
     default_sorting_style = "author_year_title"
 
 
+def _visit_citation(translator, node) -> None:
+    if not isinstance(node.previous_sibling(), type(node)):  # the first entry opens the list
+        translator.body.append('<div role="list" class="citation-list">\n')
+    translator.body.append(translator.starttag(node, "div", classes=[node.tagname],
+                                               role="listitem"))
+
+
+def _depart_citation(translator, node) -> None:
+    translator.body.append("</div>\n")
+    if not isinstance(node.next_node(descend=False, siblings=True), type(node)):
+        translator.body.append("</div>\n")  # the last entry closes the list
+
+
 def setup(app):
+    app.add_node(nodes.citation, override=True, html=(_visit_citation, _depart_citation))
     pybtex.plugin.register_plugin("pybtex.style.formatting", "author_year", AuthorYearStyle)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,16 +1,24 @@
 """The site's JavaScript served from the site itself (see ``book/assets.py``, which fetches it).
 
 As a Sphinx extension (``sphinx: local_extensions: {offline_assets: _ext}``) it fails the build
-when the fetched files are missing, tells the widget manager where its fonts are, drops the
-duplicate inline scripts Sphinx 7.4 writes (``Identifier 'THEBE_JS_URL' has already been
-declared``), and warns, which fails a ``-W`` build, when a page would still load a script or
-stylesheet from another host.
+when the fetched files are missing, drops the duplicate inline scripts Sphinx 7.4 writes
+(``Identifier 'THEBE_JS_URL' has already been declared``), and warns, which fails a ``-W`` build,
+when a page would still load a script or stylesheet from another host.
+
+It also keeps what a page loads to what it shows: MathJax (1.2 MB with its fonts) only on a page
+with maths (Sphinx counts the maths of a page's whole toctree, so the book's front page, whose
+toctree is every chapter, would load it), and no Font Awesome script (1.45 MB), which only redraws
+as SVG the icons that the theme's stylesheet already draws from its webfont: the template
+``book/_templates/layout.html`` drops it with the ``without_script`` filter registered here.
 """
 
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
+
+from docutils import nodes
 
 #: where ``book/assets.py`` puts the files, with its manifest
 OFFLINE = Path(__file__).resolve().parents[1] / "_static" / "offline"
@@ -44,6 +52,12 @@ def _page_assets(app, pagename, templatename, context, doctree) -> None:
             seen.add(key)
             unique.append(script)
     scripts[:] = unique
+    if doctree is None or not any(doctree.findall(
+            lambda node: isinstance(node, nodes.math | nodes.math_block))):
+        mathjax = app.config.mathjax_path
+        scripts[:] = [script for script in scripts if script.filename != mathjax
+                      and not (script.attributes.get("body") or "").startswith("window.MathJax")
+                      and script.attributes.get("body") != MATHJAX2_SHIM]
     remote = [a.filename for a in [*scripts, *context.get("css_files", [])]
               if a.filename and "://" in a.filename]
     if remote:
@@ -66,8 +80,20 @@ MATHJAX2_SHIM = """document.addEventListener("DOMContentLoaded", () => {
 });"""
 
 
+def without_script(html: str, path: str) -> str:
+    """``html`` less every ``<script>`` element whose ``src`` ends in ``path`` (with any query)."""
+    pattern = rf'<script\b[^>]*\bsrc="[^"]*{re.escape(path)}(\?[^"]*)?"[^>]*>\s*</script>'
+    return re.sub(pattern, "", html)
+
+
+def _register_filters(app) -> None:
+    if hasattr(app.builder, "templates"):  # the HTML builders
+        app.builder.templates.environment.filters["without_script"] = without_script
+
+
 def setup(app):
     app.connect("builder-inited", _check_present)
+    app.connect("builder-inited", _register_filters)
     app.add_js_file(None, body=MATHJAX2_SHIM)
     app.connect("html-page-context", _page_assets, priority=900)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
