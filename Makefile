@@ -88,7 +88,8 @@ _build/student/.made: $(READY) $(wildcard notebooks/*.ipynb) sbrlib/course/instr
 workspace: student
 	$(PY) -m sbrlib.course.instructor.workspace _build/student $(WORKSPACE)
 
-## JupyterLab on the workspace, for students (with its settings: widget state saved in notebooks).
+## JupyterLab on the workspace, for students (with its configuration: widget state saved in
+## notebooks, and kept by every later save).
 lab: student
 	$(PY) -m sbrlib.course.instructor.workspace _build/student $(WORKSPACE) --lab
 

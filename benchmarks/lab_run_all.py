@@ -15,7 +15,12 @@ import time
 from pathlib import Path
 
 from sbrlib.course.instructor.student_edition import write_student_edition
-from sbrlib.course.instructor.workspace import SETTINGS_DIR, serve_lab, update_workspace
+from sbrlib.course.instructor.workspace import (
+    CONFIG_DIR,
+    SETTINGS_DIR,
+    serve_lab,
+    update_workspace,
+)
 from sbrlib.course.maintainer.chapters import chapter_notebooks
 from sbrlib.course.student.checks import NOT_WRITTEN, shown_result
 
@@ -69,7 +74,7 @@ def main() -> None:
             path.write_text(json.dumps(value))
         (scratch / "runtime").mkdir()
         workspace = scratch / "workspace"
-        base, server = serve_lab(workspace, workspace / SETTINGS_DIR, scratch / "runtime")
+        base, server = serve_lab(workspace, workspace / CONFIG_DIR, scratch / "runtime")
         try:
             with sync_playwright() as p:
                 browser = p.chromium.launch(executable_path=CHROMIUM,

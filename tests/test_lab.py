@@ -3,13 +3,15 @@
 Two JupyterLabs on 127.0.0.1. One over the repository: a Question renders as an admonition (MyST,
 by jupyterlab-myst), the student edition (``_build/student``, made by ``make student``) holds no
 model answer, and the solution edition's model answers are collapsed dropdowns. One over a fresh
-workspace, as ``make lab`` starts it (``sbrlib.course.instructor.workspace``, its settings): Run All
-on the untouched Chapter 1 and on a robot chapter gives every code cell an execution count and no
-error output, and shows the "not written yet" lines; a model answer typed into an exercise turns its
-check to ✓; a concept question clicked, saved and opened again with no kernel shows the answer
-and its explanation, and grading reads that answer from the file; a saved chapter, opened again
-with no kernel, shows its slider. Needs Debian's
-``/usr/bin/chromium`` and the ``playwright`` package (which downloads no browser).
+workspace, as ``make lab`` starts it (``sbrlib.course.instructor.workspace``, its configuration):
+Run All on the untouched Chapter 1 and on a robot chapter gives every code cell an execution count
+and no error output, and shows the "not written yet" lines; a model answer typed into an exercise
+turns its check to ✓; a concept question clicked, saved and opened again with no kernel shows the
+answer and its explanation, and grading reads that answer from the file; a saved chapter, opened
+again with no kernel, shows its slider, and does so still after it was changed, saved, closed and
+opened again, time after time, with no cell run (its file keeps every widget model its outputs
+show). Needs Debian's ``/usr/bin/chromium`` and the ``playwright`` package (which downloads no
+browser).
 """
 
 from __future__ import annotations
@@ -22,8 +24,13 @@ from pathlib import Path
 import pytest
 
 from sbrlib.course.instructor.student_edition import STUB_LINE
-from sbrlib.course.instructor.workspace import SETTINGS_DIR, serve_lab, update_workspace
-from sbrlib.course.student.concepts import RIGHT, answers_in, concepts_of
+from sbrlib.course.instructor.workspace import (
+    CONFIG_DIR,
+    SETTINGS_DIR,
+    serve_lab,
+    update_workspace,
+)
+from sbrlib.course.student.concepts import RIGHT, STATE_MIME, VIEW_MIME, answers_in, concepts_of
 
 pytestmark = pytest.mark.browser
 
@@ -45,12 +52,13 @@ RENDERED = """() => ({
 })"""
 
 
-def _start_lab(root: Path, settings: Path, scratch) -> tuple[str, subprocess.Popen]:
-    """``serve_lab`` over ``root`` with user settings from ``settings`` plus the tests' own."""
+def _start_lab(root: Path, folder: Path, scratch) -> tuple[str, subprocess.Popen]:
+    """``serve_lab`` over ``root`` with the Jupyter configuration of ``folder``, laid out as a
+    workspace (its ``CONFIG_DIR``), plus the tests' own user settings."""
     for name, value in SETTINGS.items():
-        (settings / name).parent.mkdir(parents=True, exist_ok=True)
-        (settings / name).write_text(json.dumps(value))
-    return serve_lab(root, settings, scratch.mktemp("lab-runtime"))
+        (folder / SETTINGS_DIR / name).parent.mkdir(parents=True, exist_ok=True)
+        (folder / SETTINGS_DIR / name).write_text(json.dumps(value))
+    return serve_lab(root, folder / CONFIG_DIR, scratch.mktemp("lab-runtime"))
 
 
 @pytest.fixture(scope="module")
@@ -72,7 +80,7 @@ def workspace_lab(tmp_path_factory):
         pytest.fail("no student edition: run `make student` first")
     workspace = tmp_path_factory.mktemp("workspace")
     update_workspace(edition, workspace)
-    base, server = _start_lab(workspace, workspace / SETTINGS_DIR, tmp_path_factory)
+    base, server = _start_lab(workspace, workspace, tmp_path_factory)
     yield base, workspace
     server.terminate()
     server.wait(timeout=30)
@@ -191,7 +199,55 @@ def test_run_all_reaches_the_end_of_an_untouched_robot_chapter(browser, workspac
         page.close()
 
 
-def test_chapter_1_runs_through_takes_a_typed_answer_and_reopens_with_its_slider(
+CYCLES = 3  # saves of a reopened chapter, each with no cell run before it
+SLIDER = ".jp-Notebook .widget-slider"
+
+
+def _save(page) -> None:
+    """Ctrl+S, and wait until the notebook is saved."""
+    page.keyboard.press("Control+s")
+    page.wait_for_function("() => !window.jupyterapp.shell.currentWidget.context.model.dirty",
+                           timeout=30_000)
+
+
+def _check_saved(path: Path, concept) -> dict:
+    """The models of the widget state saved in the notebook at ``path``, checked: they hold every
+    model an output of the notebook shows, and grading reads the answer to ``concept`` there."""
+    saved = json.loads(path.read_text())
+    shown = {o["data"][VIEW_MIME]["model_id"] for c in saved["cells"]
+             for o in c.get("outputs", []) if VIEW_MIME in o.get("data", {})}
+    models = saved["metadata"].get("widgets", {}).get(STATE_MIME, {}).get("state", {})
+    assert shown and shown <= models.keys(), f"models not saved: {sorted(shown - models.keys())}"
+    assert answers_in(saved, path.stem)[concept.name] == RIGHT  # grading's reading
+    return models
+
+
+def _reopened(browser, base: str, notebook: str, concept):
+    """A page with the saved ``notebook`` opened again, none of its cells run, once it shows its
+    slider, checked: no widget fails to display, and the right answer to ``concept``, clicked
+    before the first save, is shown clicked, with its explanation."""
+    assert json.load(urllib.request.urlopen(base + "api/kernels")) == []  # opened cold
+    page = browser.new_page(viewport={"width": 1400, "height": 1000})
+    page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(
+        (base, "data:", "blob:", "ws://127.0.0.1")) else r.abort())
+    try:
+        page.goto(base + "lab/tree/" + notebook + "?reset", wait_until="load")
+        page.wait_for_selector(SLIDER, timeout=90_000)
+        page.wait_for_timeout(1000)
+        shown = page.locator(".jp-Notebook .jp-OutputArea").all_inner_texts()
+        assert not any("Error displaying widget" in text for text in shown)
+        assert page.locator(SLIDER).first.is_visible()
+        question = page.locator(f".sbrlib-concept-{concept.name}")
+        assert question.locator("input[type=radio]").nth(concept.right_index).is_checked()
+        box = question.locator("xpath=ancestor::div[contains(@class,'widget-vbox')][1]")
+        assert box.inner_text().count("✓ Right.") == 1
+    except BaseException:
+        page.close()
+        raise
+    return page
+
+
+def test_chapter_1_runs_through_takes_a_typed_answer_and_keeps_its_widgets_saved_again(
         browser, workspace_lab):
     base, workspace = workspace_lab
     notebook = "01_discounted_rewards.ipynb"
@@ -228,22 +284,20 @@ def test_chapter_1_runs_through_takes_a_typed_answer_and_reopens_with_its_slider
         page.evaluate("() => window.jupyterapp.serviceManager.sessions.shutdownAll()")
     finally:
         page.close()
-    saved = json.loads((workspace / notebook).read_text())
-    assert "application/vnd.jupyter.widget-state+json" in saved["metadata"]["widgets"]
-    assert answers_in(saved, notebook.removesuffix(".ipynb"))[first.name] == RIGHT  # grading's
-    assert json.load(urllib.request.urlopen(base + "api/kernels")) == []  # reopened cold
-    page = browser.new_page(viewport={"width": 1400, "height": 1000})
-    try:
-        page.goto(base + "lab/tree/" + notebook + "?reset", wait_until="load")
-        page.wait_for_selector(".jp-Notebook .widget-slider", timeout=90_000)
-        page.wait_for_timeout(1000)
-        shown = page.locator(".jp-Notebook .jp-OutputArea").all_inner_texts()
-        assert not any("Error displaying widget" in text for text in shown)
-        assert page.locator(".jp-Notebook .widget-slider").first.is_visible()
-        # the answer clicked before the save, shown again with its explanation, no kernel
-        question = page.locator(f".sbrlib-concept-{first.name}")
-        assert question.locator("input[type=radio]").nth(first.right_index).is_checked()
-        box = question.locator("xpath=ancestor::div[contains(@class,'widget-vbox')][1]")
-        assert box.inner_text().count("✓ Right.") == 1
-    finally:
-        page.close()
+    # closed, opened again with no cell run, changed and saved, CYCLES times; then opened again
+    models = _check_saved(workspace / notebook, first)
+    for cycle in range(1, CYCLES + 1):
+        page = _reopened(browser, base, notebook, first)
+        try:
+            page.locator(".jp-Notebook .jp-CodeCell .cm-content").first.click()
+            page.keyboard.press("Control+End")
+            page.keyboard.type(f"\n# opened again and saved, time {cycle}")
+            _save(page)
+            page.evaluate("() => window.jupyterapp.serviceManager.sessions.shutdownAll()")
+        finally:
+            page.close()
+        assert _check_saved(workspace / notebook, first) == models  # as the run saved them
+        saved = json.loads((workspace / notebook).read_text())
+        code = next(c for c in saved["cells"] if c["cell_type"] == "code")
+        assert "".join(code["source"]).endswith(f"# opened again and saved, time {cycle}")
+    _reopened(browser, base, notebook, first).close()

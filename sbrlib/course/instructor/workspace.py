@@ -8,11 +8,15 @@ received, the new version arrives beside the student's, as ``03_pid_expert (upda
 workspace received is recorded in :data:`RECORD` inside it (each chapter's SHA-256), so an
 unchanged chapter is not delivered again.
 
-The workspace also holds the JupyterLab settings that ``make lab`` starts JupyterLab with
-(:data:`SETTINGS`, under ``.jupyter/lab/user-settings``), written only where absent: the widget
-manager saves widget state with the notebook, so a saved chapter shows its sliders when it is
-opened again. :func:`serve_lab` starts such a JupyterLab on 127.0.0.1 for a program to drive
-(the browser tests and ``benchmarks/lab_run_all.py``).
+The workspace also holds the Jupyter configuration that ``make lab`` starts JupyterLab with
+(:data:`SETTINGS`, under ``.jupyter``), each file written only where absent, so that a workspace
+made before a file was shipped receives it at its next start: the widget manager saves widget
+state with the notebook, and the server keeps the saved state of the widgets the outputs still
+show when a save lacks it (:mod:`sbrlib.course.instructor.widget_state`), so a saved chapter
+shows its sliders when it is opened again, however often it was saved.
+:func:`lab_environment` points a Jupyter server at that configuration; :func:`serve_lab` starts
+such a JupyterLab on 127.0.0.1 for a program to drive (the browser tests and
+``benchmarks/lab_run_all.py``).
 
 Usage: ``python -m sbrlib.course.instructor.workspace EDITION WORKSPACE [--lab | --then COMMAND
 ...]``; with ``--lab`` it then opens JupyterLab on the workspace with those settings (``make lab``
@@ -33,15 +37,23 @@ import time
 import urllib.request
 from pathlib import Path
 
+from sbrlib.course.instructor.widget_state import keep_widget_state
 from sbrlib.course.student.checks import STRICT_VARIABLE
 
 #: inside the workspace: what it received, chapter file name -> SHA-256 of the file's bytes
 RECORD = Path(".course") / "received.json"
+#: inside the workspace: the Jupyter configuration folder the server reads (besides the user's)
+CONFIG_DIR = Path(".jupyter")
 #: inside the workspace: the folder JupyterLab reads its user settings from
-SETTINGS_DIR = Path(".jupyter") / "lab" / "user-settings"
-#: the settings shipped, by file under SETTINGS_DIR
+SETTINGS_DIR = CONFIG_DIR / "lab" / "user-settings"
+#: the configuration shipped, by file inside the workspace: the widget manager saves widget state,
+#: and the server keeps what a save of a reopened notebook drops
 SETTINGS = {
-    "@jupyter-widgets/jupyterlab-manager/plugin.jupyterlab-settings": {"saveState": True},
+    SETTINGS_DIR / "@jupyter-widgets" / "jupyterlab-manager" / "plugin.jupyterlab-settings":
+        {"saveState": True},
+    CONFIG_DIR / "jupyter_server_config.json":
+        {"ContentsManager": {
+            "pre_save_hook": f"{keep_widget_state.__module__}.{keep_widget_state.__name__}"}},
 }
 
 
@@ -82,7 +94,7 @@ def update_workspace(edition: Path, workspace: Path) -> list[str]:
                             f"{target.name} is as you left it")
         received[chapter.name] = digest
     for name, value in SETTINGS.items():
-        path = workspace / SETTINGS_DIR / name
+        path = workspace / name
         if not path.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
             path.write_text(json.dumps(value, indent=2) + "\n")
@@ -92,13 +104,27 @@ def update_workspace(edition: Path, workspace: Path) -> list[str]:
     return said
 
 
-def serve_lab(root: Path, settings: Path, scratch: Path,
+def lab_environment(config: Path) -> dict[str, str]:
+    """The environment variables by which a Jupyter server (JupyterLab, a JupyterHub's
+    single-user server) started with them reads the Jupyter configuration folder ``config``, laid
+    out as a workspace's :data:`CONFIG_DIR`: its server configuration, ahead of the folders of a
+    ``JUPYTER_CONFIG_PATH`` already set, and its JupyterLab user settings."""
+    config = config.resolve()
+    folders = [str(config)]
+    if os.environ.get("JUPYTER_CONFIG_PATH"):
+        folders.append(os.environ["JUPYTER_CONFIG_PATH"])
+    return {"JUPYTER_CONFIG_PATH": os.pathsep.join(folders),
+            "JUPYTERLAB_SETTINGS_DIR": str(config / SETTINGS_DIR.relative_to(CONFIG_DIR))}
+
+
+def serve_lab(root: Path, config: Path, scratch: Path,
               wait: float = 60.0) -> tuple[str, subprocess.Popen]:
     """JupyterLab serving ``root`` on a free port of 127.0.0.1, with no token, no browser and no
-    news, its user settings read from ``settings`` and its runtime files and remembered layout
-    kept in ``scratch`` (so that no notebook opened before is restored beside the one a program
-    opens), its app reachable from the page as ``window.jupyterapp``, and its kernels running as
-    a student's (checks report: no ``SBRLIB_CHECKS``).
+    news, its configuration read from ``config`` (see :func:`lab_environment`; a workspace's
+    :data:`CONFIG_DIR` gives JupyterLab as ``make lab`` starts it), its runtime files and
+    remembered layout kept in ``scratch`` (so that no notebook opened before is restored beside
+    the one a program opens), its app reachable from the page as ``window.jupyterapp``, and its
+    kernels running as a student's (checks report: no ``SBRLIB_CHECKS``).
 
     Returns its URL, once it answers, and its process, which the caller stops.
 
@@ -109,8 +135,8 @@ def serve_lab(root: Path, settings: Path, scratch: Path,
         probe.bind(("127.0.0.1", 0))
         port = probe.getsockname()[1]
     environment = {key: value for key, value in os.environ.items() if key != STRICT_VARIABLE}
-    environment |= {"JUPYTERLAB_SETTINGS_DIR": str(settings),
-                    "JUPYTERLAB_WORKSPACES_DIR": str(scratch), "JUPYTER_RUNTIME_DIR": str(scratch)}
+    environment |= lab_environment(config) | {
+        "JUPYTERLAB_WORKSPACES_DIR": str(scratch), "JUPYTER_RUNTIME_DIR": str(scratch)}
     server = subprocess.Popen(
         [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", "--ip=127.0.0.1",
          f"--port={port}", "--IdentityProvider.token=", "--ServerApp.password=",
@@ -147,8 +173,7 @@ def main(argv: list[str] | None = None) -> int:
                if args.lab else args.then)
     if not command:
         return 0
-    environment = os.environ | {
-        "JUPYTERLAB_SETTINGS_DIR": str((args.workspace / SETTINGS_DIR).resolve())}
+    environment = os.environ | lab_environment(args.workspace / CONFIG_DIR)
     if os.name == "posix":  # the command takes this process's place: its PID, its signals
         os.execvpe(command[0], command, environment)
     try:

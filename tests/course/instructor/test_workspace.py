@@ -1,5 +1,6 @@
 """A student's workspace: copied once, never overwritten, updates delivered beside the work."""
 
+import importlib
 import json
 import subprocess
 import sys
@@ -12,7 +13,14 @@ from sbrlib.course.instructor.student_edition import (
     answer_cell,
     write_student_edition,
 )
-from sbrlib.course.instructor.workspace import RECORD, SETTINGS, SETTINGS_DIR, update_workspace
+from sbrlib.course.instructor.widget_state import keep_widget_state
+from sbrlib.course.instructor.workspace import (
+    CONFIG_DIR,
+    RECORD,
+    SETTINGS,
+    SETTINGS_DIR,
+    update_workspace,
+)
 from sbrlib.course.maintainer.chapters import chapter_notebooks
 
 
@@ -53,8 +61,10 @@ def test_a_deleted_chapter_comes_back_and_settings_are_written_once(tmp_path):
     edition, workspace = tmp_path / "edition", tmp_path / "workspace"
     _chapter(edition, "first version")
     update_workspace(edition, workspace)
-    [name] = SETTINGS
-    settings = workspace / SETTINGS_DIR / name
+    assert all(json.loads((workspace / name).read_text()) == value
+               for name, value in SETTINGS.items())
+    settings = workspace / SETTINGS_DIR / "@jupyter-widgets/jupyterlab-manager" / (
+        "plugin.jupyterlab-settings")
     assert json.loads(settings.read_text()) == {"saveState": True}
     settings.write_text('{"saveState": true, "mine": 1}')  # a student's own setting stays
     (workspace / "03_pid_expert.ipynb").unlink()
@@ -69,7 +79,8 @@ def test_a_rebuilt_edition_of_unchanged_chapters_delivers_nothing(tmp_path):
         if path.name in ("01_discounted_rewards.ipynb", "04_imitation_learning.ipynb"):
             (tmp_path / "course" / path.name).write_bytes(path.read_bytes())
     write_student_edition(tmp_path / "course", tmp_path / "edition")
-    assert len(update_workspace(tmp_path / "edition", tmp_path / "workspace")) == 3  # and settings
+    said = update_workspace(tmp_path / "edition", tmp_path / "workspace")
+    assert len(said) == 2 + len(SETTINGS)  # the chapters and the configuration
     write_student_edition(tmp_path / "course", tmp_path / "edition")  # make student, again
     assert update_workspace(tmp_path / "edition", tmp_path / "workspace") == []
 
@@ -94,3 +105,23 @@ def test_then_runs_a_command_in_the_updated_workspace_with_its_settings(tmp_path
     assert int(pid) == wrapper.pid  # the command took the process's place: a hub's signals reach it
     assert settings == str((tmp_path / "ws" / SETTINGS_DIR).resolve())
     assert arguments == "--port=8890 --debug"  # what follows --then reaches the command
+
+
+def test_a_workspace_made_before_the_server_configuration_shipped_starts_with_it(tmp_path):
+    edition, workspace = tmp_path / "edition", tmp_path / "workspace"
+    _chapter(edition, "first version")
+    update_workspace(edition, workspace)
+    server_config = workspace / CONFIG_DIR / "jupyter_server_config.json"
+    server_config.unlink()  # as a workspace made before it shipped holds it
+    out = tmp_path / "seen.txt"
+    script = ("import pathlib, sys; from jupyter_server.serverapp import ServerApp; "
+              "app = ServerApp(); app.load_config_file(); "
+              "pathlib.Path(sys.argv[1]).write_text(app.config.ContentsManager.pre_save_hook)")
+    said = subprocess.run(
+        [sys.executable, "-m", "sbrlib.course.instructor.workspace", str(edition),
+         str(workspace), "--then", sys.executable, "-c", script, str(out)],
+        capture_output=True, text=True, timeout=120, check=True).stdout
+    assert f"added {server_config}" in said
+    hook = out.read_text()  # what a Jupyter server started so runs on every save
+    module, _, name = hook.rpartition(".")
+    assert getattr(importlib.import_module(module), name) is keep_widget_state
