@@ -10,8 +10,9 @@ turns its check to ✓; a concept question clicked, saved and opened again with 
 answer and its explanation, and grading reads that answer from the file; a saved chapter, opened
 again with no kernel, shows its slider, and does so still after it was changed, saved, closed and
 opened again, time after time, with no cell run (its file keeps every widget model its outputs
-show). Needs Debian's ``/usr/bin/chromium`` and the ``playwright`` package (which downloads no
-browser).
+show); an answer cell's prompt, followed key by key, puts the typed answer in that cell and
+changes no other. Needs Debian's ``/usr/bin/chromium`` and the ``playwright`` package (which
+downloads no browser).
 """
 
 from __future__ import annotations
@@ -21,9 +22,11 @@ import subprocess
 import urllib.request
 from pathlib import Path
 
+import nbformat
 import pytest
 
-from sbrlib.course.instructor.student_edition import STUB_LINE
+from sbrlib.course.contract import YOUR_ANSWER_TAG, tags
+from sbrlib.course.instructor.student_edition import ANSWER_PROMPT, STUB_LINE, answer_written
 from sbrlib.course.instructor.workspace import (
     CONFIG_DIR,
     SETTINGS_DIR,
@@ -301,3 +304,35 @@ def test_chapter_1_runs_through_takes_a_typed_answer_and_keeps_its_widgets_saved
         code = next(c for c in saved["cells"] if c["cell_type"] == "code")
         assert "".join(code["source"]).endswith(f"# opened again and saved, time {cycle}")
     _reopened(browser, base, notebook, first).close()
+
+
+def test_an_answer_cell_takes_an_answer_written_as_its_prompt_says(browser, workspace_lab):
+    base, workspace = workspace_lab
+    notebook = "02_reward_design.ipynb"
+    before = nbformat.read(workspace / notebook, as_version=4)
+    index = next(i for i, c in enumerate(before.cells) if YOUR_ANSWER_TAG in tags(c))
+    sentence = "Discounting makes a far-off penalty matter less, so the path may bend by a fire."
+    page = _workspace_page(browser, base, notebook)
+    try:
+        cell = page.locator(".jp-Notebook .jp-Cell").nth(index)
+        assert cell.inner_text().strip() == (
+            "Your answer. Double-click this cell, click below this line, write your answer "
+            "there, then press Shift+Enter.")  # what the student is told, and the test does:
+        cell.dblclick()
+        cell.locator(".cm-line").last.click()  # a line below the prompt's, in the editor
+        page.keyboard.type(sentence)  # keys, as typed: in command mode each would be a command
+        page.keyboard.press("Shift+Enter")
+        assert sentence in cell.inner_text()  # rendered again, with the answer
+        _save(page)
+        page.evaluate("() => window.jupyterapp.serviceManager.sessions.shutdownAll()")
+    finally:
+        page.close()
+    after = nbformat.read(workspace / notebook, as_version=4)  # as grading reads it
+    assert [(c.id, c.cell_type) for c in after.cells] == [
+        (c.id, c.cell_type) for c in before.cells]  # none inserted, none changed type
+    answer = after.cells[index]
+    assert answer.metadata == before.cells[index].metadata  # its tags, its question's number
+    assert answer.source.startswith(ANSWER_PROMPT + "\n")
+    assert sentence in answer.source.splitlines() and answer_written(answer)
+    assert [c.source for c in after.cells if c is not answer] == [
+        c.source for i, c in enumerate(before.cells) if i != index]

@@ -12,8 +12,12 @@ Authoring conventions this relies on (the tags and metadata keys are
   student edition drops it.
 - A markdown cell holding a ``{admonition} Question`` block asks a question. In the student edition
   the cell after it is an answer cell: markdown, tagged ``your-answer``, with the question's number
-  in the chapter (from 1) as ``metadata["sbrlib"]["question"]`` and :data:`ANSWER_PROMPT` as its
-  text, under which the student writes (:func:`answer_written` tells whether they did).
+  in the chapter (from 1) as ``metadata["sbrlib"]["question"]``, and as its text
+  :data:`ANSWER_PROMPT` over two empty lines, where the student writes (:func:`answer_written`
+  tells whether they did). The prompt says what to do in JupyterLab, where a double-click shows a
+  markdown cell's text but leaves the notebook in command mode, in which keys are commands (A
+  inserts a cell, M and Y change a cell's type): the click below the prompt's line puts the
+  cursor on an empty line, in edit mode.
 - The book's cross-references become plain text, since JupyterLab has no glossary or bibliography
   to resolve them: ``{term}`Adam``` becomes "Adam", ``{cite:t}`ross2011``` "Ross et al. (2011)"
   and ``{cite:p}`ross2011``` "(Ross et al., 2011)", from the bibliography the edition is given
@@ -54,8 +58,8 @@ from sbrlib.course.contract import (
 )
 from sbrlib.course.student.checks import EXERCISES, exercises_of
 
-ANSWER_PROMPT = ("**Your answer.** *Double-click this cell, write your answer below this line, "
-                 "then press Shift+Enter.*")
+ANSWER_PROMPT = ("**Your answer.** *Double-click this cell, click below this line, write your "
+                 "answer there, then press Shift+Enter.*")
 STUB_LINE = 'raise NotImplementedError("Exercise: write this part, then run the check below.")'
 _QUESTION = re.compile(r"\{admonition\}\s*Question")
 _ROLE = re.compile(r"\{([a-z:-]+)\}`([^`]*)`")
@@ -121,7 +125,7 @@ def is_question(cell) -> bool:
 def answer_cell(question: int) -> nbformat.NotebookNode:
     """The student's answer cell for the chapter's question number ``question`` (from 1)."""
     # a fixed id, so that the same chapter makes the same edition, byte for byte
-    return new_markdown_cell(ANSWER_PROMPT, id=f"your-answer-{question}",
+    return new_markdown_cell(ANSWER_PROMPT + "\n\n", id=f"your-answer-{question}",
                              metadata={"tags": [YOUR_ANSWER_TAG],
                                        METADATA_KEY: {QUESTION_KEY: question}})
 

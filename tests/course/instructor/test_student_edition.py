@@ -99,7 +99,8 @@ def test_tiny_notebook_edition():
                                                     "markdown", "markdown"]
     assert "squared" not in student.cells[1].source
     answer = student.cells[4]  # where the model answer was, under its question
-    assert answer.source == ANSWER_PROMPT and answer.metadata.tags == [YOUR_ANSWER_TAG]
+    assert answer.source == ANSWER_PROMPT + "\n\n"  # the empty lines below it, to click on
+    assert answer.metadata.tags == [YOUR_ANSWER_TAG]
     assert answer.metadata.sbrlib == {"question": 1}
     assert student.metadata.sbrlib == {"chapter": "00_tiny"}
     assert problems(original, student, TINY) == []
