@@ -202,7 +202,9 @@ def test_run_all_reaches_the_end_of_an_untouched_robot_chapter(browser, workspac
         page.close()
 
 
-CYCLES = 3  # saves of a reopened chapter, each with no cell run before it
+# saves of a reopened chapter, each with no cell run before it: the second keeps what the first
+# kept (tests/course/instructor/test_widget_state.py saves more times, without a browser)
+CYCLES = 2
 SLIDER = ".jp-Notebook .widget-slider"
 
 
