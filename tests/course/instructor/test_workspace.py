@@ -1,5 +1,6 @@
 """A student's workspace: copied once, never overwritten, updates delivered beside the work."""
 
+import importlib
 import json
 import subprocess
 import sys
@@ -13,7 +14,9 @@ from sbrlib.course.instructor.student_edition import (
     answer_cell,
     write_student_edition,
 )
+from sbrlib.course.instructor.widget_state import keep_widget_state
 from sbrlib.course.instructor.workspace import (
+    CONFIG_DIR,
     RECORD,
     SETTINGS,
     SETTINGS_DIR,
@@ -60,8 +63,10 @@ def test_a_deleted_chapter_comes_back_and_settings_are_written_once(tmp_path):
     edition, workspace = tmp_path / "edition", tmp_path / "workspace"
     _chapter(edition, "first version")
     update_workspace(edition, workspace)
-    [name] = SETTINGS
-    settings = workspace / SETTINGS_DIR / name
+    assert all(json.loads((workspace / name).read_text()) == value
+               for name, value in SETTINGS.items())
+    settings = workspace / SETTINGS_DIR / "@jupyter-widgets/jupyterlab-manager" / (
+        "plugin.jupyterlab-settings")
     assert json.loads(settings.read_text()) == {"saveState": True}
     settings.write_text('{"saveState": true, "mine": 1}')  # a student's own setting stays
     (workspace / "03_pid_expert.ipynb").unlink()
@@ -76,7 +81,8 @@ def test_a_rebuilt_edition_of_unchanged_chapters_delivers_nothing(tmp_path):
         if path.name in ("01_discounted_rewards.ipynb", "04_imitation_learning.ipynb"):
             (tmp_path / "course" / path.name).write_bytes(path.read_bytes())
     write_student_edition(tmp_path / "course", tmp_path / "edition")
-    assert len(update_workspace(tmp_path / "edition", tmp_path / "workspace")) == 3  # and settings
+    said = update_workspace(tmp_path / "edition", tmp_path / "workspace")
+    assert len(said) == 2 + len(SETTINGS)  # the chapters and the configuration
     write_student_edition(tmp_path / "course", tmp_path / "edition")  # make student, again
     assert update_workspace(tmp_path / "edition", tmp_path / "workspace") == []
 
@@ -109,3 +115,23 @@ def test_the_help_describes_the_command_in_a_whole_sentence(capsys):
     description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
     assert description == ("A student's workspace: the student edition, copied once, never "
                            "overwritten.")
+
+
+def test_a_workspace_made_before_the_server_configuration_shipped_starts_with_it(tmp_path):
+    edition, workspace = tmp_path / "edition", tmp_path / "workspace"
+    _chapter(edition, "first version")
+    update_workspace(edition, workspace)
+    server_config = workspace / CONFIG_DIR / "jupyter_server_config.json"
+    server_config.unlink()  # as a workspace made before it shipped holds it
+    out = tmp_path / "seen.txt"
+    script = ("import pathlib, sys; from jupyter_server.serverapp import ServerApp; "
+              "app = ServerApp(); app.load_config_file(); "
+              "pathlib.Path(sys.argv[1]).write_text(app.config.ContentsManager.pre_save_hook)")
+    said = subprocess.run(
+        [sys.executable, "-m", "sbrlib.course.instructor.workspace", str(edition),
+         str(workspace), "--then", sys.executable, "-c", script, str(out)],
+        capture_output=True, text=True, timeout=120, check=True).stdout
+    assert f"added {server_config}" in said
+    hook = out.read_text()  # what a Jupyter server started so runs on every save
+    module, _, name = hook.rpartition(".")
+    assert getattr(importlib.import_module(module), name) is keep_widget_state
