@@ -9,6 +9,8 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 READY  := $(VENV)/.ready
 ASSETS := book/_static/offline/MANIFEST.json
+# axe-core, for the browser tests (book/assets.py --tests)
+TEST_ASSETS := $(VENV)/share/sbrlib-browser-tests/MANIFEST.json
 BOOK   := $(PY) book/build.py . --toc book/_toc.yml --config book/_config.yml
 # pytest on every core, a test file a process (a file's fixtures are made once)
 PYTEST := $(PY) -m pytest -n auto --dist loadfile
@@ -37,7 +39,11 @@ $(READY): requirements.txt pyproject.toml
 $(ASSETS): $(READY) book/assets.py
 	$(PY) book/assets.py
 
-setup: $(READY) $(ASSETS)
+## axe-core for the browser tests, pinned and integrity-checked the same way, kept in .venv.
+$(TEST_ASSETS): $(READY) book/assets.py
+	$(PY) book/assets.py --tests
+
+setup: $(READY) $(ASSETS) $(TEST_ASSETS)
 
 ## The static site, every notebook executed (the one execution of a test run); a failing cell or
 ## any warning fails the build. Lands in _build/html.

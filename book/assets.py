@@ -9,6 +9,10 @@ the site needs, with their licences, into ``book/_static/offline/`` (git-ignored
 copies ``book/_static`` into the site), with a manifest that names the files the site loads. The
 Sphinx extension ``book/_ext/offline_assets.py`` checks them at every build.
 
+The browser tests' own JavaScript is fetched the same way, by ``python book/assets.py --tests``
+(also run by ``make setup``): axe-core, which they run on every page, into :data:`TEST_DEST`
+inside the virtual environment (the site never serves it).
+
 ``book/_config.yml`` points Sphinx at the files:
 ``mathjax_path: offline/mathjax/tex-mml-chtml.js`` and
 ``nb_ipywidgets_js: {offline/html-manager/embed.js: {}}`` (replacing myst-nb's two CDN scripts).
@@ -68,6 +72,20 @@ PINS = {
 # The files the site loads (the manifest names them; the extension refuses to build without them).
 REQUIRED = ["mathjax/tex-mml-chtml.js", "html-manager/embed.js"]
 
+#: the browser tests' JavaScript: axe-core, the accessibility checker they run on every page
+TEST_PINS = {
+    "axe-core": {
+        "version": "4.14.1",
+        "integrity": "sha512-FHfa+lmNjQZfJz1q8wKqIDwC6DExcHt/pkjNQb09a3NPjCKg2rhu5qb2S4r76ASyFNNtu"
+                     "FooJpZe37OgudVGtQ==",
+        "files": [("package/axe.min.js", "axe.min.js"),
+                  ("package/LICENSE", "LICENSES/axe-core-LICENSE.txt")],
+    },
+}
+TEST_REQUIRED = ["axe.min.js"]
+#: where they are: the virtual environment's share/ (the browser tests read it from there)
+TEST_DEST = Path(sys.prefix) / "share" / "sbrlib-browser-tests"
+
 
 def _check_integrity(data: bytes, integrity: str, what: str) -> None:
     algorithm, _, expected = integrity.partition("-")
@@ -104,28 +122,31 @@ def _npm_pack(specs: list[str], folder: Path, timeout: float) -> dict[str, Path]
     return {entry["name"]: folder / entry["filename"] for entry in json.loads(result.stdout)}
 
 
-def fetch(dest: Path = DEFAULT_DEST, timeout: float = 300) -> dict:
-    """Fetch and unpack every pinned package into ``dest`` unless its manifest already matches."""
-    wanted = {name: pin["version"] for name, pin in PINS.items()}
+def fetch(dest: Path = DEFAULT_DEST, timeout: float = 300, pins: dict = PINS,
+          required: list[str] = REQUIRED) -> dict:
+    """Fetch and unpack every package of ``pins`` into ``dest`` unless its manifest already
+    matches (the same versions, and every ``required`` file there)."""
+    wanted = {name: pin["version"] for name, pin in pins.items()}
     manifest_path = dest / MANIFEST
     if manifest_path.exists():
         manifest = json.loads(manifest_path.read_text())
-        if manifest.get("versions") == wanted and manifest.get("required") == REQUIRED and all(
-                (dest / path).exists() for path in REQUIRED):
+        if manifest.get("versions") == wanted and manifest.get("required") == required and all(
+                (dest / path).exists() for path in required):
             return manifest
     if dest.exists():
         shutil.rmtree(dest)  # no file of an older pin survives
     sizes = {}
     with tempfile.TemporaryDirectory() as folder:
-        tarballs = _npm_pack([f"{name}@{pin['version']}" for name, pin in PINS.items()],
+        tarballs = _npm_pack([f"{name}@{pin['version']}" for name, pin in pins.items()],
                              Path(folder), timeout)
-        for name, pin in PINS.items():
+        for name, pin in pins.items():
             data = tarballs[name].read_bytes()
             _check_integrity(data, pin["integrity"], f"{name}@{pin['version']}")
             sizes[name] = _unpack(tarballs[name], pin["files"], dest, name)
-    _ipywidgets_licence(dest)
-    manifest = {"versions": wanted, "bytes": sizes, "required": REQUIRED,
-                "integrity": {name: pin["integrity"] for name, pin in PINS.items()}}
+    if "@jupyter-widgets/html-manager" in pins:
+        _ipywidgets_licence(dest)
+    manifest = {"versions": wanted, "bytes": sizes, "required": required,
+                "integrity": {name: pin["integrity"] for name, pin in pins.items()}}
     manifest_path.write_text(json.dumps(manifest, indent=1) + "\n")
     return manifest
 
@@ -164,6 +185,9 @@ def _ipywidgets_licence(dest: Path) -> None:
 
 
 if __name__ == "__main__":
-    target = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_DEST
-    result = fetch(target)
+    if sys.argv[1:] == ["--tests"]:
+        target, result = TEST_DEST, fetch(TEST_DEST, pins=TEST_PINS, required=TEST_REQUIRED)
+    else:
+        target = Path(sys.argv[1]) if len(sys.argv) > 1 else DEFAULT_DEST
+        result = fetch(target)
     print(json.dumps(result["versions"]), "->", target)

@@ -135,10 +135,12 @@ def test_every_widget_is_rendered_and_visible(visit):
 
 
 def test_images_load_and_have_alt_text(visit):
+    # a slider's images of positions not shown are lazy: they load when first shown
     images = visit.page.evaluate("""() => [...document.querySelectorAll('article img')].map(
-        i => ({src: i.src.slice(0, 80), alt: i.alt, loaded: i.complete && i.naturalWidth > 0}))""")
+        i => ({src: i.src.slice(0, 80), alt: i.alt, loaded: i.complete && i.naturalWidth > 0,
+               waits: i.loading === 'lazy' && i.offsetParent === null}))""")
     for image in images:
-        assert image["loaded"], f"image did not load: {image['src']}"
+        assert image["loaded"] or image["waits"], f"image did not load: {image['src']}"
         assert image["alt"].strip(), f"image without alt text: {image['src']}"
         assert not re.search(r"\.(png|gif|jpe?g|svg)$|_build|jupyter_execute", image["alt"]), \
             f"alt text is a file path: {image['alt']}"

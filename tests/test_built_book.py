@@ -91,6 +91,36 @@ def test_every_gif_is_a_file_on_its_page_with_the_alt_text_of_its_output(execute
     assert len(on_page) == len(shown)
 
 
+def test_widget_images_are_files_loaded_when_their_position_is_shown(executed):
+    name, _ = executed
+    page = (BUILD / "html" / f"{name}.html").read_text()
+    assert "data:image/" not in page, f"{name}: an image inlined in the page"
+    in_widgets = re.findall(r'<img\b[^>]*?src=\\"\.\./(_images/[^"\\]+)\\"([^>]*)>', page)
+    for image, rest in in_widgets:
+        assert (BUILD / "html" / image).is_file(), f"{name}: {image} is missing"
+        assert 'loading=\\"lazy\\"' in rest, f"{name}: {image} loads before it is shown"
+
+
+def test_every_gif_of_the_site_plays_once():
+    gifs = {gif for page in (BUILD / "html" / "notebooks").glob("*.html")
+            for gif in re.findall(r"_images/[0-9a-f]{64}\.gif", page.read_text())}
+    assert gifs, "no GIF on the site"
+    looping = [gif for gif in sorted(gifs) if b"NETSCAPE2.0" in (BUILD / "html" / gif).read_bytes()]
+    assert not looping, f"GIFs that loop: {looping}"
+
+
+@pytest.mark.parametrize("page", sorted((BUILD / "html").glob("**/*.html")) or [None],
+                         ids=lambda p: p and p.name)
+def test_a_page_loads_mathjax_only_if_it_has_maths_and_no_icon_script(page):
+    if page is None:
+        pytest.fail("no built site: run `make book` first")
+    text = page.read_text()
+    if {"_sources", "_static"} & set(page.parts) or page.name == "genindex.html":
+        return
+    assert ("tex-mml-chtml.js" in text) == ('class="math' in text), page.name
+    assert "fontawesome.js" not in text, f"{page.name} loads Font Awesome's script"
+
+
 def test_downloads_are_the_student_edition():
     archive = zipfile.ZipFile(BUILD / "html" / "learning-to-balance.zip")
     names = [name for name in archive.namelist() if name.endswith(".ipynb")]

@@ -36,6 +36,23 @@ def _check_present(app) -> None:
                           "run `make setup` (python book/assets.py)")
 
 
+def _shows_maths(doctree) -> bool:
+    """Whether the page shows a formula: a math node outside its (hidden) toctrees, whose
+    resolved entries the page's doctree holds but does not show."""
+    from sphinx import addnodes
+
+    def shown(node) -> bool:
+        while node is not None:
+            if isinstance(node, addnodes.toctree):
+                return False
+            node = node.parent
+        return True
+
+    return doctree is not None and any(
+        shown(node) for node in doctree.findall(
+            lambda node: isinstance(node, nodes.math | nodes.math_block)))
+
+
 def _page_assets(app, pagename, templatename, context, doctree) -> None:
     """Drop duplicate inline scripts and warn about assets from another host."""
     from sphinx.util import logging
@@ -52,8 +69,7 @@ def _page_assets(app, pagename, templatename, context, doctree) -> None:
             seen.add(key)
             unique.append(script)
     scripts[:] = unique
-    if doctree is None or not any(doctree.findall(
-            lambda node: isinstance(node, nodes.math | nodes.math_block))):
+    if not _shows_maths(doctree):
         mathjax = app.config.mathjax_path
         scripts[:] = [script for script in scripts if script.filename != mathjax
                       and not (script.attributes.get("body") or "").startswith("window.MathJax")
