@@ -15,6 +15,7 @@ as SVG the icons that the theme's stylesheet already draws from its webfont: the
 from __future__ import annotations
 
 import json
+import posixpath
 import re
 from pathlib import Path
 
@@ -37,20 +38,9 @@ def _check_present(app) -> None:
 
 
 def _shows_maths(doctree) -> bool:
-    """Whether the page shows a formula: a math node outside its (hidden) toctrees, whose
-    resolved entries the page's doctree holds but does not show."""
-    from sphinx import addnodes
-
-    def shown(node) -> bool:
-        while node is not None:
-            if isinstance(node, addnodes.toctree):
-                return False
-            node = node.parent
-        return True
-
-    return doctree is not None and any(
-        shown(node) for node in doctree.findall(
-            lambda node: isinstance(node, nodes.math | nodes.math_block)))
+    """Whether the page's doctree holds a formula."""
+    return doctree is not None and any(doctree.findall(
+        lambda node: isinstance(node, nodes.math | nodes.math_block)))
 
 
 def _page_assets(app, pagename, templatename, context, doctree) -> None:
@@ -70,7 +60,7 @@ def _page_assets(app, pagename, templatename, context, doctree) -> None:
             unique.append(script)
     scripts[:] = unique
     if not _shows_maths(doctree):
-        mathjax = app.config.mathjax_path
+        mathjax = posixpath.join("_static", app.config.mathjax_path)  # as add_js_file keeps it
         scripts[:] = [script for script in scripts if script.filename != mathjax
                       and not (script.attributes.get("body") or "").startswith("window.MathJax")
                       and script.attributes.get("body") != MATHJAX2_SHIM]
