@@ -170,7 +170,12 @@ FIT = """() => {
         .filter(r => { const b = r.getBoundingClientRect();
                        return b.width === 0 || b.left < 0 || b.right > width + 1; })
         .map(r => r.textContent);
-    return {scroll: document.documentElement.scrollWidth, width, images, readouts};
+    // a widget's HTML (a progress bar's label and figures) wraps or scrolls, never overflows
+    const cut = [...document.querySelectorAll('article .widget-html-content')]
+        .filter(e => e.offsetParent !== null && getComputedStyle(e).overflowX !== 'auto'
+                     && e.scrollWidth > e.clientWidth + 1)
+        .map(e => e.textContent.slice(0, 40));
+    return {scroll: document.documentElement.scrollWidth, width, images, readouts, cut};
 }"""
 # whether each sidebar takes room on the page or is open as a dialog
 SIDEBARS = """() => Object.fromEntries(['primary', 'secondary'].map(side => {
@@ -222,6 +227,7 @@ def test_the_page_fits_every_screen_and_its_toggles_work(visit):
             assert not fit["images"], f"at {width} px widget images overflow: {fit['images']}"
             assert not fit["readouts"], f"at {width} px slider readouts are hidden: " \
                                         f"{fit['readouts']}"
+            assert not fit["cut"], f"at {width} px widget text overflows: {fit['cut']}"
             for side in ("primary", "secondary"):
                 toggles = page.locator(f".{side}-toggle:visible")
                 assert toggles.count() <= 1, f"at {width} px {side} toggles show twice"

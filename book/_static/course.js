@@ -5,6 +5,8 @@
      ("gamma = 0.9"), not the widget manager's index ("3"): aria-label and aria-valuetext, kept in
      step with the readout as the slider moves.
    - A table that scrolls sideways inside a widget can be reached and scrolled by keyboard.
+   - A progress bar's label and figures wrap at their spaces in a narrow column: tqdm writes
+     them with figure spaces (U+2007), which never break, so a phone cut "100%" in two.
    - An animated GIF plays a bounded number of times (sbrlib.show_gif writes it so), and gets a
      Pause button, which holds the frame shown, and a Replay button, which plays it from the
      start.
@@ -97,6 +99,12 @@
     document.querySelectorAll("article .widget-slider").forEach(labelSlider);
     document.querySelectorAll("article .widget-html-content")
       .forEach((box) => box.querySelector("table") && reachTable(box));
+    document.querySelectorAll("article .widget-hbox:has(> .widget-hprogress) .widget-html-content")
+      .forEach((box) => {
+        if (box.textContent.includes("\u2007")) {
+          box.textContent = box.textContent.replace(/\u2007/g, " ");
+        }
+      });
     document.querySelectorAll('article img[src$=".gif"], article img[src*=".gif?"]')
       .forEach(controlAnimation);
   }
