@@ -60,6 +60,17 @@ def assert_same_steps():
     return check
 
 
+@pytest.fixture
+def help_description(capsys):
+    """``help_description(main)``: the description a command's ``--help`` prints, its lines
+    joined by single spaces."""
+    def described(main) -> str:
+        with pytest.raises(SystemExit):
+            main(["--help"])
+        return " ".join(capsys.readouterr().out.split("\n\n")[1].split())
+    return described
+
+
 @pytest.fixture(scope="session")
 def browser():
     playwright = pytest.importorskip("playwright.sync_api")

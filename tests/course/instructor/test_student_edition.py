@@ -274,10 +274,7 @@ def test_a_bracket_that_closes_a_call_elsewhere_is_no_leak():
                for p in problems(original, student, TINY + ("total",)))
 
 
-def test_the_help_describes_the_command_in_a_whole_sentence(capsys):
-    with pytest.raises(SystemExit):
-        main(["--help"])
-    description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
-    assert description == ("The student edition: the notebooks with solutions stubbed, model "
-                           "answers removed, and a cell for the student's answer under every "
-                           "question.")
+def test_the_help_describes_the_command_in_a_whole_sentence(help_description):
+    assert help_description(main) == (
+        "The student edition: the notebooks with solutions stubbed, model answers removed, "
+        "and a cell for the student's answer under every question.")

@@ -6,7 +6,6 @@ import subprocess
 import sys
 
 import nbformat
-import pytest
 from nbformat.v4 import new_markdown_cell, new_notebook
 
 from sbrlib.course.instructor.student_edition import (
@@ -109,12 +108,9 @@ def test_then_runs_a_command_in_the_updated_workspace_with_its_settings(tmp_path
     assert arguments == "--port=8890 --debug"  # what follows --then reaches the command
 
 
-def test_the_help_describes_the_command_in_a_whole_sentence(capsys):
-    with pytest.raises(SystemExit):
-        main(["--help"])
-    description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
-    assert description == ("A student's workspace: the student edition, copied once, never "
-                           "overwritten.")
+def test_the_help_describes_the_command_in_a_whole_sentence(help_description):
+    assert help_description(main) == (
+        "A student's workspace: the student edition, copied once, never overwritten.")
 
 
 def test_a_workspace_made_before_the_server_configuration_shipped_starts_with_it(tmp_path):

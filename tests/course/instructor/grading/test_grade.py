@@ -324,10 +324,8 @@ def test_bad_arguments_are_refused_before_anything_runs(tmp_path):
             checked_arguments(*arguments)
 
 
-def test_the_help_describes_the_command_in_whole_sentences(capsys):
-    with pytest.raises(SystemExit):
-        main(["--help"])
-    description = " ".join(capsys.readouterr().out.split("\n\n")[1].split())
-    assert description == ("Grade a class: every submitted notebook run in a sandbox, each "
-                           "exercise judged on hidden cases, one CSV row per student and "
-                           "chapter. With --self, preview one notebook's verdicts instead.")
+def test_the_help_describes_the_command_in_whole_sentences(help_description):
+    assert help_description(main) == (
+        "Grade a class: every submitted notebook run in a sandbox, each exercise judged on "
+        "hidden cases, one CSV row per student and chapter. With --self, preview one "
+        "notebook's verdicts instead.")
