@@ -137,10 +137,11 @@ def test_every_widget_is_rendered_and_visible(visit):
 def test_images_load_and_have_alt_text(visit):
     # a slider's images are lazy: shown, they load as they come into view; of the positions
     # not shown, when first shown
-    visit.page.evaluate("""() => document.querySelectorAll('article img[loading=lazy]')
-        .forEach(i => i.offsetParent !== null && i.scrollIntoView())""")
-    visit.page.wait_for_function("""() => [...document.querySelectorAll('article img')]
-        .every(i => i.offsetParent === null || i.complete)""", timeout=10_000)
+    for image in visit.page.locator("article img[loading=lazy]").element_handles():
+        # one at a time: an image only scrolled past is not loaded (nor sized, until it is)
+        if image.evaluate("i => { if (i.offsetParent === null) return false; "
+                          "i.scrollIntoView(); return true; }"):
+            visit.page.wait_for_function("i => i.complete", arg=image, timeout=10_000)
     images = visit.page.evaluate("""() => [...document.querySelectorAll('article img')].map(
         i => ({src: i.src.slice(0, 80), alt: i.alt, loaded: i.complete && i.naturalWidth > 0,
                waits: i.loading === 'lazy' && i.offsetParent === null}))""")
