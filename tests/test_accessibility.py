@@ -4,7 +4,9 @@ read; animations that can be paused and replayed.
 
 axe-core comes pinned from npm (``python book/assets.py --tests``, run by ``make setup``) and is
 injected into each page served offline, as in ``test_browser.py`` (whose server and visits these
-tests share). A page passes when axe finds no critical or serious violation.
+tests share). A page passes when axe finds no critical or serious violation: every rule at each
+width in light mode, and the rules about colour again in dark mode (a page's colours change with
+its mode, not with its width; its layout with its width, not with its mode).
 """
 
 from __future__ import annotations
@@ -18,7 +20,13 @@ from test_browser import WIDTHS, Visit, _pages, base_url  # noqa: F401 - base_ur
 pytestmark = pytest.mark.browser
 
 AXE = Path(sys.prefix) / "share" / "sbrlib-browser-tests" / "axe.min.js"
-SERIOUS = """async () => (await axe.run(document, {resultTypes: ['violations']})).violations
+# the rules whose result depends on the colours, so on the mode (the others depend on the layout,
+# so on the width, and not on the mode)
+COLOUR_RULES = ["color-contrast", "link-in-text-block"]
+# axe's critical and serious violations of the rules ``options`` selects
+SERIOUS = """async (options) => (await axe.run(document, {resultTypes: ['violations'],
+                                                  ...options}))
+    .violations
     .filter(v => v.impact === 'serious' || v.impact === 'critical')
     .map(v => `${v.id} (${v.impact}): ${v.nodes.length} nodes, e.g. `
               + v.nodes[0].target.join(' '))"""
@@ -45,17 +53,22 @@ def visit(request, browser, base_url):  # noqa: F811 - the fixture imported abov
 
 
 def test_no_serious_accessibility_violation_at_any_width_or_mode(visit):
+    # every rule at every width in light mode, and the colour rules again in dark mode: a
+    # layout rule finds in dark mode what it finds in light, a colour rule the same at every
+    # width (the colour-contrast rule is axe's slowest, half of a page's run)
     page, found = visit.page, {}
+    off = {"rules": {rule: {"enabled": False} for rule in COLOUR_RULES}}
+    runs = [("light", width, {} if width == WIDTHS[-1] else off) for width in WIDTHS]
+    runs.append(("dark", WIDTHS[-1], {"runOnly": COLOUR_RULES}))
     try:
-        for scheme in ("light", "dark"):
+        for scheme, width, options in runs:
             page.emulate_media(color_scheme=scheme)  # the theme's "auto" mode follows it
             page.wait_for_function(f"document.documentElement.dataset.theme === '{scheme}'")
-            for width in WIDTHS:
-                page.set_viewport_size({"width": width, "height": 900})
-                page.wait_for_timeout(500)  # the theme re-marks scrollable blocks 300 ms after
-                violations = page.evaluate(SERIOUS)
-                if violations:
-                    found[f"{scheme} {width} px"] = violations
+            page.set_viewport_size({"width": width, "height": 900})
+            page.wait_for_timeout(400)  # the theme re-marks scrollable blocks 300 ms after
+            violations = page.evaluate(SERIOUS, options)
+            if violations:
+                found[f"{scheme} {width} px"] = violations
     finally:
         page.emulate_media(color_scheme="light")
         page.set_viewport_size({"width": 1280, "height": 900})

@@ -308,10 +308,16 @@ def test_dark_mode_toggle_works(browser, base_url):
     chapter_1 = next((p for p in _pages() if p.startswith("notebooks/01")), None)
     opened = Visit(browser, base_url, chapter_1 or _pages()[0])
     try:
-        # the widgets follow: a slider's readout is written in the page's own text colour
-        colours = """() => [getComputedStyle(document.body).color,
-            ...[...document.querySelectorAll('article .widget-readout')]
-               .map(r => getComputedStyle(r).color)]"""
+        # the widgets follow: a slider's readout is written in the page's own text colour, on
+        # the page's background (the first opaque one behind it), not on a box of its own colour
+        colours = """() => { const behind = e => { for (; e; e = e.parentElement) {
+                const c = getComputedStyle(e).backgroundColor;
+                if (c !== 'rgba(0, 0, 0, 0)') return c; } };
+            return [getComputedStyle(document.body).color,
+                ...[...document.querySelectorAll('article .widget-readout, article .widget-label')]
+                   .filter(r => r.offsetParent !== null)
+                   .map(r => getComputedStyle(r).color === behind(r) ? 'unreadable'
+                             : getComputedStyle(r).color)]; }"""
         themes = []
         for _ in range(2):
             opened.page.locator(".theme-switch-button").first.click()
