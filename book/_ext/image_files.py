@@ -101,14 +101,16 @@ class ImageFiles(SphinxTransform):
         self._widget_images_to_files()
 
     def _widget_images_to_files(self) -> None:
+        from myst_nb.core.render import sanitize_script_content
         from myst_nb.sphinx_ import NbMetadataCollector
 
         scripts = NbMetadataCollector.get_js_files(self.env, self.env.docname)
         if WIDGET_STATE_KEY not in scripts or not hasattr(self.app.builder, "imagedir"):
             return
         _, attributes = scripts[WIDGET_STATE_KEY]
-        # myst-nb writes the JSON inside a <script>, "</script>" escaped
-        state = json.loads(attributes["body"].replace("<\\/script>", "</script>"))
+        # the JSON myst-nb writes inside a <script>, "</script>" escaped as "<\\/script>", which
+        # JSON reads back as it was
+        state = json.loads(attributes["body"])
         images = Path(self.app.outdir) / self.app.builder.imagedir
         to_site = "../" * self.env.docname.count("/")  # the page's way back to the site's root
 
@@ -123,7 +125,7 @@ class ImageFiles(SphinxTransform):
             value = model.get("state", {}).get("value")
             if isinstance(value, str) and "data:image/" in value:
                 model["state"]["value"] = IMG_DATA_SRC.sub(to_file, value)
-        attributes["body"] = json.dumps(state).replace("</script>", "<\\/script>")
+        attributes["body"] = sanitize_script_content(json.dumps(state))  # as myst-nb wrote it
 
 
 def setup(app):

@@ -44,7 +44,8 @@ def _shows_maths(doctree) -> bool:
 
 
 def _page_assets(app, pagename, templatename, context, doctree) -> None:
-    """Drop duplicate inline scripts and warn about assets from another host."""
+    """Drop duplicate inline scripts and, from a page without maths, MathJax; warn about assets
+    from another host."""
     from sphinx.util import logging
 
     scripts = context.get("script_files", [])
