@@ -4,6 +4,7 @@ import importlib
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import nbformat
 from nbformat.v4 import new_markdown_cell, new_notebook
@@ -86,6 +87,19 @@ def test_a_rebuilt_edition_of_unchanged_chapters_delivers_nothing(tmp_path):
     assert update_workspace(tmp_path / "edition", tmp_path / "workspace") == []
 
 
+def _then(edition: Path, workspace: Path, script: str, *arguments,
+          timeout: float) -> tuple[subprocess.Popen, str]:
+    """``python -m sbrlib.course.instructor.workspace EDITION WORKSPACE --then python -c SCRIPT
+    ARGUMENTS...`` run to its end within ``timeout`` seconds: its process (its PID, its return
+    code) and what it printed."""
+    wrapper = subprocess.Popen(
+        [sys.executable, "-m", "sbrlib.course.instructor.workspace", str(edition), str(workspace),
+         "--then", sys.executable, "-c", script, *map(str, arguments)],
+        stdout=subprocess.PIPE, text=True)
+    said, _ = wrapper.communicate(timeout=timeout)
+    return wrapper, said
+
+
 def test_then_runs_a_command_in_the_updated_workspace_with_its_settings(tmp_path):
     edition = tmp_path / "edition"
     edition.mkdir()
@@ -94,12 +108,8 @@ def test_then_runs_a_command_in_the_updated_workspace_with_its_settings(tmp_path
     script = ("import os, pathlib, sys; pathlib.Path(sys.argv[1]).write_text("
               "f'{os.getpid()}|' + os.environ['JUPYTERLAB_SETTINGS_DIR'] + '|' + "
               "' '.join(sys.argv[2:]))")
-    wrapper = subprocess.Popen(
-        [sys.executable, "-m", "sbrlib.course.instructor.workspace", str(edition),
-         str(tmp_path / "ws"), "--then", sys.executable, "-c", script, str(out), "--port=8890",
-         "--debug"],
-        stdout=subprocess.PIPE, text=True)
-    said, _ = wrapper.communicate(timeout=60)
+    wrapper, said = _then(edition, tmp_path / "ws", script, out, "--port=8890", "--debug",
+                          timeout=60)
     assert wrapper.returncode == 0 and (tmp_path / "ws" / "01_a.ipynb").exists()
     assert "added" in said
     pid, settings, arguments = out.read_text().split("|")
@@ -123,11 +133,8 @@ def test_a_workspace_made_before_the_server_configuration_shipped_starts_with_it
     script = ("import pathlib, sys; from jupyter_server.serverapp import ServerApp; "
               "app = ServerApp(); app.load_config_file(); "
               "pathlib.Path(sys.argv[1]).write_text(app.config.ContentsManager.pre_save_hook)")
-    said = subprocess.run(
-        [sys.executable, "-m", "sbrlib.course.instructor.workspace", str(edition),
-         str(workspace), "--then", sys.executable, "-c", script, str(out)],
-        capture_output=True, text=True, timeout=120, check=True).stdout
-    assert f"added {server_config}" in said
+    wrapper, said = _then(edition, workspace, script, out, timeout=120)
+    assert wrapper.returncode == 0 and f"added {server_config}" in said
     hook = out.read_text()  # what a Jupyter server started so runs on every save
     module, _, name = hook.rpartition(".")
     assert getattr(importlib.import_module(module), name) is keep_widget_state
